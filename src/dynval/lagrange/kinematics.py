@@ -1,0 +1,102 @@
+"""Forward kinematics, CoM Jacobians and body velocities of a :class:`~dynval.model.Model`.
+
+Batched over a leading axis N; a Python loop runs over joints only. Frames: body i's
+frame is joint i's frame after its motion; all outputs are in the world (root) frame.
+Source: Spong, Hutchinson & Vidyasagar, Robot Modeling and Control, sec. 4.6 and 7.2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import spatial
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """World-frame kinematics of every body, batched.
+
+    R (N, n, 3, 3) body rotations; p (N, n, 3) body (joint) origins in m;
+    z (N, n, 3) unit joint axes; c (N, n, 3) CoM positions in m.
+    """
+
+    R: np.ndarray
+    p: np.ndarray
+    z: np.ndarray
+    c: np.ndarray
+
+
+def forward_kinematics(model, q: np.ndarray) -> Kinematics:
+    """Body poses for q (N, n): ``T_i = T_parent(i) X_i motion_i(q_i)``.
+
+    ``motion_i`` is a rotation ``axis_angle(axis_i, q_i)`` (revolute, continuous) or a
+    translation ``axis_i q_i`` (prismatic), in joint i's frame.
+    """
+    N, n = q.shape
+    R = np.empty((N, n, 3, 3))
+    p = np.empty((N, n, 3))
+    z = np.empty((N, n, 3))
+    revolute = model.revolute
+    for i in range(n):
+        X = model.placement[i]
+        a = model.joints[i].axis
+        k = model.parent[i]
+        Rp = np.eye(3) if k < 0 else R[:, k]
+        pp = np.zeros(3) if k < 0 else p[:, k]
+        R0 = Rp @ X[:3, :3]  # joint frame before the motion, (N, 3, 3) or (3, 3)
+        o = pp + Rp @ X[:3, 3]
+        z[:, i] = R0 @ a
+        if revolute[i]:
+            R[:, i] = R0 @ spatial.axis_angle(a, q[:, i])
+            p[:, i] = o
+        else:
+            R[:, i] = R0
+            p[:, i] = o + z[:, i] * q[:, i, None]
+    c = p + np.einsum("nkab,kb->nka", R, model.com)
+    return Kinematics(R, p, z, c)
+
+
+def com_jacobians(model, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+    """Linear and angular CoM Jacobians, each (N, n_bodies, n_joints, 3).
+
+    ``Jv[k, j] = z_j x (c_k - p_j)`` (revolute) or ``z_j`` (prismatic) and
+    ``Jw[k, j] = z_j`` (revolute) or 0, for joints j supporting body k, else 0.
+    The last axis holds the x, y, z components: ``v_ck = sum_j Jv[k, j] qd_j``.
+    """
+    A = model.ancestors().T[None, :, :, None]  # [k, j]: joint j supports body k
+    rev = model.revolute[None, None, :, None]
+    lever = kin.c[:, :, None, :] - kin.p[:, None, :, :]
+    zj = np.broadcast_to(kin.z[:, None, :, :], lever.shape)
+    Jv = np.where(rev, np.cross(zj, lever), zj) * A
+    Jw = np.where(rev, zj, 0.0) * A
+    return Jv, Jw
+
+
+def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """CoM linear velocities and body angular velocities, each (N, n, 3), by the
+    outward recursion ``w_i = w_p + z_i qd_i`` (revolute),
+    ``v_i = v_p + w_p x (p_i - p_p) + z_i qd_i`` (prismatic term), ``v_ci = v_i + w_i x (c_i - p_i)``.
+
+    This route does not use the Jacobians, so ``T = 1/2 qd^T M qd`` is a real check.
+    """
+    N, n = qd.shape
+    w = np.zeros((N, n, 3))
+    v = np.zeros((N, n, 3))
+    for i in range(n):
+        k = model.parent[i]
+        wp = 0.0 if k < 0 else w[:, k]
+        vp = 0.0 if k < 0 else v[:, k] + np.cross(w[:, k], kin.p[:, i] - kin.p[:, k])
+        joint_rate = kin.z[:, i] * qd[:, i, None]
+        if model.revolute[i]:
+            w[:, i], v[:, i] = wp + joint_rate, vp
+        else:
+            w[:, i], v[:, i] = wp + np.zeros(3), vp + joint_rate
+    vc = v + np.cross(w, kin.c - kin.p)
+    return vc, w
+
+
+def world_inertias(model, kin: Kinematics) -> np.ndarray:
+    """Body inertias about their CoMs in world axes, ``R_i I_i R_i^T``, (N, n, 3, 3)."""
+    return kin.R @ model.inertia[None] @ np.swapaxes(kin.R, -1, -2)

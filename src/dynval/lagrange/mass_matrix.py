@@ -1,0 +1,58 @@
+"""The joint-space inertia matrix M(q) and its analytic partial derivatives dM/dq.
+
+M = sum_k (m_k Jv_k^T Jv_k + Jw_k^T R_k I_k R_k^T Jw_k) + diag(armature)
+(Spong et al. Eq 7.50). The partials come from differentiating the Jacobian columns:
+for joint l supporting joint j (l <= j in the tree), moving q_l turns everything
+beyond it rigidly, so ``dJ[k, j]/dq_l = z_l x J[k, j]`` (l revolute); for l strictly
+beyond a revolute j, only the CoM moves: ``dJv[k, j]/dq_l = z_j x Jv[k, l]``. The
+world inertia changes as ``d(R I R^T)/dq_l = [w_l]x Iw - Iw [w_l]x`` with ``w_l = Jw[k, l]``.
+No finite differences anywhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import spatial
+from .kinematics import com_jacobians, forward_kinematics, world_inertias
+
+
+def mass_matrix(model, q: np.ndarray) -> np.ndarray:
+    """M(q), q (N, n) -> (N, n, n) in kg m^2 / kg (armature on the diagonal)."""
+    kin = forward_kinematics(model, q)
+    Jv, Jw = com_jacobians(model, kin)
+    return _assemble(model, Jv, Jw, world_inertias(model, kin))
+
+
+def _assemble(model, Jv, Jw, Iw) -> np.ndarray:
+    M = np.einsum("k,nkia,nkja->nij", model.mass, Jv, Jv)
+    M += np.einsum("nkia,nkab,nkjb->nij", Jw, Iw, Jw, optimize=True)
+    M += np.diag(model.armature)
+    return M
+
+
+def mass_matrix_partials(model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(M, dM): M (N, n, n) and ``dM[:, i, j, l] = dM_ij / dq_l``, (N, n, n, n)."""
+    kin = forward_kinematics(model, q)
+    Jv, Jw = com_jacobians(model, kin)
+    Iw = world_inertias(model, kin)
+    M = _assemble(model, Jv, Jw, Iw)
+
+    anc = model.ancestors()  # [l, j]: l supports j
+    rev = model.revolute
+    rate_l = (anc * rev[:, None]).T[None, None, :, :, None]  # [j, l]: l <= j and l revolute
+    beyond = (anc & ~np.eye(model.n, dtype=bool))  # [j, l]: j strictly supports l
+    rate_j = (beyond * rev[:, None])[None, None, :, :, None]  # j revolute, j < l
+    z = kin.z[:, None, None, :, :]  # z_l broadcast to [n, k, j, l, 3]
+    # dJ[n, k, j, l, :] = d J[k, j] / d q_l
+    dJv = rate_l * np.cross(z, Jv[:, :, :, None, :]) + rate_j * np.cross(
+        kin.z[:, None, :, None, :], Jv[:, :, None, :, :])
+    dJw = rate_l * np.cross(z, Jw[:, :, :, None, :])
+
+    A = np.einsum("k,nkila,nkja->nijl", model.mass, dJv, Jv, optimize=True)
+    B = np.einsum("nkila,nkab,nkjb->nijl", dJw, Iw, Jw, optimize=True)
+    D = np.einsum("nkia,nklab,nkbc,nkjc->nijl", Jw, spatial.skew(Jw), Iw, Jw, optimize=True)
+    # dM_ij/dq_l = A_ijl + A_jil + B_ijl + B_jil + Jw_i^T ([w_l]x Iw - Iw [w_l]x) Jw_j,
+    # and the last term equals D_ijl + D_jil, D_ijl = Jw_i^T [w_l]x Iw Jw_j
+    dM = A + B + D
+    return M, dM + np.swapaxes(dM, 1, 2)

@@ -1,0 +1,390 @@
+"""dynval's own model of a URDF: plain frozen records, read through yourdfpy.
+
+This is what the hand-written Lagrangian engine works from. It never touches
+Pinocchio. The file is parsed once with a hardened lxml parser (no entity
+expansion, no DTD loading, no network, bounded size), then handed to yourdfpy's
+element parser; meshes are never opened.
+
+Fixed joints are merged: every link reached from a moving joint's child through
+fixed joints becomes part of that joint's *body*, its inertia moved into the body
+frame (``R I R^T`` for a rotated ``<inertial>`` frame, then the parallel-axis
+theorem). Bodies are numbered in depth-first tree order, joint i moving body i,
+with ``parent[i]`` the index of the parent body (-1 for the fixed root).
+
+Armature has no URDF element. dynval reads it from a ``<transmission>`` whose
+``<actuator>`` carries Drake's ``<drake:rotor_inertia value=.../>`` and
+``<drake:gear_ratio value=.../>`` (falling back to ``<mechanicalReduction>`` for the
+ratio): ``armature = rotor_inertia * gear_ratio**2``. Both engines take armature
+and joint damping from this model, because Pinocchio's URDF parser reads neither.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import UnsupportedModelError, URDFError
+
+MAX_URDF_BYTES = 64 * 1024 * 1024
+DRAKE_NS = "{http://drake.mit.edu}"
+MOVING = ("revolute", "continuous", "prismatic")
+SUPPORTED = MOVING + ("fixed",)
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A URDF joint. ``origin`` (4, 4) places the joint frame in the parent link frame;
+    ``axis`` (3,) is a unit vector in the joint frame; limits in rad or m (continuous:
+    -inf, inf); damping in N m s/rad or N s/m; armature in kg m^2 or kg."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    lower: float = -math.inf
+    upper: float = math.inf
+    effort: float = math.inf
+    velocity: float = math.inf
+    damping: float = 0.0
+    friction: float = 0.0
+    armature: float = 0.0
+    mimic: str | None = None
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body: mass (kg), CoM (3,) in m and inertia (3, 3) in kg m^2 about the CoM,
+    both in the body frame; ``links`` are the URDF links merged into it."""
+
+    name: str
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    links: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Model:
+    """A fixed-base kinematic tree of moving joints.
+
+    ``placement[i]`` (4, 4) is joint i's frame in the frame of body ``parent[i]``
+    (the root link's frame for -1), fixed joints folded in. ``frames`` maps each
+    link name to (body index, (4, 4) link frame in the body frame).
+    """
+
+    name: str
+    root: str
+    joints: tuple[Joint, ...]
+    bodies: tuple[Body, ...]
+    parent: tuple[int, ...]
+    placement: np.ndarray
+    root_body: Body
+    fixed_joints: tuple[Joint, ...] = ()
+    frames: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of moving joints (= nv for a fixed base)."""
+        return len(self.joints)
+
+    nv = n
+
+    @property
+    def nq(self) -> int:
+        """Number of configuration coordinates: one per joint (angles, displacements)."""
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def axes(self) -> np.ndarray:
+        """Unit joint axes, (n, 3), each in its joint frame."""
+        return np.array([j.axis for j in self.joints]).reshape(self.n, 3)
+
+    @property
+    def revolute(self) -> np.ndarray:
+        """Boolean mask (n,): True for revolute and continuous joints."""
+        return np.array([j.type != "prismatic" for j in self.joints], dtype=bool)
+
+    @property
+    def armature(self) -> np.ndarray:
+        return np.array([j.armature for j in self.joints], dtype=float)
+
+    @property
+    def damping(self) -> np.ndarray:
+        return np.array([j.damping for j in self.joints], dtype=float)
+
+    @property
+    def mass(self) -> np.ndarray:
+        return np.array([b.mass for b in self.bodies], dtype=float)
+
+    @property
+    def com(self) -> np.ndarray:
+        return np.array([b.com for b in self.bodies]).reshape(self.n, 3)
+
+    @property
+    def inertia(self) -> np.ndarray:
+        return np.array([b.inertia for b in self.bodies]).reshape(self.n, 3, 3)
+
+    @property
+    def total_mass(self) -> float:
+        return float(self.mass.sum())
+
+    def subtree(self, i: int) -> np.ndarray:
+        """Boolean mask (n,): bodies in the subtree of body i (i included)."""
+        mask = np.zeros(self.n, dtype=bool)
+        mask[i] = True
+        for k in range(i + 1, self.n):  # depth-first order: descendants follow i
+            if self.parent[k] >= 0 and mask[self.parent[k]]:
+                mask[k] = True
+        return mask
+
+    def ancestors(self) -> np.ndarray:
+        """(n, n) boolean: ``[j, k]`` is True when joint j supports body k (j == k included)."""
+        A = np.zeros((self.n, self.n), dtype=bool)
+        for k in range(self.n):
+            j = k
+            while j >= 0:
+                A[j, k] = True
+                j = self.parent[j]
+        return A
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def parse_xml(source: str | os.PathLike | bytes):
+    """Parse URDF text or a file with a hardened parser; returns the lxml root element.
+
+    Refuses entity declarations (billion laughs, XXE), DTD loading, network access
+    and files over ``MAX_URDF_BYTES``.
+    """
+    from lxml import etree
+
+    if isinstance(source, bytes):
+        data, where = source, "URDF text"
+    else:
+        path = Path(source)
+        where = str(path)
+        if not path.is_file():
+            raise URDFError(f"no such URDF file: {where}")
+        if path.stat().st_size > MAX_URDF_BYTES:
+            raise URDFError(f"{where}: file larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
+        data = path.read_bytes()
+    if len(data) > MAX_URDF_BYTES:
+        raise URDFError(f"{where}: larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
+    parser = etree.XMLParser(
+        resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
+        huge_tree=False, remove_comments=True, remove_pis=True,
+    )
+    try:
+        root = etree.fromstring(data, parser=parser)
+    except etree.XMLSyntaxError as e:
+        raise URDFError(f"{where}: malformed XML: {e}") from None
+    dtd = root.getroottree().docinfo.internalDTD
+    if dtd is not None and any(True for _ in dtd.iterentities()):
+        raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
+    if root.tag != "robot":
+        raise URDFError(f"{where}: root element is <{root.tag}>, expected <robot>")
+    if not root.get("name"):
+        raise URDFError(f"{where}: <robot> has no name attribute")
+    return root
+
+
+def _number(text, what: str) -> float:
+    try:
+        x = float(text)
+    except (TypeError, ValueError):
+        raise URDFError(f"{what}: {text!r} is not a number") from None
+    if not math.isfinite(x):
+        raise URDFError(f"{what}: {text!r} is not finite")
+    return x
+
+
+def read_armature(root) -> dict[str, float]:
+    """Joint name -> armature (rotor_inertia * gear_ratio**2) from ``<transmission>`` elements."""
+    out: dict[str, float] = {}
+    for t in root.iter("transmission"):
+        joints = [j.get("name") for j in t.findall("joint")]
+        for act in t.findall("actuator"):
+            rotor = act.find(DRAKE_NS + "rotor_inertia")
+            if rotor is None:
+                continue
+            where = f"transmission {t.get('name')!r}"
+            inertia = _number(rotor.get("value"), f"{where}: drake:rotor_inertia")
+            ratio_el = act.find(DRAKE_NS + "gear_ratio")
+            if ratio_el is not None:
+                ratio = _number(ratio_el.get("value"), f"{where}: drake:gear_ratio")
+            else:
+                red = act.find("mechanicalReduction")
+                ratio = _number(red.text, f"{where}: mechanicalReduction") if red is not None else 1.0
+            for name in joints:
+                out[name] = out.get(name, 0.0) + inertia * ratio * ratio
+    return out
+
+
+def _check_finite(a, what: str) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise URDFError(f"{what} is not finite: {np.array2string(a.ravel(), precision=4)}")
+    return a
+
+
+def _link_inertial(link) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mass, CoM (3,), inertia about CoM (3, 3)) of a yourdfpy link, in the link frame."""
+    if link.inertial is None:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    ine = link.inertial
+    T = np.eye(4) if ine.origin is None else _check_finite(ine.origin, f"link {link.name!r}: inertial origin")
+    m = 0.0 if ine.mass is None else float(ine.mass)
+    _check_finite(m, f"link {link.name!r}: mass")
+    I = np.zeros((3, 3)) if ine.inertia is None else _check_finite(ine.inertia, f"link {link.name!r}: inertia")
+    R = T[:3, :3]
+    return m, T[:3, 3].copy(), R @ I @ R.T
+
+
+def combine_inertias(parts) -> tuple[float, np.ndarray, np.ndarray]:
+    """Combine (mass, com, inertia-about-com) triples given in one frame.
+
+    Parallel-axis theorem: ``I = sum_k I_k + m_k (|d_k|^2 E - d_k d_k^T)``, ``d_k = c_k - c``.
+
+    >>> m, c, I = combine_inertias([(1.0, np.array([1.0, 0, 0]), np.zeros((3, 3))),
+    ...                             (1.0, np.array([-1.0, 0, 0]), np.zeros((3, 3)))])
+    >>> m, c.tolist(), np.diag(I).tolist()
+    (2.0, [0.0, 0.0, 0.0], [0.0, 2.0, 2.0])
+    """
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m if m > 0 else np.zeros(3)
+    I = np.zeros((3, 3))
+    for mk, ck, Ik in parts:
+        d = ck - c
+        I += Ik + mk * (d @ d * np.eye(3) - np.outer(d, d))
+    return float(m), np.asarray(c, dtype=float), I
+
+
+def _joint(j, armature: dict[str, float]) -> Joint:
+    where = f"joint {j.name!r}"
+    if j.type not in SUPPORTED:
+        raise UnsupportedModelError(f"{where}: type {j.type!r} is not supported (revolute, continuous, prismatic, fixed)")
+    origin = np.eye(4) if j.origin is None else _check_finite(j.origin, f"{where}: origin")
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else _check_finite(j.axis, f"{where}: axis")
+    lower, upper, effort, velocity = -math.inf, math.inf, math.inf, math.inf
+    if j.type != "fixed":
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-12:
+            raise URDFError(f"{where}: axis is zero")
+        axis = axis / norm
+        if j.limit is not None:
+            effort = _number(j.limit.effort, f"{where}: limit effort") if j.limit.effort is not None else math.inf
+            velocity = _number(j.limit.velocity, f"{where}: limit velocity") if j.limit.velocity is not None else math.inf
+            if j.type != "continuous":
+                lower = _number(j.limit.lower, f"{where}: limit lower") if j.limit.lower is not None else 0.0
+                upper = _number(j.limit.upper, f"{where}: limit upper") if j.limit.upper is not None else 0.0
+        elif j.type != "continuous":
+            raise URDFError(f"{where}: a {j.type} joint needs a <limit>")
+    damping = friction = 0.0
+    if j.dynamics is not None:  # yourdfpy keeps these as strings
+        if j.dynamics.damping is not None:
+            damping = _number(j.dynamics.damping, f"{where}: dynamics damping")
+        if j.dynamics.friction is not None:
+            friction = _number(j.dynamics.friction, f"{where}: dynamics friction")
+    return Joint(
+        name=j.name, type=j.type, parent=j.parent, child=j.child,
+        origin=_frozen(origin), axis=_frozen(axis), lower=lower, upper=upper,
+        effort=effort, velocity=velocity, damping=damping, friction=friction,
+        armature=armature.get(j.name, 0.0), mimic=None if j.mimic is None else j.mimic.joint,
+    )
+
+
+def _yourdfpy_robot(root):
+    import yourdfpy
+
+    try:
+        return yourdfpy.URDF._parse_robot(xml_element=root)
+    except (ValueError, TypeError, AttributeError, KeyError, IndexError) as e:
+        raise URDFError(f"URDF {root.get('name')!r}: cannot be read: {e}") from None
+
+
+def load_model(source: str | os.PathLike | bytes) -> Model:
+    """Read a URDF file (path) or URDF text (bytes) into a :class:`Model`."""
+    root = parse_xml(source)
+    robot = _yourdfpy_robot(root)
+    armature = read_armature(root)
+    links = {}
+    for link in robot.links:
+        if link.name in links:
+            raise URDFError(f"link {link.name!r} is defined twice")
+        links[link.name] = link
+    joints = [_joint(j, armature) for j in robot.joints]
+    by_child: dict[str, Joint] = {}
+    names = set()
+    for j in joints:
+        if j.name in names:
+            raise URDFError(f"joint {j.name!r} is defined twice")
+        names.add(j.name)
+        for end in (j.parent, j.child):
+            if end not in links:
+                raise URDFError(f"joint {j.name!r} refers to a missing link {end!r}")
+        if j.child in by_child:
+            raise URDFError(f"link {j.child!r} has two parent joints ({by_child[j.child].name!r}, {j.name!r}): closed loops are not supported")
+        by_child[j.child] = j
+    roots = [name for name in links if name not in by_child]
+    if len(roots) != 1:
+        raise URDFError(f"URDF {robot.name!r} must have exactly one root link, found {len(roots)}: {roots[:5]}")
+    children: dict[str, list[Joint]] = {name: [] for name in links}
+    for j in joints:
+        children[j.parent].append(j)
+
+    moving: list[Joint] = []
+    fixed: list[Joint] = []
+    parent: list[int] = []
+    placement: list[np.ndarray] = []
+    frames: dict[str, tuple[int, np.ndarray]] = {}
+    parts: dict[int, list] = {-1: []}
+    members: dict[int, list[str]] = {-1: []}
+    # depth-first walk in document order (explicit stack: no recursion limit);
+    # each entry: (link, body of the parent link, parent link frame in that body, joint leading here)
+    todo = [(roots[0], -1, np.eye(4), None)]
+    while todo:
+        link_name, body, T, via = todo.pop()
+        if via is not None and via.type == "fixed":
+            fixed.append(via)
+            T = T @ via.origin
+        elif via is not None:
+            moving.append(via)
+            parent.append(body)
+            placement.append(T @ via.origin)
+            body, T = len(moving) - 1, np.eye(4)
+            parts[body], members[body] = [], []
+        frames[link_name] = (body, T)
+        m, c, I = _link_inertial(links[link_name])
+        R = T[:3, :3]
+        parts[body].append((m, R @ c + T[:3, 3], R @ I @ R.T))
+        members[body].append(link_name)
+        todo.extend((j.child, body, T, j) for j in reversed(children[link_name]))
+
+    bodies = []
+    for i, j in enumerate(moving):
+        m, c, I = combine_inertias(parts[i])
+        bodies.append(Body(j.child, m, _frozen(c), _frozen(I), tuple(members[i])))
+    m, c, I = combine_inertias(parts[-1])
+    return Model(
+        name=robot.name, root=roots[0], joints=tuple(moving), bodies=tuple(bodies), parent=tuple(parent),
+        placement=_frozen(np.array(placement).reshape(len(moving), 4, 4)),
+        root_body=Body(roots[0], m, _frozen(c), _frozen(I), tuple(members[-1])),
+        fixed_joints=tuple(fixed), frames={k: (b, _frozen(T)) for k, (b, T) in frames.items()},
+    )

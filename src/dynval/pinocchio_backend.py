@@ -1,0 +1,141 @@
+"""The Pinocchio adapter: the only dynval module that imports ``pinocchio``.
+
+It builds Pinocchio's model from the robot's URDF file (never from dynval's own
+model), maps joints to dynval's order by name, converts dynval's one-angle-per-joint
+coordinates to Pinocchio's (cos, sin) pair for continuous joints, and sets what
+Pinocchio's URDF parser does not read: armature (``model.armature``), gravity, and
+the joint damping / spring terms, which it adds outside RNEA/ABA.
+
+All methods take one configuration (n,) or a batch (N, n) and return the matching
+shape; the batch is a loop over Pinocchio calls (C++ per sample).
+
+Symbols: dynval's qd, qdd are Pinocchio's v, a; dynval's mass_matrix is crba (with
+armature), nonlinear_effects is h = C qd + g.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import UnsupportedModelError, URDFError
+from .inputs import batch, unbatch
+
+
+class PinocchioDynamics:
+    """Pinocchio's answers for a :class:`dynval.Robot`, in dynval's coordinates."""
+
+    def __init__(self, robot):
+        try:
+            self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
+        except (RuntimeError, ValueError) as e:
+            raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
+        self.data = self.model.createData()
+        names = robot.joint_names
+        if self.model.nv != len(names):
+            raise UnsupportedModelError(
+                f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} joints")
+        self.idx_q, self.idx_v, self.continuous = [], [], []
+        for name in names:
+            if not self.model.existJointName(name):
+                raise UnsupportedModelError(f"joint {name!r} is not in Pinocchio's model of {robot.name!r}")
+            j = self.model.joints[self.model.getJointId(name)]
+            self.idx_q.append(j.idx_q)
+            self.idx_v.append(j.idx_v)
+            self.continuous.append(j.nq == 2)
+        self.idx_q, self.idx_v = np.array(self.idx_q), np.array(self.idx_v)
+        self.continuous = np.array(self.continuous, dtype=bool)
+        self.n = len(names)
+        self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
+        self.model.armature = self._to_v(robot.model.armature)
+        self.damping = np.asarray(robot.model.damping, dtype=float)
+        self.stiffness = np.asarray(robot.stiffness, dtype=float)
+
+    # ------------------------------------------------------------ coordinates
+    def _to_v(self, x: np.ndarray) -> np.ndarray:
+        out = np.zeros(self.model.nv)
+        out[self.idx_v] = x
+        return out
+
+    def _to_q(self, q: np.ndarray) -> np.ndarray:
+        out = np.zeros(self.model.nq)
+        rev = ~self.continuous
+        out[self.idx_q[rev]] = q[rev]
+        out[self.idx_q[self.continuous]] = np.cos(q[self.continuous])
+        out[self.idx_q[self.continuous] + 1] = np.sin(q[self.continuous])
+        return out
+
+    def _from_v(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x)[self.idx_v]
+
+    def _from_vv(self, X: np.ndarray) -> np.ndarray:
+        return np.asarray(X)[np.ix_(self.idx_v, self.idx_v)]
+
+    def _map(self, fn, **arrays):
+        """Evaluate ``fn(*row)`` for each sample of the validated arrays and stack."""
+        rows, single = batch(self.n, **arrays)
+        out = np.array([fn(*r) for r in zip(*rows)])
+        return unbatch(out, single)
+
+    def passive_forces(self, q, qd):
+        """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
+        (q, qd), single = batch(self.n, q=q, qd=qd)
+        return unbatch(qd * self.damping + q * self.stiffness, single)
+
+    # ------------------------------------------------------------ dynamics
+    def mass_matrix(self, q):
+        """M(q) by CRBA, armature included, (n, n) or (N, n, n)."""
+        return self._map(lambda q: self._from_vv(pin.crba(self.model, self.data, self._to_q(q))), q=q)
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """tau = rnea(q, qd, qdd) + B qd + K q."""
+        def f(q, qd, qdd):
+            tau = pin.rnea(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(qdd))
+            return self._from_v(tau) + self.damping * qd + self.stiffness * q
+        return self._map(f, q=q, qd=qd, qdd=qdd)
+
+    def nonlinear_effects(self, q, qd):
+        """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects."""
+        return self._map(lambda q, qd: self._from_v(pin.nonLinearEffects(
+            self.model, self.data, self._to_q(q), self._to_v(qd))), q=q, qd=qd)
+
+    def gravity(self, q):
+        """g(q) by computeGeneralizedGravity."""
+        return self._map(lambda q: self._from_v(pin.computeGeneralizedGravity(
+            self.model, self.data, self._to_q(q))), q=q)
+
+    def coriolis_matrix(self, q, qd):
+        """Pinocchio's C(q, qd) (computeCoriolisMatrix), with Mdot = C + C^T."""
+        return self._map(lambda q, qd: self._from_vv(pin.computeCoriolisMatrix(
+            self.model, self.data, self._to_q(q), self._to_v(qd))), q=q, qd=qd)
+
+    def forward_dynamics(self, q, qd, tau):
+        """qdd = aba(q, qd, tau - B qd - K q)."""
+        def f(q, qd, tau):
+            u = tau - self.damping * qd - self.stiffness * q
+            return self._from_v(pin.aba(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(u)))
+        return self._map(f, q=q, qd=qd, tau=tau)
+
+    def kinetic_energy(self, q, qd):
+        """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2)."""
+        return self._map(lambda q, qd: pin.computeKineticEnergy(
+            self.model, self.data, self._to_q(q), self._to_v(qd)), q=q, qd=qd)
+
+    def potential_energy(self, q):
+        """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included)."""
+        return self._map(lambda q: pin.computePotentialEnergy(self.model, self.data, self._to_q(q)), q=q)
+
+    def mass_matrix_derivative(self, q, qd):
+        """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
+        column j is (d tau/dq at a = e_j  -  d tau/dq at a = 0) qd."""
+        def f(q, qd):
+            qp, zero = self._to_q(q), np.zeros(self.model.nv)
+            base = pin.computeRNEADerivatives(self.model, self.data, qp, zero, zero)[0].copy()
+            cols = []
+            for j in self.idx_v:
+                e = np.zeros(self.model.nv)
+                e[j] = 1.0
+                dq = pin.computeRNEADerivatives(self.model, self.data, qp, zero, e)[0]
+                cols.append((dq - base) @ self._to_v(qd))
+            return self._from_v(np.array(cols).T)  # rows to dynval order
+        return self._map(f, q=q, qd=qd)

@@ -1,0 +1,173 @@
+"""``dynval.load``: a robot from the catalogue, example-robot-data, or a URDF file.
+
+A :class:`Robot` is the record both engines are built from: the URDF path (read by
+Pinocchio), dynval's own :class:`~dynval.model.Model` of it (read through yourdfpy),
+and what URDF cannot hold (gravity, joint springs, input gains), taken from the
+catalogue. Coordinates are one per joint, in ``joint_names`` order: an angle (rad)
+for revolute and continuous joints, a displacement (m) for prismatic ones.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from . import catalogue
+from .catalogue import example_robot_data as erd
+from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
+from .model import Model, load_model
+
+STANDARD_GRAVITY = 9.81
+
+
+class Robot:
+    """A loaded robot.
+
+    Attributes
+    ----------
+    name : str
+    urdf_path : pathlib.Path
+    model : dynval.model.Model
+        dynval's independent model (yourdfpy).
+    gravity : ndarray (3,)
+        Gravitational acceleration in the world (root) frame, m/s^2.
+    stiffness : ndarray (n,)
+        Joint spring stiffness (N/m or N m/rad), rest position 0; catalogue data.
+    input_gain : ndarray (n,)
+        Input gains p (tau = p u); catalogue data, 1 where none is given.
+    poses : dict[str, ndarray (n,)]
+        Named configurations.
+    params : dict[str, float]
+        The resolved catalogue parameters (empty for URDF files).
+    """
+
+    def __init__(self, name, urdf_path, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY),
+                 stiffness=None, input_gain=None, poses=None, params=None, source=""):
+        self.name = name
+        self.urdf_path = Path(urdf_path)
+        self.model = model
+        self.gravity = np.array(gravity, dtype=float)
+        n = model.n
+        self.stiffness = np.zeros(n) if stiffness is None else np.asarray(stiffness, dtype=float)
+        self.input_gain = np.ones(n) if input_gain is None else np.asarray(input_gain, dtype=float)
+        self.poses = {} if poses is None else dict(poses)
+        self.params = {} if params is None else dict(params)
+        self.source = source
+
+    @property
+    def nq(self) -> int:
+        """Configuration size of dynval's public API (one coordinate per joint)."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Velocity size (= nq for the fixed-base trees dynval handles now)."""
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.model.joint_names
+
+    @cached_property
+    def pinocchio(self):
+        """The Pinocchio adapter (:class:`dynval.pinocchio_backend.PinocchioDynamics`)."""
+        from .pinocchio_backend import PinocchioDynamics
+
+        return PinocchioDynamics(self)
+
+    @cached_property
+    def lagrangian(self):
+        """The hand-written Euler-Lagrange engine (:class:`dynval.lagrange.LagrangianDynamics`)."""
+        from .lagrange import LagrangianDynamics
+
+        return LagrangianDynamics(self)
+
+    def joint_vector(self, values: dict, what: str = "pose") -> np.ndarray:
+        """An (n,) array from {joint name: value}; joints not named are 0."""
+        q = np.zeros(self.model.n)
+        index = {name: i for i, name in enumerate(self.joint_names)}
+        for key, v in values.items():
+            if key not in index:
+                raise ParameterError(f"{what}: robot {self.name!r} has no joint {key!r}")
+            q[index[key]] = v
+        return q
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, urdf={str(self.urdf_path)!r})"
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("DYNVAL_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache"), "dynval")
+    path = Path(base) / "urdf"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+    except OSError:
+        path = Path(tempfile.gettempdir()) / f"dynval-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "urdf"
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+
+
+def write_urdf(name: str, text: str) -> Path:
+    """Write rendered URDF text to the content-addressed cache and return its path."""
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = _cache_dir() / f"{name}-{digest}.urdf"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return path
+
+
+def _looks_like_path(name: str) -> bool:
+    return name.endswith((".urdf", ".xml")) or os.sep in name or "/" in name or os.path.exists(name)
+
+
+def load(name_or_path: str | os.PathLike, **params) -> Robot:
+    """Load a robot by catalogue name, example-robot-data name, or URDF path.
+
+    Parameters
+    ----------
+    name_or_path : str or path
+        ``"pelican"``, ``"ur5"``, or ``"path/to/robot.urdf"``.
+    **params : float
+        Catalogue parameters (SI units), e.g. ``phi=0.3, m2=2.0``.
+
+    Examples
+    --------
+    >>> robot = load("lecture_example1", phi=0.3, m2=2.0)
+    >>> robot.nq, robot.joint_names, round(robot.params["phi"], 3)
+    (1, ('q1',), 0.3)
+    """
+    name = os.fspath(name_or_path)
+    defs = catalogue.definitions()
+    if name in defs:
+        d = defs[name]
+        p = d.resolve(params)
+        path = write_urdf(name, catalogue.urdf_writer.render(d.build(p)))
+        model = load_model(path)
+        robot = Robot(name, path, model, gravity=(0.0, 0.0, -p.get("g", STANDARD_GRAVITY)), params=p, source=d.source)
+        robot.stiffness = robot.joint_vector(d.springs(p), "springs")
+        robot.input_gain = np.ones(model.n) + robot.joint_vector({k: v - 1.0 for k, v in d.input_gains(p).items()}, "input gains")
+        robot.poses = {k: robot.joint_vector(v, f"pose {k!r}") for k, v in d.poses(p).items()}
+        return robot
+    if params:
+        raise ParameterError(f"parameters ({', '.join(params)}) apply to catalogue robots only, not to {name!r}")
+    if name in erd.ZOO:
+        entry = erd.ZOO[name]
+        if not entry.fixed_base:
+            raise UnsupportedModelError(
+                f"example-robot-data robot {name!r} has a floating base, which dynval does not support yet")
+        path = erd.urdf_path(name)
+        return Robot(name, path, load_model(path), source=f"example-robot-data: {entry.path}")
+    if _looks_like_path(name):
+        path = Path(name).resolve()
+        model = load_model(path)
+        return Robot(model.name, path, model, source=str(path))
+    raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
