@@ -74,13 +74,28 @@ def cmd_show(args) -> int:
     return 0
 
 
+def _write(path, text: str) -> None:
+    try:
+        Path(path).write_text(text)
+    except OSError as e:
+        raise ParameterError(f"cannot write {path}: {e.strerror}") from None
+
+
 def cmd_urdf(args) -> int:
+    if args.all:
+        if not args.output or args.name or args.set:
+            raise ParameterError("--all renders every catalogue robot with its defaults into the directory given by -o DIR")
+        out = Path(args.output)
+        if not out.is_dir():
+            raise ParameterError(f"-o {args.output}: not a directory")
+        for name, d in catalogue.definitions().items():
+            _write(out / f"{name}.urdf", d.render())
+        return 0
+    if not args.name:
+        raise ParameterError("name a catalogue robot, or pass --all -o DIR")
     text = catalogue.get(args.name).render(_parse_sets(args.set))
     if args.output:
-        try:
-            Path(args.output).write_text(text)
-        except OSError as e:
-            raise ParameterError(f"cannot write {args.output}: {e.strerror}") from None
+        _write(args.output, text)
     else:
         sys.stdout.write(text)
     return 0
@@ -120,12 +135,9 @@ def cmd_check(args) -> int:
             print()
     ok = sum(r.passed for r in reports)
     print(f"{ok}/{len(reports)} robots passed")
-    for path, text in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
+    for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
         if path:
-            try:
-                Path(path).write_text(text(reports))
-            except OSError as e:
-                raise ParameterError(f"cannot write {path}: {e.strerror}") from None
+            _write(path, render(reports))
     return 0 if ok == len(reports) else 1
 
 
@@ -143,10 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--set", action="append", metavar="K=V", help="override a parameter (repeatable)")
     s.set_defaults(func=cmd_show)
 
-    s = sub.add_parser("urdf", help="render a catalogue robot to URDF", description="Render a catalogue robot to URDF text.")
-    s.add_argument("name")
+    s = sub.add_parser("urdf", help="render a catalogue robot to URDF",
+                       description="Render a catalogue robot to URDF text (the files under urdf/ are 'dynval urdf --all -o urdf').")
+    s.add_argument("name", nargs="?")
+    s.add_argument("--all", action="store_true", help="render every catalogue robot (defaults) into -o DIR")
     s.add_argument("--set", action="append", metavar="K=V", help="override a parameter (repeatable)")
-    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout (a directory with --all)")
     s.set_defaults(func=cmd_urdf)
 
     s = sub.add_parser("check", help="cross-check Pinocchio and the Lagrangian engine",

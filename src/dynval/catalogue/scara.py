@@ -1,7 +1,8 @@
 """A SCARA (RRPR) arm from a standard DH table (Spong's SCARA, Table 3.3).
 
 Joints 1, 2 and 4 turn about the vertical, joint 3 slides along it (downwards), so
-gravity loads only the prismatic joint: g3 = -(m3 + m4) g with z3 pointing down.
+gravity loads only the prismatic joint: z2 points down (alpha2 = pi), so extending
+the quill lowers V and g3 = dV/dq3 = -(m3 + m4) g.
 """
 
 import math

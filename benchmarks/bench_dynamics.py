@@ -1,0 +1,148 @@
+"""Timing benchmark: Pinocchio adapter versus dynval's Euler-Lagrange engine.
+
+For each robot, both engines (``robot.pinocchio``, ``robot.lagrangian``) evaluate
+mass_matrix, coriolis_matrix, gravity, inverse_dynamics and forward_dynamics on the
+same inputs (``numpy.random.default_rng(0)`` per robot; q, qd, qdd, tau uniform in
+[-1, 1]), in two modes: *batch*, one call with all N configurations (N, n), and
+*single*, a Python loop of (n,) calls over the first ``--single`` configurations.
+Each time is the best of ``--repeat`` runs (``time.perf_counter``, one untimed
+warm-up first; loading the robots is not timed) divided by the number of
+configurations. The table gives µs per configuration and lagrangian / pinocchio.
+
+Run from the repository root (``dynval`` installed, or else taken from ``src/``)::
+
+    python benchmarks/bench_dynamics.py
+    python benchmarks/bench_dynamics.py --robots ur5 panda --batch 200 --json out.json
+"""
+
+import argparse
+import importlib.metadata
+import json
+import os
+import platform
+import shlex
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+try:
+    import dynval
+except ImportError:  # not installed: use the source tree next to this script
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+    import dynval
+
+OPERATIONS = {"mass_matrix": ("q",), "coriolis_matrix": ("q", "qd"), "gravity": ("q",),  # name: arguments
+              "inverse_dynamics": ("q", "qd", "qdd"), "forward_dynamics": ("q", "qd", "tau")}
+ENGINES = ("pinocchio", "lagrangian")
+
+
+def best_time(fn, repeat):
+    """Best wall-clock time of ``fn()`` over ``repeat`` runs, after one warm-up call.
+
+    Parameters
+    ----------
+    fn : callable
+        Function of no arguments to time.
+    repeat : int
+        Number of timed runs.
+
+    Returns
+    -------
+    float
+        Smallest elapsed time, in seconds.
+    """
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def bench_robot(name, n_batch, n_single, repeat):
+    """Time every operation of both engines for one robot.
+
+    Parameters
+    ----------
+    name : str
+        Catalogue name or URDF path given to :func:`dynval.load`.
+    n_batch, n_single : int
+        Configurations in the batched call and in the single-call loop.
+    repeat : int
+        Timed runs per measurement (best kept).
+
+    Returns
+    -------
+    list of dict
+        One record per (operation, mode) with times in µs per configuration.
+    """
+    robot = dynval.load(name)
+    rng = np.random.default_rng(0)
+    inputs = {k: rng.uniform(-1.0, 1.0, (n_batch, robot.nq)) for k in ("q", "qd", "qdd", "tau")}
+    records = []
+    for op, keys in OPERATIONS.items():
+        args = [inputs[k] for k in keys]
+        for mode, count in (("batch", n_batch), ("single", min(n_single, n_batch))):
+            rec = {"robot": name, "n": robot.nq, "operation": op, "mode": mode, "count": count}
+            for e in ENGINES:
+                method = getattr(getattr(robot, e), op)
+                if mode == "batch":
+                    fn = lambda: method(*args)  # noqa: E731
+                else:
+                    fn = lambda: [method(*(a[i] for a in args)) for i in range(count)]  # noqa: E731
+                rec[e] = best_time(fn, repeat) / count * 1e6
+            rec["ratio"] = rec["lagrangian"] / rec["pinocchio"]
+            records.append(rec)
+    return records
+
+
+def print_table(records):
+    """Print ``records`` (from :func:`bench_robot`): engines side by side, batch then single."""
+    by_key = {(r["robot"], r["operation"], r["mode"]): r for r in records}
+    head = f"{'robot':<12}{'n':>3}  {'operation':<18}"
+    sub = "".join(f"{'pin':>10}{'lagr':>10}{'ratio':>8}" for _ in ("batch", "single"))
+    print(f"{'':<35}{'batch (µs/config)':^28}{'single (µs/call)':^28}")
+    print(head + sub)
+    print("-" * len(head + sub))
+    for b in (r for r in records if r["mode"] == "batch"):
+        line = f"{b['robot']:<12}{b['n']:>3}  {b['operation']:<18}"
+        for r in (b, by_key[b["robot"], b["operation"], "single"]):
+            line += f"{r['pinocchio']:>10.1f}{r['lagrangian']:>10.1f}{r['ratio']:>8.2f}"
+        print(line)
+
+
+def main(argv=None):
+    """Parse the command line, run the benchmark, print the table, optionally save JSON."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="+", default=["pelican", "puma560", "ur5", "panda"])
+    parser.add_argument("--batch", type=int, default=1000, help="configurations in the batched call")
+    parser.add_argument("--single", type=int, default=50, help="configurations in the single-call loop")
+    parser.add_argument("--repeat", type=int, default=5, help="timed runs, best kept")
+    parser.add_argument("--json", metavar="FILE", help="also write machine info and records to FILE")
+    args = parser.parse_args(argv)
+    info = {
+        "command": shlex.join(getattr(sys, "orig_argv", [sys.executable, *sys.argv])),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": importlib.metadata.version("pin"),
+        "dynval": dynval.__version__,
+        "cpu_count": os.cpu_count(),
+        **{k: getattr(args, k) for k in ("batch", "single", "repeat")},
+    }
+    print("\n".join(f"{key + ':':<12}{value}" for key, value in info.items()) + "\n")
+    start = time.perf_counter()
+    records = [rec for name in args.robots for rec in bench_robot(name, args.batch, args.single, args.repeat)]
+    print_table(records)
+    print(f"\nratio = lagrangian / pinocchio; total benchmark time {time.perf_counter() - start:.1f} s")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump({"info": info, "records": records}, f, indent=2)
+        print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,75 @@
+"""The equivalence suite: every catalogue robot x every quantity, and the zoo.
+
+One seeded ``dynval.validate`` run per robot (1000 samples + named poses), then one
+test per report row, with ids like ``pelican-M`` or ``puma560-Mdot - 2C skew[lagrangian]``.
+"""
+
+import functools
+
+import pytest
+
+import dynval
+from dynval.catalogue import example_robot_data as erd
+from dynval.validate import validate
+
+from conftest import CATALOGUE
+
+COMPARED = ["M", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
+PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 qd^T M qd",
+              "h = C qd + g", "g = dV/dq (finite diff.)"]
+ROWS = [(q, "both") for q in COMPARED] + [(p, e) for e in ("pinocchio", "lagrangian") for p in PROPERTIES]
+
+
+@functools.lru_cache(maxsize=None)
+def report_for(name, samples=1000):
+    return validate(name, samples=samples, seed=0)
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+@pytest.mark.parametrize("quantity, engine", ROWS, ids=[q if e == "both" else f"{q}[{e}]" for q, e in ROWS])
+def test_catalogue(name, quantity, engine):
+    check = report_for(name).check(quantity, engine)
+    assert check.passed, f"{name}: {check}"
+
+
+def test_report_covers_every_row():
+    assert {(c.quantity, c.engine) for c in report_for("pelican").checks} == set(ROWS)
+
+
+# Fixed-base example-robot-data models that cannot be checked, with the reason.
+# The test below fails if this list grows (or shrinks) silently.
+UNCHECKABLE = {}
+
+
+@pytest.mark.parametrize("name", [n for n, e in erd.ZOO.items() if e.fixed_base])
+def test_zoo(name):
+    if name in UNCHECKABLE:
+        pytest.skip(UNCHECKABLE[name])
+    report = report_for(name, samples=200)
+    assert report.passed, str(report)
+
+
+def test_uncheckable_list_is_exact():
+    failing = {}
+    for name, e in erd.ZOO.items():
+        if e.fixed_base:
+            try:
+                dynval.load(name).pinocchio
+            except dynval.DynvalError as exc:
+                failing[name] = str(exc)
+    assert set(failing) == set(UNCHECKABLE), failing
+
+
+def test_floating_base_models_are_refused_with_a_reason():
+    floating = [n for n, e in erd.ZOO.items() if not e.fixed_base]
+    assert floating
+    for name in floating:
+        with pytest.raises(dynval.errors.UnsupportedModelError, match="floating base"):
+            dynval.load(name)
+
+
+def test_validation_is_reproducible():
+    a, b = validate("anthropomorphic3", samples=50, seed=7), validate("anthropomorphic3", samples=50, seed=7)
+    assert a.to_dict() == b.to_dict()
+    c = validate("anthropomorphic3", samples=50, seed=8)
+    assert a.to_dict()["checks"] != c.to_dict()["checks"]
