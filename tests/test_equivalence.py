@@ -14,7 +14,7 @@ from dynval.validate import validate
 
 from conftest import CATALOGUE
 
-COMPARED = ["M", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
+COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
 PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 qd^T M qd",
               "h = C qd + g", "g = dV/dq (finite diff.)"]
 ROWS = [(q, "both") for q in COMPARED] + [(p, e) for e in ("pinocchio", "lagrangian") for p in PROPERTIES]

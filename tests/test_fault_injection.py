@@ -11,7 +11,7 @@ from dynval.robot import Robot
 from dynval.validate import validate
 
 
-def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None):
+def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None, damping=None):
     """A Lagrangian engine on a copy of ``robot.model`` with one fault at ``joint``'s body."""
     m = robot.model
     i = m.joint_names.index(joint)
@@ -26,6 +26,8 @@ def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None):
         bodies[i] = dataclasses.replace(bodies[i], inertia=I)
     if com is not None:
         bodies[i] = dataclasses.replace(bodies[i], com=bodies[i].com + np.asarray(com))
+    if damping is not None:
+        joints[i] = dataclasses.replace(joints[i], damping=damping)
     model = dataclasses.replace(m, joints=tuple(joints), bodies=tuple(bodies))
     copy = Robot(robot.name, robot.urdf_path, model, robot.gravity, robot.stiffness, robot.input_gain, robot.poses)
     return LagrangianDynamics(copy)
@@ -87,3 +89,23 @@ def test_fault_on_one_branch_names_that_branch(fault):
     assert "M" in failing(report)
     named = set(report.check("M").worst_entry.split(", "))
     assert named <= {"torso_yaw", "right_shoulder", "right_elbow"}
+
+
+def test_wrong_christoffel_partials_fail_the_lagrangian_properties(monkeypatch):
+    """dM/dq off by 50 %: C disagrees with Pinocchio, and on the Lagrangian side alone the
+    skew check and h = C qd + g fail too, because Mdot and h come by another route."""
+    import dynval.lagrange.coriolis as coriolis
+
+    original = coriolis.mass_matrix_partials
+    monkeypatch.setattr(coriolis, "mass_matrix_partials", lambda m, q: (lambda M, dM: (M, 1.5 * dM))(*original(m, q)))
+    report = validate("anthropomorphic3", samples=50)
+    bad = {(c.quantity, c.engine) for c in report.failures()}
+    assert {("C", "both"), ("Mdot - 2C skew", "lagrangian"), ("h = C qd + g", "lagrangian")} <= bad
+    assert not {c for c in bad if c[1] == "pinocchio"}
+
+
+def test_damping_read_differently_is_caught():
+    robot = dynval.load("branching_tree")
+    report = validate(robot, samples=50, lagrangian=faulty_engine(robot, "torso_yaw", damping=0.25))
+    assert {"B qd + K q", "tau", "qdd"} <= failing(report)
+    assert report.check("B qd + K q").worst_entry == "torso_yaw"

@@ -3,8 +3,11 @@
 It builds Pinocchio's model from the robot's URDF file (never from dynval's own
 model), maps joints to dynval's order by name, converts dynval's one-angle-per-joint
 coordinates to Pinocchio's (cos, sin) pair for continuous joints, and sets what
-Pinocchio's URDF parser does not read: armature (``model.armature``), gravity, and
-the joint damping / spring terms, which it adds outside RNEA/ABA.
+Pinocchio's URDF parser does not read: armature (``model.armature``), joint damping
+(added outside RNEA/ABA) and gravity. Armature and damping are read from the URDF
+file by this module's own few lines of XML (:func:`read_joint_extras`), not taken
+from dynval's model, so that the validator cross-checks those readers too. Springs
+and gravity are catalogue data (no URDF element), taken from the Robot.
 
 All methods take one configuration (n,) or a batch (N, n) and return the matching
 shape; the batch is a loop over Pinocchio calls (C++ per sample).
@@ -15,11 +18,46 @@ armature), nonlinear_effects is h = C qd + g.
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+
 import numpy as np
 import pinocchio as pin
 
 from .errors import UnsupportedModelError, URDFError
 from .inputs import batch, unbatch
+
+
+def read_joint_extras(path) -> tuple[dict, dict]:
+    """(armature, damping), each {joint name: value}, read straight from the URDF file.
+
+    Armature is Drake's convention, ``rotor_inertia * gear_ratio**2`` from a
+    ``<transmission>``'s ``<actuator>`` (``drake:gear_ratio``, else ``mechanicalReduction``);
+    damping is ``<joint><dynamics damping=...>``. The file has already passed dynval's
+    hardened parse (dynval.model) when a Robot exists.
+    """
+    drake = "{http://drake.mit.edu}"
+    root = ET.parse(path).getroot()
+    damping = {}
+    for joint in root.findall("joint"):
+        dyn = joint.find("dynamics")
+        if dyn is not None and dyn.get("damping") is not None:
+            damping[joint.get("name")] = float(dyn.get("damping"))
+    armature = {}
+    for trans in root.findall("transmission"):
+        names = [j.get("name") for j in trans.findall("joint")]
+        for act in trans.findall("actuator"):
+            rotor = act.find(drake + "rotor_inertia")
+            if rotor is None:
+                continue
+            ratio = act.find(drake + "gear_ratio")
+            if ratio is not None:
+                G = float(ratio.get("value"))
+            else:
+                red = act.find("mechanicalReduction")
+                G = 1.0 if red is None else float(red.text)
+            for name in names:
+                armature[name] = armature.get(name, 0.0) + float(rotor.get("value")) * G * G
+    return armature, damping
 
 
 class PinocchioDynamics:
@@ -47,8 +85,12 @@ class PinocchioDynamics:
         self.continuous = np.array(self.continuous, dtype=bool)
         self.n = len(names)
         self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
-        self.model.armature = self._to_v(robot.model.armature)
-        self.damping = np.asarray(robot.model.damping, dtype=float)
+        try:
+            armature, damping = read_joint_extras(robot.urdf_path)
+        except (ET.ParseError, ValueError, TypeError) as e:
+            raise URDFError(f"{robot.urdf_path}: cannot read armature or damping: {e}") from None
+        self.model.armature = self._to_v(np.array([armature.get(n, 0.0) for n in names]))
+        self.damping = np.array([damping.get(n, 0.0) for n in names])
         self.stiffness = np.asarray(robot.stiffness, dtype=float)
 
     # ------------------------------------------------------------ coordinates

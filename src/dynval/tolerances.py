@@ -6,7 +6,8 @@ A comparison of an engine's value ``a`` with the reference ``b`` on one sample p
 
 where ``atol = ATOL_FACTOR * scale`` and ``scale`` is the robot's typical size of
 that kind of quantity (the median over the samples of max|b| for the quantity's
-family: inertia, force, acceleration, energy). So the absolute floor scales with
+family: inertia, inertia rate (= inertia x the typical joint speed), force,
+acceleration, energy). So the absolute floor scales with
 the robot, and a quantity that is exactly zero (C qd of a Cartesian robot) is
 still compared against the robot's force scale, not against zero.
 """
@@ -23,7 +24,7 @@ FD_RTOL = 1e-6
 
 #: family of each quantity, used to pick the absolute floor's scale
 FAMILY = {
-    "M": "inertia", "C": "inertia", "Mdot": "inertia",
+    "M": "inertia", "C": "inertia rate", "Mdot": "inertia rate",
     "C qd": "force", "g": "force", "h": "force", "tau": "force", "B qd + K q": "force",
     "qdd": "acceleration",
     "T": "energy", "V": "energy",

@@ -1,11 +1,18 @@
 """``dynval.validate``: Pinocchio against the Euler-Lagrange engine, term by term.
 
 On seeded samples (within joint limits, plus the robot's named poses) it compares
-M, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C
+M, Mdot, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C
 matrices, and runs property checks on each engine: M symmetric positive definite,
 Mdot - 2C skew-symmetric (each engine's own Mdot), T = 1/2 qd^T M qd, h = C qd + g,
 and g = dV/dq against a central finite difference. The two engines only ever get
 the same inputs; neither sees the other's results.
+
+Each property is a real check on both engines because the quantities come by
+different routes: on the Lagrangian side C is built from dM/dq (Christoffel) while
+Mdot and h come from differentiating M along the motion (Jacobian rates) and from
+Lagrange's equation; T comes from body velocities, not from M. On Pinocchio's side
+Mdot comes from RNEA derivatives, C from computeCoriolisMatrix, h from
+nonLinearEffects.
 """
 
 from __future__ import annotations
@@ -136,17 +143,19 @@ def _entry_name(names, shape, flat: int) -> str:
 
 
 def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="") -> Check:
-    """Compare ``value`` with ``reference`` (both (N, ...)) sample by sample."""
+    """Compare ``value`` with ``reference`` (both (N,) for scalars, or (N, n) / (N, n, n))
+    sample by sample; the worst sample is the one with the largest error/bound ratio."""
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
     diff = np.abs(value - reference).reshape(N, -1)
-    err = diff.max(axis=1) if diff.shape[1] else np.zeros(N)
-    ref = np.abs(reference).reshape(N, -1).max(axis=1) if diff.shape[1] else np.zeros(N)
+    err = diff.max(axis=1)
+    ref = np.abs(reference).reshape(N, -1).max(axis=1)
     atol = atol_factor * scale
     bound = atol + rtol * ref
-    ratio = err / np.where(bound > 0, bound, np.inf)
-    worst = int(np.argmax(np.where(bound > 0, ratio, err)))
-    entry = _entry_name(names, value.shape[1:], int(np.argmax(diff[worst]))) if diff.shape[1] else ""
+    safe = np.where(bound > 0, bound, 1.0)
+    ratio = np.where(bound > 0, err / safe, np.where(err > 0, np.inf, 0.0))
+    worst = int(np.argmax(ratio))
+    entry = _entry_name(names, value.shape[1:], int(np.argmax(diff[worst])))
     floor = atol / rtol if rtol > 0 else 0.0  # = the robot's scale when atol_factor == rtol
     denom = np.maximum(ref, floor)
     rel = err / np.where(denom > 0, denom, 1.0)
@@ -170,7 +179,7 @@ def _engine_terms(engine, s: States) -> dict:
         "h": engine.nonlinear_effects(s.q, s.qd),
         "tau": engine.inverse_dynamics(s.q, s.qd, s.qdd),
         "qdd": engine.forward_dynamics(s.q, s.qd, s.tau),
-        "T": engine.kinetic_energy(s.q, s.qd)[:, None], "V": engine.potential_energy(s.q)[:, None],
+        "T": engine.kinetic_energy(s.q, s.qd), "V": engine.potential_energy(s.q),
         "B qd + K q": engine.passive_forces(s.q, s.qd),
     }
 
@@ -199,9 +208,9 @@ def _properties(name, engine, terms, s: States, names, scales, rtol, atol_factor
                      f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"))
     S = Mdot - 2 * C
     out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
-                       scales["inertia"], rtol=rtol, atol_factor=atol_factor,
+                       scales["inertia rate"], rtol=rtol, atol_factor=atol_factor,
                        note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)"))
-    out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd)[:, None],
+    out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
                        names, scales["energy"], **kw))
     out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
     out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, tol.FD_STEP), names,
@@ -249,18 +258,18 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
         raise DynvalError(f"{robot.name}: Lagrangian engine failed: {e}") from None
     scales = {
         "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P["qdd"]),
-        "energy": _scale(P["T"]) + _scale(P["V"]),
+        "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
     }
     report = Report(robot.name, names, samples, seed, list(s.labels))
     kw = dict(rtol=rtol, atol_factor=atol_factor)
-    for q in ("M", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q"):
+    for q in ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q"):
         report.checks.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw))
     props = _properties("pinocchio", pin, P, s, names, scales, rtol, atol_factor)
     props += _properties("lagrangian", lag, L, s, names, scales, rtol, atol_factor)
-    c = compare("C", "both", L["C"], P["C"], names, scales["inertia"], **kw)
+    c = compare("C", "both", L["C"], P["C"], names, scales[tol.FAMILY["C"]], **kw)
     if not c.passed:
         skew_ok = all(p.passed for p in props if p.quantity == "Mdot - 2C skew")
-        cqd_ok = report.checks[1].passed
+        cqd_ok = report.check("C qd").passed
         c = Check(c.quantity, c.engine, c.max_abs, c.max_rel, c.rtol, c.atol, skew_ok and cqd_ok,
                   c.worst_sample, c.worst_entry,
                   "C matrices differ (a different factorisation); " + (

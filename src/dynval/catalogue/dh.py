@@ -28,9 +28,11 @@ class DHRow:
     """One DH row plus link i's dynamics.
 
     Lengths in m, angles in rad; ``theta`` (revolute) or ``d`` (prismatic) is the
-    joint-variable offset. ``com`` (m) and ``inertia`` (kg m^2, about the CoM, as
-    ixx, ixy, ixz, iyy, iyz, izz) are expressed in a frame rotated by ``inertia_rpy`` from DH frame i. ``rotor_inertia``
-    (kg m^2) and ``gear_ratio`` give the armature ``rotor_inertia * gear_ratio**2``.
+    joint-variable offset. ``com`` (m) is given in DH frame i; ``inertia`` (kg m^2, about
+    the CoM, as ixx, ixy, ixz, iyy, iyz, izz) in a frame rotated by ``inertia_rpy`` from
+    DH frame i. Limits in rad or m (revolute default +-pi; a prismatic row must give
+    them). ``rotor_inertia`` (kg m^2) and ``gear_ratio`` give the armature
+    ``rotor_inertia * gear_ratio**2``.
     """
 
     a: float
@@ -42,8 +44,8 @@ class DHRow:
     com: tuple = (0.0, 0.0, 0.0)
     inertia: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     inertia_rpy: tuple = (0.0, 0.0, 0.0)
-    lower: float = -np.pi
-    upper: float = np.pi
+    lower: float | None = None
+    upper: float | None = None
     rotor_inertia: float = 0.0
     gear_ratio: float = 1.0
 
@@ -85,11 +87,17 @@ def dh_to_spec(
         else:
             pre, post = _tx_rx(r.a, r.alpha), np.eye(4)
         # the joint variable enters last: Rz(theta + q) Tz(d) or Rz(theta) Tz(d + q)
+        lower, upper = r.lower, r.upper
+        if r.joint == "revolute":
+            lower = -np.pi if lower is None else lower
+            upper = np.pi if upper is None else upper
+        elif lower is None or upper is None:
+            raise ParameterError(f"DH row {i}: a prismatic joint needs lower and upper limits (m)")
         origin = pre @ _rz_tz(r.theta, r.d)
         xyz, rpy = _xyz_rpy(origin)
         jname, lname = f"{prefix}joint{i}", f"{prefix}link{i}"
         joints.append(
-            uw.Joint(jname, r.joint, links[-1].name, lname, xyz, rpy, (0.0, 0.0, 1.0), r.lower, r.upper)
+            uw.Joint(jname, r.joint, links[-1].name, lname, xyz, rpy, (0.0, 0.0, 1.0), lower, upper)
         )
         com_xyz = (post @ np.append(r.com, 1.0))[:3]
         frame = post @ spatial.transform(R=spatial.rpy_to_matrix(r.inertia_rpy))

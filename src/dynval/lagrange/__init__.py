@@ -49,24 +49,24 @@ class LagrangianDynamics:
         return self._run(lambda q, qd: coriolis.coriolis_matrix(self.model, q, qd), q=q, qd=qd)
 
     def mass_matrix_derivative(self, q, qd):
-        """Mdot(q, qd), analytic."""
-        return self._run(lambda q, qd: coriolis.mass_matrix_derivative(self.model, q, qd), q=q, qd=qd)
+        """Mdot(q, qd) by differentiating M along the motion (Jacobian rates), analytic."""
+        return self._run(lambda q, qd: mass_matrix.mass_matrix_rate(self.model, q, qd), q=q, qd=qd)
 
     def gravity(self, q):
         """g(q) = dV/dq."""
         return self._run(lambda q: gravity.gravity(self.model, q, self.gravity_vector), q=q)
 
     def nonlinear_effects(self, q, qd):
-        """h = C qd + g."""
+        """h = Mdot qd - dT/dq + g (= C qd + g)."""
         return self._run(lambda q, qd: dynamics.bias_forces(self.model, q, qd, self.gravity_vector)[1], q=q, qd=qd)
 
     def inverse_dynamics(self, q, qd, qdd):
-        """tau = M qdd + C qd + g + B qd + K q."""
+        """tau = M qdd + h + B qd + K q, h from Lagrange's equation."""
         return self._run(lambda q, qd, qdd: dynamics.inverse_dynamics(
             self.model, q, qd, qdd, self.gravity_vector, qd * self.damping + q * self.stiffness), q=q, qd=qd, qdd=qdd)
 
     def forward_dynamics(self, q, qd, tau):
-        """qdd = M^{-1}(tau - C qd - g - B qd - K q), by Cholesky."""
+        """qdd = M^{-1}(tau - h - B qd - K q), by Cholesky."""
         return self._run(lambda q, qd, tau: dynamics.forward_dynamics(
             self.model, q, qd, tau, self.gravity_vector, qd * self.damping + q * self.stiffness), q=q, qd=qd, tau=tau)
 

@@ -2,7 +2,8 @@
 
 c_ijl = 1/2 (dM_ij/dq_l + dM_il/dq_j - dM_jl/dq_i),  C_ij = sum_l c_ijl qd_l
 (Spong et al. Eq 7.60; Kelly et al. ch. 3). This C satisfies Mdot = C + C^T, so
-Mdot - 2C is skew-symmetric. dM is analytic (:func:`mass_matrix_partials`).
+Mdot - 2C is skew-symmetric. dM is analytic (:func:`mass_matrix_partials`); the skew
+check uses Mdot from the other route, :func:`~dynval.lagrange.mass_matrix.mass_matrix_rate`.
 """
 
 from __future__ import annotations
@@ -23,7 +24,3 @@ def coriolis_matrix(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     return np.einsum("nijl,nl->nij", christoffel(dM), qd)
 
 
-def mass_matrix_derivative(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """Mdot = sum_l dM/dq_l qd_l, (N, n, n), analytic."""
-    _, dM = mass_matrix_partials(model, q)
-    return np.einsum("nijl,nl->nij", dM, qd)

@@ -1,7 +1,7 @@
-"""Inverse and forward dynamics from the Euler-Lagrange terms (step 4 of the lecture).
+"""Inverse and forward dynamics from Lagrange's equation (step 4 of the lecture).
 
-tau = M(q) qdd + C(q, qd) qd + g(q) + B qd + K q   (lecture Eq 2.3 with damping B
-and springs K as their own terms). Forward dynamics solves M qdd = tau - C qd - g - B qd - K q
+tau = M(q) qdd + Mdot qd - dT/dq + g(q) + B qd + K q   (lecture Eq 2.3 written out,
+with damping B and springs K as their own terms; equal to M qdd + C qd + g + ...). Forward dynamics solves M qdd = tau - C qd - g - B qd - K q
 by Cholesky (M symmetric positive definite).
 """
 
@@ -10,16 +10,23 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DynvalError
-from .coriolis import christoffel
 from .gravity import gravity
-from .mass_matrix import mass_matrix_partials
+from .mass_matrix import mass_matrix_partials, mass_matrix_rate
 
 
 def bias_forces(model, q, qd, gravity_vector) -> tuple[np.ndarray, np.ndarray]:
-    """(M, h): M (N, n, n) and h = C qd + g (N, n)."""
+    """(M, h) with h the velocity and gravity terms of Lagrange's equation (Eq 2.3):
+
+    d/dt dL/dqd - dL/dq = M qdd + Mdot qd - dT/dq + dV/dq, so
+    h = Mdot qd - 1/2 [qd^T (dM/dq_i) qd]_i + g.
+
+    Mdot comes from the time route (:func:`mass_matrix_rate`), dT/dq from dM/dq; the
+    Christoffel C (:mod:`.coriolis`) is not used here, so ``h = C qd + g`` is a check.
+    """
     M, dM = mass_matrix_partials(model, q)
-    C = np.einsum("nijl,nl->nij", christoffel(dM), qd)
-    return M, np.einsum("nij,nj->ni", C, qd) + gravity(model, q, gravity_vector)
+    Mdot = mass_matrix_rate(model, q, qd)
+    dT_dq = 0.5 * np.einsum("ni,nijl,nj->nl", qd, dM, qd)
+    return M, np.einsum("nij,nj->ni", Mdot, qd) - dT_dq + gravity(model, q, gravity_vector)
 
 
 def inverse_dynamics(model, q, qd, qdd, gravity_vector, passive) -> np.ndarray:

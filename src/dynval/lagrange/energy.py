@@ -16,7 +16,8 @@ def kinetic_energy(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     q, qd (N, n) -> T (N,) in J, from body velocities (not from M).
     """
     kin = forward_kinematics(model, q)
-    vc, w = body_velocities(model, kin, qd)
+    vel = body_velocities(model, kin, qd)
+    vc, w = vel.vc, vel.w
     Iw = world_inertias(model, kin)
     trans = 0.5 * np.einsum("k,nka,nka->n", model.mass, vc, vc)
     rot = 0.5 * np.einsum("nka,nkab,nkb->n", w, Iw, w)

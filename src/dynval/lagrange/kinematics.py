@@ -74,9 +74,18 @@ def com_jacobians(model, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
     return Jv, Jw
 
 
-def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """CoM linear velocities and body angular velocities, each (N, n, 3), by the
-    outward recursion ``w_i = w_p + z_i qd_i`` (revolute),
+@dataclass(frozen=True)
+class Velocities:
+    """World-frame velocities of every body, batched (N, n, 3): ``w`` angular (rad/s),
+    ``v`` of the body origin and ``vc`` of the CoM (m/s)."""
+
+    w: np.ndarray
+    v: np.ndarray
+    vc: np.ndarray
+
+
+def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> Velocities:
+    """Body velocities by the outward recursion ``w_i = w_p + z_i qd_i`` (revolute),
     ``v_i = v_p + w_p x (p_i - p_p) + z_i qd_i`` (prismatic term), ``v_ci = v_i + w_i x (c_i - p_i)``.
 
     This route does not use the Jacobians, so ``T = 1/2 qd^T M qd`` is a real check.
@@ -93,8 +102,33 @@ def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> tuple[np.ndarray,
             w[:, i], v[:, i] = wp + joint_rate, vp
         else:
             w[:, i], v[:, i] = wp + np.zeros(3), vp + joint_rate
-    vc = v + np.cross(w, kin.c - kin.p)
-    return vc, w
+    return Velocities(w, v, v + np.cross(w, kin.c - kin.p))
+
+
+def com_jacobian_rates(model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Time derivatives of the CoM Jacobians along the motion, each (N, n_bodies, n_joints, 3).
+
+    Joint j's axis is fixed in its parent body, so ``zdot_j = w_parent(j) x z_j``; then
+    ``d/dt Jv[k, j] = zdot_j x (c_k - p_j) + z_j x (v_ck - v_j)`` (revolute) or ``zdot_j``
+    (prismatic), and ``d/dt Jw[k, j] = zdot_j`` (revolute). Velocities come from
+    :func:`body_velocities`, not from dM/dq, so ``Mdot`` built from these is a second
+    route to the one through the Christoffel symbols.
+    """
+    N, n = kin.z.shape[:2]
+    w_parent = np.zeros((N, n, 3))
+    for j in range(n):
+        if model.parent[j] >= 0:
+            w_parent[:, j] = vel.w[:, model.parent[j]]
+    zdot = np.cross(w_parent, kin.z)  # (N, j, 3)
+    A = model.ancestors().T[None, :, :, None]  # [k, j]
+    rev = model.revolute[None, None, :, None]
+    lever = kin.c[:, :, None, :] - kin.p[:, None, :, :]
+    lever_rate = vel.vc[:, :, None, :] - vel.v[:, None, :, :]
+    zd = np.broadcast_to(zdot[:, None, :, :], lever.shape)
+    zj = np.broadcast_to(kin.z[:, None, :, :], lever.shape)
+    Jv_rate = np.where(rev, np.cross(zd, lever) + np.cross(zj, lever_rate), zd) * A
+    Jw_rate = np.where(rev, zd, 0.0) * A
+    return Jv_rate, Jw_rate
 
 
 def world_inertias(model, kin: Kinematics) -> np.ndarray:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import spatial
-from .kinematics import com_jacobians, forward_kinematics, world_inertias
+from .kinematics import body_velocities, com_jacobian_rates, com_jacobians, forward_kinematics, world_inertias
 
 
 def mass_matrix(model, q: np.ndarray) -> np.ndarray:
@@ -56,3 +56,24 @@ def mass_matrix_partials(model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # and the last term equals D_ijl + D_jil, D_ijl = Jw_i^T [w_l]x Iw Jw_j
     dM = A + B + D
     return M, dM + np.swapaxes(dM, 1, 2)
+
+
+def mass_matrix_rate(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """Mdot(q, qd) = dM/dt along the motion, (N, n, n), by differentiating M in time:
+
+    Mdot = sum_k m_k (Jvdot^T Jv + Jv^T Jvdot) + Jwdot^T Iw Jw + Jw^T Iw Jwdot
+           + Jw^T ([w_k]x Iw - Iw [w_k]x) Jw,
+
+    with the Jacobian rates of :func:`~dynval.lagrange.kinematics.com_jacobian_rates`.
+    A route independent of :func:`mass_matrix_partials` (no dM/dq).
+    """
+    kin = forward_kinematics(model, q)
+    vel = body_velocities(model, kin, qd)
+    Jv, Jw = com_jacobians(model, kin)
+    Jv_rate, Jw_rate = com_jacobian_rates(model, kin, vel, Jv)
+    Iw = world_inertias(model, kin)
+    A = np.einsum("k,nkia,nkja->nij", model.mass, Jv_rate, Jv)
+    A += np.einsum("nkia,nkab,nkjb->nij", Jw_rate, Iw, Jw, optimize=True)
+    S = spatial.skew(vel.w)
+    Iw_rate = S @ Iw - Iw @ S
+    return A + np.swapaxes(A, 1, 2) + np.einsum("nkia,nkab,nkjb->nij", Jw, Iw_rate, Jw, optimize=True)
