@@ -14,8 +14,9 @@ with ``parent[i]`` the index of the parent body (-1 for the fixed root).
 Armature has no URDF element. dynval reads it from a ``<transmission>`` whose
 ``<actuator>`` carries Drake's ``<drake:rotor_inertia value=.../>`` and
 ``<drake:gear_ratio value=.../>`` (falling back to ``<mechanicalReduction>`` for the
-ratio): ``armature = rotor_inertia * gear_ratio**2``. Both engines take armature
-and joint damping from this model, because Pinocchio's URDF parser reads neither.
+ratio): ``armature = rotor_inertia * gear_ratio**2``. Pinocchio's URDF parser reads
+neither armature nor damping; the Pinocchio adapter reads them from the file with its
+own reader, so the two readers are cross-checked through M and the passive forces.
 """
 
 from __future__ import annotations
