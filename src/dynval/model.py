@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UnsupportedModelError, URDFError
+from .schema import check_document
 
 MAX_URDF_BYTES = 64 * 1024 * 1024
 DRAKE_NS = "{http://drake.mit.edu}"
@@ -181,13 +182,17 @@ def parse_xml(source: str | os.PathLike | bytes):
     else:
         path = Path(source)
         where = str(path)
-        if not path.is_file():
+        if not path.exists():
             raise URDFError(f"no such URDF file: {where}")
+        if not path.is_file():
+            raise URDFError(f"{where}: not a regular file")
         if path.stat().st_size > MAX_URDF_BYTES:
             raise URDFError(f"{where}: file larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
         data = path.read_bytes()
     if len(data) > MAX_URDF_BYTES:
         raise URDFError(f"{where}: larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
+    if b"<!ENTITY" in data:  # refuse before parsing: entity expansion, external entities (XXE)
+        raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
     parser = etree.XMLParser(
         resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
         huge_tree=False, remove_comments=True, remove_pis=True,
@@ -323,7 +328,15 @@ def _yourdfpy_robot(root):
 def load_model(source: str | os.PathLike | bytes) -> Model:
     """Read a URDF file (path) or URDF text (bytes) into a :class:`Model`."""
     root = parse_xml(source)
-    robot = _yourdfpy_robot(root)
+    errors = [f for f in check_document(root) if f.severity == "error"]
+    if errors:
+        more = f" (and {len(errors) - 1} more problem(s); see 'dynval lint')" if len(errors) > 1 else ""
+        raise URDFError(f"{errors[0].element}: {errors[0].message}{more}")
+    return build_model(root, _yourdfpy_robot(root))
+
+
+def build_model(root, robot) -> Model:
+    """A :class:`Model` from the lxml root (for transmissions) and yourdfpy's parse of it."""
     armature = read_armature(root)
     links = {}
     for link in robot.links:

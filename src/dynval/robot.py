@@ -129,6 +129,20 @@ def _looks_like_path(name: str) -> bool:
     return name.endswith((".urdf", ".xml")) or os.sep in name or "/" in name or os.path.exists(name)
 
 
+def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
+    """(name, URDF path) for a catalogue name (default parameters), an example-robot-data
+    name (floating bases included) or a path, without reading the file."""
+    name = os.fspath(name_or_path)
+    defs = catalogue.definitions()
+    if name in defs:
+        return name, write_urdf(name, defs[name].render())
+    if name in erd.ZOO:
+        return name, erd.urdf_path(name)
+    if _looks_like_path(name):
+        return Path(name).name, Path(name).resolve()
+    raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
+
+
 def load(name_or_path: str | os.PathLike, **params) -> Robot:
     """Load a robot by catalogue name, example-robot-data name, or URDF path.
 

@@ -22,6 +22,10 @@ FD_STEP = 1e-5
 #: relative tolerance of the finite-difference gradient check (the "third opinion")
 FD_RTOL = 1e-6
 
+#: forward dynamics: two backward-stable solves of M qdd = b may differ by ~cond(M) eps;
+#: the qdd tolerance is widened per sample to COND_SAFETY * eps * cond(M) when that exceeds RTOL
+COND_SAFETY = 10.0
+
 #: family of each quantity, used to pick the absolute floor's scale
 FAMILY = {
     "M": "inertia", "C": "inertia rate", "Mdot": "inertia rate",
@@ -29,3 +33,27 @@ FAMILY = {
     "qdd": "acceleration",
     "T": "energy", "V": "energy",
 }
+
+# ---------------------------------------------------------------- state space and simulation
+#: solve_ivp tolerances of dynval.statespace.simulate and step_response (DOP853);
+#: state units are rad, m, rad/s, m/s (and J for the dissipated-energy state)
+SIM_RTOL = 1e-10
+SIM_ATOL = 1e-12
+#: energy drift allowed by the physics tests: max|E(t) - E(0) - W_in + W_diss| may not exceed
+#: ENERGY_DRIFT_FACTOR * rtol * (the trajectory's energy scale) for an integration at rtol
+ENERGY_DRIFT_FACTOR = 100.0
+#: the two engines' trajectories may differ by ENGINE_AGREEMENT_FACTOR * rtol * (state scale)
+#: over a non-chaotic horizon (both see the same integrator and the same tolerances)
+ENGINE_AGREEMENT_FACTOR = 100.0
+#: step h (rad or m) of the 5-point central difference of Pinocchio's g(q) in linearize:
+#: truncation ~ h^4/30 |g^(5)|, rounding ~ 1.5 eps |g| / h, so ~1e-13 relative for h = 1e-3
+LINEARIZE_FD_STEP = 1e-3
+#: relative accuracy claimed (and tested against closed forms) for that difference quotient
+LINEARIZE_FD_RTOL = 1e-10
+#: an input u0 holds x0 = (q0, 0) at rest when |p u0 - g(q0) - K q0| <= EQUILIBRIUM_RTOL * (force scale)
+EQUILIBRIUM_RTOL = 1e-9
+#: an eigenvalue of A with |Re| <= EIGENVALUE_RTOL * max|eig| counts as on the imaginary axis
+EIGENVALUE_RTOL = 1e-9
+#: settling band of step_response: |y - y_final| <= SETTLING_FRACTION * max|y - y_final|
+#: (MATLAB stepinfo's default definition, 2 %)
+SETTLING_FRACTION = 0.02

@@ -24,6 +24,7 @@ import numpy as np
 
 from . import tolerances as tol
 from .errors import DynvalError, ParameterError
+from .lint import require_checkable
 from .robot import Robot, load
 
 
@@ -142,16 +143,18 @@ def _entry_name(names, shape, flat: int) -> str:
     return ", ".join(names[i] for i in idx)
 
 
-def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="") -> Check:
+def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None) -> Check:
     """Compare ``value`` with ``reference`` (both (N,) for scalars, or (N, n) / (N, n, n))
-    sample by sample; the worst sample is the one with the largest error/bound ratio."""
+    sample by sample; the worst sample is the one with the largest error/bound ratio.
+    ``inflate`` (N,) >= 1 widens the bound per sample (forward dynamics of an
+    ill-conditioned M, see :func:`conditioning_inflation`)."""
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
     diff = np.abs(value - reference).reshape(N, -1)
     err = diff.max(axis=1)
     ref = np.abs(reference).reshape(N, -1).max(axis=1)
     atol = atol_factor * scale
-    bound = atol + rtol * ref
+    bound = (atol + rtol * ref) * (1.0 if inflate is None else inflate)
     safe = np.where(bound > 0, bound, 1.0)
     ratio = np.where(bound > 0, err / safe, np.where(err > 0, np.inf, 0.0))
     worst = int(np.argmax(ratio))
@@ -161,6 +164,18 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
     rel = err / np.where(denom > 0, denom, 1.0)
     return Check(quantity, engine, float(err.max()), float(rel.max()), rtol, atol,
                  bool(np.all(err <= bound)), worst, entry, note)
+
+
+def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
+    """Per-sample widening of the forward-dynamics tolerance, (N,) >= 1.
+
+    Solving M qdd = b loses about cond(M) eps of relative accuracy in any backward-stable
+    method, so two correct engines may differ by that much:
+    ``max(1, COND_SAFETY * eps * cond(M) / rtol)``.
+    """
+    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    cond = np.abs(eig[:, -1]) / np.maximum(np.abs(eig[:, 0]), np.finfo(float).tiny)
+    return np.maximum(1.0, tol.COND_SAFETY * np.finfo(float).eps * cond / max(rtol, np.finfo(float).tiny))
 
 
 def _scale(values) -> float:
@@ -243,6 +258,7 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
         ``report.passed`` is True when every comparison and property check passed.
     """
     robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
+    require_checkable(robot)  # refuse, with the reason, what cannot be cross-checked (dynval.lint)
     if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
         raise ParameterError(f"samples must be a positive integer, got {samples!r}")
     if not (rtol >= 0 and atol_factor >= 0):
@@ -262,8 +278,14 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     }
     report = Report(robot.name, names, samples, seed, list(s.labels))
     kw = dict(rtol=rtol, atol_factor=atol_factor)
+    inflate = conditioning_inflation(P["M"], rtol)
     for q in ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q"):
-        report.checks.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw))
+        extra = {}
+        if q == "qdd" and inflate.max() > 1.0:
+            extra = dict(inflate=inflate, note=f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)")
+        elif q == "qdd":
+            extra = dict(inflate=inflate)
+        report.checks.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw, **extra))
     props = _properties("pinocchio", pin, P, s, names, scales, rtol, atol_factor)
     props += _properties("lagrangian", lag, L, s, names, scales, rtol, atol_factor)
     c = compare("C", "both", L["C"], P["C"], names, scales[tol.FAMILY["C"]], **kw)

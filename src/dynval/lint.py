@@ -1,0 +1,222 @@
+"""``dynval lint``: is a URDF's inertial data physically consistent, and can dynval check it?
+
+Two layers: the document rules of :mod:`dynval.schema` (structure, attributes,
+joint types, limits, axes), then, when the document can be read, physics per link
+and per model:
+
+- mass < 0 (error); zero mass with a non-zero inertia (warning); a point mass (info);
+- inertia not positive semi-definite, or principal moments violating the triangle
+  inequality ``I1 + I2 >= I3`` (errors);
+- CoM far outside the link's geometry scale, or a radius of gyration implausible for
+  that scale (the 100x typo) (warnings), where the scale is the farthest child-joint
+  origin or primitive collision/visual geometry of the link;
+- a moving joint whose whole subtree is massless, or M(q) singular at sampled
+  configurations (errors: forward dynamics is undefined).
+
+``dynval check`` refuses a model with a finding whose code is in :data:`BLOCKING`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DynvalError
+from .schema import Finding, check_document
+
+#: findings that make a model impossible to cross-check; dynval check refuses them
+BLOCKING = frozenset({
+    "negative-mass", "inertia-not-psd", "massless-subtree", "singular-mass-matrix", "too-many-joints",
+    "no-moving-joints",
+})
+#: the Lagrangian engine's Coriolis step is O(n^3) per sample: beyond this, dynval check refuses
+MAX_CHECK_JOINTS = 64
+#: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes the inertia indefinite
+PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
+#: principal-moment tolerance of the triangle inequality, relative to the largest moment
+TRIANGLE_RTOL = 1e-6
+#: smallest eigenvalue of M, relative to the largest, below which M counts as singular
+#: (about 50 machine epsilons: forward dynamics is then numerically meaningless)
+SINGULAR_RTOL = 1e-14
+SEVERITIES = ("error", "warning", "info")
+
+
+@dataclass
+class LintReport:
+    """Findings for one URDF; ``passed`` is False when any finding is an error."""
+
+    target: str
+    urdf_path: str
+    findings: list = field(default_factory=list)
+    readable: bool = True  # False when a document rule failed (then the physics was not linted)
+
+    @property
+    def errors(self) -> list[Finding]:
+        return [f for f in self.findings if f.severity == "error"]
+
+    @property
+    def passed(self) -> bool:
+        return not self.errors
+
+    @property
+    def blocking(self) -> list[Finding]:
+        """Findings that keep ``dynval check`` from running: any document error, or a code in BLOCKING."""
+        if not self.readable:
+            return self.errors
+        return [f for f in self.findings if f.code in BLOCKING]
+
+    def to_dict(self) -> dict:
+        return {"target": self.target, "urdf_path": self.urdf_path, "passed": self.passed,
+                "findings": [asdict(f) | {"value": _jsonable(f.value)} for f in self.findings]}
+
+    def to_text(self) -> str:
+        if not self.findings:
+            return f"{self.target}: clean"
+        width = max(len(f.element) for f in self.findings)
+        lines = [f"{f.severity:<7} {f.element:<{width}}  {f.code:<24} {f.message}" for f in self.findings]
+        counts = ", ".join(f"{sum(f.severity == s for f in self.findings)} {s}(s)" for s in SEVERITIES)
+        return "\n".join(lines + [f"{self.target}: {counts}"])
+
+
+def _jsonable(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_jsonable(x) for x in v]
+    return v
+
+
+def _link_scale(link, child_offsets) -> float:
+    """Farthest child-joint origin or primitive geometry extent of a yourdfpy link, in m."""
+    scale = max(child_offsets, default=0.0)
+    for item in list(link.collisions) + list(link.visuals):
+        g = item.geometry
+        if g is None:
+            continue
+        if g.box is not None and g.box.size is not None:
+            scale = max(scale, float(np.linalg.norm(g.box.size)) / 2)
+        if g.cylinder is not None:
+            scale = max(scale, math.hypot(g.cylinder.radius or 0.0, (g.cylinder.length or 0.0) / 2))
+        if g.sphere is not None:
+            scale = max(scale, g.sphere.radius or 0.0)
+    return scale
+
+
+def _link_findings(robot) -> list[Finding]:
+    out = []
+    offsets: dict[str, list[float]] = {}
+    for j in robot.joints:
+        if j.origin is not None:
+            offsets.setdefault(j.parent, []).append(float(np.linalg.norm(j.origin[:3, 3])))
+    for link in robot.links:
+        ine = link.inertial
+        if ine is None:
+            continue
+        el = f"link {link.name!r}"
+        m = float(ine.mass or 0.0)
+        I = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
+        lam = np.linalg.eigvalsh(0.5 * (I + I.T))
+        big = float(np.max(np.abs(lam)))
+        if m < 0:
+            out.append(Finding("error", "negative-mass", el, f"mass {m:g} kg < 0", m))
+        if lam[0] < -(PSD_RTOL * big + PSD_ATOL):
+            out.append(Finding("error", "inertia-not-psd", el,
+                               f"inertia has a negative principal moment {lam[0]:.4g} kg m^2", lam[0]))
+        elif big > 0 and lam[0] + lam[1] < lam[2] * (1 - TRIANGLE_RTOL):
+            out.append(Finding("error", "triangle-inequality", el,
+                               f"principal moments {lam[0]:.4g} + {lam[1]:.4g} < {lam[2]:.4g} kg m^2", tuple(lam)))
+        if m == 0 and big > 0:
+            out.append(Finding("warning", "massless-with-inertia", el, f"mass 0 kg but inertia up to {big:.4g} kg m^2", big))
+        elif m > 0 and big == 0:
+            out.append(Finding("info", "point-mass", el, f"point mass {m:g} kg (zero inertia)", m))
+        scale = _link_scale(link, offsets.get(link.name, []))
+        com = 0.0 if ine.origin is None else float(np.linalg.norm(ine.origin[:3, 3]))
+        if scale >= 0.01 and com > max(10 * scale, 0.05):
+            out.append(Finding("warning", "com-far", el, f"CoM {com:.4g} m from the link origin, link scale {scale:.4g} m", com))
+        if m >= 0.05 and big > 0:
+            rg = math.sqrt(max(lam[2], 0.0) / m)
+            if (scale >= 0.01 and rg > 5 * scale) or rg > 2.0:
+                out.append(Finding("warning", "implausible-inertia", el,
+                                   f"radius of gyration {rg:.4g} m for mass {m:g} kg and link scale {scale:.4g} m "
+                                   f"(an inertia {rg * rg / max(scale, 0.01) ** 2:.3g}x m L^2: a typo?)", rg))
+    return out
+
+
+def _model_findings(model, rng) -> list[Finding]:
+    from .lagrange.mass_matrix import mass_matrix
+
+    out = []
+    if model.n == 0:
+        return [Finding("error", "no-moving-joints", f"robot {model.name!r}", "has no moving joints: nothing to check")]
+    if model.n > MAX_CHECK_JOINTS:
+        out.append(Finding("error", "too-many-joints", f"robot {model.name!r}",
+                           f"{model.n} moving joints, more than dynval check handles ({MAX_CHECK_JOINTS})", model.n))
+        return out
+    for i, joint in enumerate(model.joints):
+        sub = model.subtree(i)
+        if model.mass[sub].sum() == 0 and np.abs(model.inertia[sub]).sum() == 0 and model.armature[i] == 0:
+            out.append(Finding("error", "massless-subtree", f"joint {joint.name!r}",
+                               "everything it moves is massless: M is singular, forward dynamics undefined"))
+    if out:
+        return out
+    lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in model.joints])
+    hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in model.joints])
+    q = np.vstack([np.zeros(model.n), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, model.n))])
+    eig = np.linalg.eigvalsh(mass_matrix(model, q))
+    worst = int(np.argmin(eig[:, 0] / np.maximum(eig[:, -1], np.finfo(float).tiny)))
+    if eig[worst, 0] <= SINGULAR_RTOL * eig[worst, -1]:
+        weak = model.joint_names[int(np.argmin(np.diag(mass_matrix(model, q[worst:worst + 1])[0])))]
+        out.append(Finding("error", "singular-mass-matrix", f"joint {weak!r}",
+                           f"M(q) is singular at q = {np.round(q[worst], 3).tolist()} (smallest eigenvalue "
+                           f"{eig[worst, 0]:.3g}, largest {eig[worst, -1]:.3g})", float(eig[worst, 0])))
+    return out
+
+
+def lint(target: str | os.PathLike, seed: int = 0) -> LintReport:
+    """Lint a catalogue robot, an example-robot-data model or a URDF file.
+
+    Raises :class:`~dynval.errors.URDFError` only when the file cannot be read at all
+    (missing, not XML, entity declarations, too large); everything else is a finding.
+    """
+    from .model import _yourdfpy_robot, build_model, parse_xml
+    from .robot import resolve_urdf
+
+    name, path = resolve_urdf(target)
+    root = parse_xml(path)
+    report = LintReport(name, str(path), check_document(root))
+    if report.errors:
+        report.readable = False
+        return report
+    robot = _yourdfpy_robot(root)
+    report.findings += _link_findings(robot)
+    try:
+        model = build_model(root, robot)
+    except DynvalError as e:  # a document rule the schema does not know yet
+        report.findings.append(Finding("error", "unreadable", f"robot {name!r}", str(e)))
+        report.readable = False
+        return report
+    report.findings += _model_findings(model, np.random.default_rng(seed))
+    return report
+
+
+def require_checkable(robot) -> LintReport:
+    """Lint ``robot``'s URDF; raise :class:`~dynval.errors.UnsupportedModelError` naming the first
+    blocking finding when the model cannot be cross-checked. Returns the report otherwise."""
+    from .errors import UnsupportedModelError
+
+    report = lint(robot.urdf_path)
+    report.target = robot.name
+    if report.blocking:
+        first, more = report.blocking[0], len(report.blocking) - 1
+        extra = f" (+{more} more; see 'dynval lint')" if more else ""
+        raise UnsupportedModelError(f"{robot.name} cannot be checked: {first.element}: {first.message}{extra}")
+    return report
+
+
+def to_json(reports) -> str:
+    return json.dumps([r.to_dict() for r in reports], indent=2)

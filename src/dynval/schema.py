@@ -1,0 +1,237 @@
+"""What a URDF document must look like before dynval reads it: the XML-level rules.
+
+Pinocchio's parser (urdfdom) and yourdfpy disagree on malformed input: urdfdom drops
+an ``<inertial>`` with a missing ``ixx`` (printing to stderr) while yourdfpy fills in
+1.0; yourdfpy's loader recovers from broken XML. So dynval checks the document itself
+first and refuses anything the two could read differently. Each problem is a
+:class:`Finding` naming the element and the offending value; :func:`check_document`
+returns them all (``dynval lint`` shows them), and :func:`dynval.model.load_model`
+refuses a document with any error.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+MAX_ELEMENTS = 100_000
+DRAKE_NS = "{http://drake.mit.edu}"
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One problem: ``severity`` is "error", "warning" or "info"; ``element`` names the
+    URDF element (e.g. "link 'arm'"); ``code`` is a stable identifier; ``value`` the
+    offending number or text, when there is one."""
+
+    severity: str
+    code: str
+    element: str
+    message: str
+    value: object = None
+
+    def __str__(self) -> str:
+        return f"{self.severity}: {self.element}: {self.message}"
+
+
+class _Collector:
+    def __init__(self):
+        self.findings: list[Finding] = []
+
+    def add(self, severity, code, element, message, value=None):
+        self.findings.append(Finding(severity, code, element, message, value))
+
+    def numbers(self, el, attr, element, count=1, required=True, default=None):
+        """Parse ``attr`` of ``el`` as ``count`` finite floats; record a finding and return None if bad."""
+        text = el.get(attr)
+        tag = f"<{el.tag} {attr}>"
+        if text is None:
+            if required:
+                self.add("error", "missing-attribute", element, f"{tag} is missing")
+            return default
+        parts = text.split()
+        if len(parts) != count:
+            self.add("error", "wrong-count", element, f"{tag}={text!r} needs {count} number(s), found {len(parts)}", text)
+            return None
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            self.add("error", "not-a-number", element, f"{tag}={text!r} is not a number", text)
+            return None
+        if not all(math.isfinite(v) for v in values):
+            self.add("error", "not-finite", element, f"{tag}={text!r} is not finite", text)
+            return None
+        return values if count > 1 else values[0]
+
+
+def _origin(c: _Collector, parent, element):
+    o = parent.find("origin")
+    if o is not None:
+        c.numbers(o, "xyz", element, 3, required=False)
+        c.numbers(o, "rpy", element, 3, required=False)
+
+
+def _check_link(c: _Collector, link, element):
+    inertial = link.find("inertial")
+    if inertial is None:
+        return
+    _origin(c, inertial, element)
+    mass = inertial.find("mass")
+    if mass is None:
+        c.add("error", "missing-element", element, "<inertial> has no <mass>")
+    else:
+        c.numbers(mass, "value", element)
+    inertia = inertial.find("inertia")
+    if inertia is None:
+        c.add("error", "missing-element", element, "<inertial> has no <inertia>")
+    else:
+        for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            c.numbers(inertia, attr, element)
+
+
+def _check_joint(c: _Collector, joint, element, jtype):
+    _origin(c, joint, element)
+    axis = joint.find("axis")
+    if axis is not None and jtype not in ("fixed", "floating"):
+        # required: urdfdom reads <axis/> without xyz as a zero axis, yourdfpy as (1, 0, 0)
+        xyz = c.numbers(axis, "xyz", element, 3, required=True)
+        if xyz is not None:
+            norm = float(np.linalg.norm(xyz))
+            if norm < 1e-12:
+                c.add("error", "zero-axis", element, f"<axis xyz={axis.get('xyz')!r}> is zero", xyz)
+            elif abs(norm - 1.0) > 1e-6:
+                c.add("warning", "non-unit-axis", element,
+                      f"<axis xyz={axis.get('xyz')!r}> has norm {norm:.6g}; dynval and Pinocchio normalise it", norm)
+    limit = joint.find("limit")
+    if limit is None:
+        if jtype in ("revolute", "prismatic"):
+            c.add("error", "missing-limit", element, f"a {jtype} joint needs a <limit>")
+    else:
+        lower = c.numbers(limit, "lower", element, required=False, default=0.0)
+        upper = c.numbers(limit, "upper", element, required=False, default=0.0)
+        effort = c.numbers(limit, "effort", element, required=jtype in ("revolute", "prismatic", "continuous"))
+        velocity = c.numbers(limit, "velocity", element, required=jtype in ("revolute", "prismatic", "continuous"))
+        if jtype in ("revolute", "prismatic") and lower is not None and upper is not None and lower > upper:
+            c.add("error", "reversed-limits", element, f"lower limit {lower:g} > upper limit {upper:g}", (lower, upper))
+        for name, v in (("effort", effort), ("velocity", velocity)):
+            if v is not None and v < 0:
+                c.add("error", "negative-limit", element, f"<limit {name}> = {v:g} < 0", v)
+    dyn = joint.find("dynamics")
+    if dyn is not None:
+        for attr in ("damping", "friction"):
+            v = c.numbers(dyn, attr, element, required=False)
+            if v is not None and v < 0:
+                c.add("error", f"negative-{attr}", element, f"<dynamics {attr}> = {v:g} < 0 would add energy", v)
+    mimic = joint.find("mimic")
+    if mimic is not None:
+        c.numbers(mimic, "multiplier", element, required=False)
+        c.numbers(mimic, "offset", element, required=False)
+        c.add("warning", "mimic", element,
+              f"mimics joint {mimic.get('joint')!r}; dynval and Pinocchio treat it as an independent joint")
+
+
+def _check_transmissions(c: _Collector, root, joint_names):
+    for t in root.iter("transmission"):
+        element = f"transmission {t.get('name')!r}"
+        for j in t.findall("joint"):
+            if j.get("name") not in joint_names:
+                c.add("warning", "missing-joint", element, f"refers to a missing joint {j.get('name')!r}; ignored")
+        for act in t.findall("actuator"):
+            for tag in ("rotor_inertia", "gear_ratio"):
+                el = act.find(DRAKE_NS + tag)
+                if el is not None:
+                    v = c.numbers(el, "value", element)
+                    if tag == "rotor_inertia" and v is not None and v < 0:
+                        c.add("error", "negative-rotor-inertia", element, f"drake:rotor_inertia = {v:g} < 0", v)
+            red = act.find("mechanicalReduction")
+            if red is not None and act.find(DRAKE_NS + "gear_ratio") is None and act.find(DRAKE_NS + "rotor_inertia") is not None:
+                try:
+                    if not math.isfinite(float(red.text)):
+                        raise ValueError
+                except (TypeError, ValueError):
+                    c.add("error", "not-a-number", element, f"<mechanicalReduction>{red.text!r} is not a finite number", red.text)
+
+
+def check_document(root) -> list[Finding]:
+    """All XML-level findings for a parsed ``<robot>`` element (see module docstring)."""
+    c = _Collector()
+    count = sum(1 for _ in root.iter())
+    if count > MAX_ELEMENTS:
+        c.add("error", "too-large", f"robot {root.get('name')!r}", f"{count} XML elements, more than {MAX_ELEMENTS}", count)
+        return c.findings
+    links = {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        if not name:
+            c.add("error", "missing-attribute", "<link>", "a <link> has no name")
+            continue
+        element = f"link {name!r}"
+        if name in links:
+            c.add("error", "duplicate-link", element, "is defined twice")
+        links[name] = link
+        _check_link(c, link, element)
+    if not links:
+        c.add("error", "no-links", f"robot {root.get('name')!r}", "has no <link>")
+    joints, parent_of = {}, {}
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        if not name:
+            c.add("error", "missing-attribute", "<joint>", "a <joint> has no name")
+            continue
+        element = f"joint {name!r}"
+        if name in joints:
+            c.add("error", "duplicate-joint", element, "is defined twice")
+        joints[name] = joint
+        jtype = joint.get("type")
+        if jtype not in URDF_JOINT_TYPES:
+            c.add("error", "unknown-joint-type", element, f"type {jtype!r} is not a URDF joint type", jtype)
+            continue
+        if jtype not in SUPPORTED_JOINT_TYPES:
+            c.add("error", "unsupported-joint-type", element,
+                  f"type {jtype!r} is not supported (revolute, continuous, prismatic, fixed)", jtype)
+        ends = {}
+        for end in ("parent", "child"):
+            el = joint.find(end)
+            ends[end] = None if el is None else el.get("link")
+            if ends[end] is None:
+                c.add("error", f"missing-{end}", element, f"has no <{end} link=...>")
+            elif ends[end] not in links:
+                c.add("error", "missing-link", element, f"refers to a missing {end} link {ends[end]!r}", ends[end])
+        if ends["parent"] is not None and ends["parent"] == ends["child"]:
+            c.add("error", "self-loop", element, f"connects link {ends['parent']!r} to itself")
+        elif ends["child"] is not None:
+            if ends["child"] in parent_of:
+                c.add("error", "multiple-parents", f"link {ends['child']!r}",
+                      f"has two parent joints ({parent_of[ends['child']]!r}, {name!r}): closed loops are not supported")
+            else:
+                parent_of[ends["child"]] = name
+        _check_joint(c, joint, element, jtype)
+    roots = [n for n in links if n not in parent_of]
+    if links and len(roots) != 1:
+        c.add("error", "root-count", f"robot {root.get('name')!r}",
+              f"must have exactly one root link, found {len(roots)}: {roots[:5]}", len(roots))
+    elif links:  # everything reachable from the root? (a cycle leaves links unreachable)
+        children = {}
+        for jname, joint in joints.items():
+            p, ch = joint.find("parent"), joint.find("child")
+            if p is not None and ch is not None:
+                children.setdefault(p.get("link"), []).append(ch.get("link"))
+        seen, todo = set(), [roots[0]]
+        while todo:
+            n = todo.pop()
+            if n not in seen:
+                seen.add(n)
+                todo.extend(children.get(n, []))
+        lost = [n for n in links if n not in seen]
+        if lost:
+            c.add("error", "cycle", f"link {lost[0]!r}", f"is not reachable from the root {roots[0]!r} (a kinematic loop)")
+    for joint in joints.values():
+        mimic = joint.find("mimic")
+        if mimic is not None and mimic.get("joint") not in joints:
+            c.add("error", "missing-joint", f"joint {joint.get('name')!r}", f"mimics a missing joint {mimic.get('joint')!r}")
+    _check_transmissions(c, root, set(joints))
+    return c.findings

@@ -1,0 +1,148 @@
+"""The classes of bad input dynval is tried on, and what each gets (also README's table).
+
+Each case builds its input in a temporary directory and states the expected outcome:
+- ``refused``: loading raises a DynvalError whose one-line message contains ``expect``
+  (the CLI exits 2);
+- ``lint:CODE``: the file loads, ``dynval lint`` reports finding CODE;
+- ``blocked:CODE``: as lint, and ``dynval check`` / ``validate`` refuse it (exit 2);
+- ``accepted``: loads and validates.
+"""
+
+import os
+from dataclasses import dataclass
+from typing import Callable
+
+GOOD_LINK = ('<link name="{name}"><inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="{mass}"/>'
+             '<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial></link>')
+
+
+def urdf(links=None, joints=None, extra="", name='name="t"', head=""):
+    """A small valid 2-joint arm, with pieces replaceable."""
+    if links is None:
+        links = ['<link name="base"/>', GOOD_LINK.format(name="l1", mass=1, ixx=0.01, iyy=0.01, izz=0.01),
+                 GOOD_LINK.format(name="l2", mass=0.5, ixx=0.005, iyy=0.005, izz=0.005)]
+    if joints is None:
+        joints = [joint("j1", "revolute", "base", "l1"), joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0")]
+    return f'<?xml version="1.0"?>{head}<robot {name}>' + "".join(links) + "".join(joints) + extra + "</robot>"
+
+
+def joint(name, jtype, parent, child, xyz="0 0 0", axis="0 0 1", limit='<limit lower="-1" upper="1" effort="10" velocity="2"/>', extra=""):
+    return (f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/>{limit}{extra}</joint>')
+
+
+def link(name="l2", mass=0.5, ixx=0.005, iyy=0.005, izz=0.005):
+    return GOOD_LINK.format(name=name, mass=mass, ixx=ixx, iyy=iyy, izz=izz)
+
+
+def base_links(l2):
+    return ['<link name="base"/>', link("l1", 1, 0.01, 0.01, 0.01), l2]
+
+
+def base_joints(j2):
+    return [joint("j1", "revolute", "base", "l1"), j2]
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    what: str
+    expect: str  # "refused", "lint:CODE", "blocked:CODE", "accepted"
+    message: str  # substring of the error message, or "" for lint/accepted
+    make: Callable  # tmp_path -> str (URDF text) or a Path / name
+
+
+def write(text):
+    return lambda tmp: text
+
+
+def _fifo(tmp):
+    path = tmp / "fifo"
+    if not path.exists():
+        os.mkfifo(path)
+    return path
+
+
+CASES = [
+    Case("missing-file", "a path that does not exist", "refused", "no such URDF file", lambda tmp: tmp / "missing.urdf"),
+    Case("directory", "a directory instead of a file", "refused", "not a regular file", lambda tmp: tmp),
+    Case("empty-file", "an empty file", "refused", "malformed XML", write("")),
+    Case("malformed-xml", "an unclosed tag", "refused", "malformed XML", write("<robot name='t'><link name='a'>")),
+    Case("truncated", "a valid file cut in half", "refused", "malformed XML", lambda tmp: urdf()[: len(urdf()) // 2]),
+    Case("wrong-root", "root element is not <robot>", "refused", "expected <robot>", write("<robt name='t'/>")),
+    Case("robot-without-name", "<robot> without a name", "refused", "no name attribute", lambda tmp: urdf(name="")),
+    Case("billion-laughs", "nested entity expansion", "refused", "entity declarations are refused",
+         write('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">'
+               '<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">]><robot name="&c;"><link name="a"/></robot>')),
+    Case("xxe-local-file", "an external entity reading /etc/passwd", "refused", "entity declarations are refused",
+         write('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]><robot name="&x;"><link name="a"/></robot>')),
+    Case("xxe-fifo", "an external entity on a FIFO (reading it would hang)", "refused", "entity declarations are refused",
+         lambda tmp: f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file://{_fifo(tmp)}">]><robot name="&x;"><link name="a"/></robot>'),
+    Case("external-dtd", "an external DTD on a FIFO (never loaded)", "accepted", "",
+         lambda tmp: urdf(head=f'<!DOCTYPE robot SYSTEM "file://{_fifo(tmp)}">')),
+    Case("no-moving-joints", "a robot with one link and no joints", "blocked:no-moving-joints", "",
+         write('<robot name="t"><link name="a"/></robot>')),
+    Case("deep-nesting", "10 000 nested elements", "refused", "malformed XML",
+         write('<robot name="t"><link name="a"/>' + "<x>" * 10000 + "</x>" * 10000 + "</robot>")),
+    Case("no-links", "a robot without links", "refused", "has no <link>", write('<robot name="t"/>')),
+    Case("link-without-name", "a <link> without a name", "refused", "has no name", lambda tmp: urdf(links=base_links("<link/>"))),
+    Case("duplicate-link", "two links with one name", "refused", "defined twice",
+         lambda tmp: urdf(links=base_links(link()) + [link("l2")])),
+    Case("duplicate-joint", "two joints with one name", "refused", "defined twice",
+         lambda tmp: urdf(links=base_links(link()) + [link("l3")], joints=base_joints(joint("j2", "revolute", "l1", "l2")) + [joint("j2", "revolute", "l2", "l3")])),
+    Case("unknown-joint-type", "type='banana'", "refused", "not a URDF joint type", lambda tmp: urdf(joints=base_joints(joint("j2", "banana", "l1", "l2")))),
+    Case("floating-joint", "a floating joint", "refused", "not supported", lambda tmp: urdf(joints=base_joints(joint("j2", "floating", "l1", "l2", limit="")))),
+    Case("planar-joint", "a planar joint (Pinocchio: nq = 4)", "refused", "not supported", lambda tmp: urdf(joints=base_joints(joint("j2", "planar", "l1", "l2", limit="")))),
+    Case("missing-link-reference", "a joint naming a link that does not exist", "refused", "missing child link 'nope'",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "nope")))),
+    Case("missing-parent-element", "a joint without <parent>", "refused", "has no <parent",
+         lambda tmp: urdf(joints=base_joints('<joint name="j2" type="fixed"><child link="l2"/></joint>'))),
+    Case("self-loop", "a joint whose parent is its child", "refused", "to itself", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l2", "l2")))),
+    Case("closed-loop", "a link with two parent joints", "refused", "two parent joints",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2")) + [joint("j3", "revolute", "base", "l2")])),
+    Case("two-roots", "a link attached to nothing", "refused", "exactly one root link",
+         lambda tmp: urdf(links=base_links(link()) + [link("orphan")])),
+    Case("cycle", "links joined in a ring", "refused", "exactly one root link",
+         lambda tmp: urdf(links=[link("a"), link("b")], joints=[joint("j1", "revolute", "a", "b"), joint("j2", "revolute", "b", "a")])),
+    Case("mass-not-a-number", 'mass value="abc"', "refused", "<mass value>='abc' is not a number", lambda tmp: urdf(links=base_links(link(mass="abc")))),
+    Case("mass-nan", 'mass value="nan"', "refused", "is not finite", lambda tmp: urdf(links=base_links(link(mass="nan")))),
+    Case("inertia-inf", 'ixx="inf"', "refused", "<inertia ixx>='inf' is not finite", lambda tmp: urdf(links=base_links(link(ixx="inf")))),
+    Case("inertia-missing-attribute", "<inertia> without izz (yourdfpy would use 1, urdfdom drops the inertial)", "refused", "<inertia izz> is missing",
+         lambda tmp: urdf(links=base_links(link().replace(' izz="0.005"', "")))),
+    Case("inertial-without-mass", "<inertial> without <mass>", "refused", "has no <mass>",
+         lambda tmp: urdf(links=base_links(link().replace('<mass value="0.5"/>', "")))),
+    Case("origin-wrong-count", 'origin xyz="0 0"', "refused", "needs 3 number(s)", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", xyz="0 0")))),
+    Case("axis-not-a-number", 'axis xyz="0 0 z"', "refused", "is not a number", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 z")))),
+    Case("zero-axis", 'axis xyz="0 0 0"', "refused", "is zero", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 0")))),
+    Case("reversed-limits", "lower > upper", "refused", "lower limit 1 > upper limit -1",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit='<limit lower="1" upper="-1" effort="1" velocity="1"/>')))),
+    Case("revolute-without-limit", "a revolute joint without <limit>", "refused", "needs a <limit>",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit="")))),
+    Case("limit-without-effort", "<limit> without effort (urdfdom refuses)", "refused", "<limit effort> is missing",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit='<limit lower="-1" upper="1" velocity="1"/>')))),
+    Case("negative-damping", '<dynamics damping="-1">', "refused", "would add energy",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<dynamics damping="-1"/>')))),
+    Case("mimic-missing-joint", "a mimic of a joint that does not exist", "refused", "mimics a missing joint",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<mimic joint="nope"/>')))),
+    Case("rotor-inertia-nan", "a transmission with drake:rotor_inertia='nan'", "refused", "is not finite",
+         lambda tmp: urdf(extra='<transmission name="t1"><joint name="j1"/><actuator name="m"><drake:rotor_inertia value="nan"/></actuator></transmission>',
+                          name='name="t" xmlns:drake="http://drake.mit.edu"')),
+    Case("negative-mass", "mass -1 kg (Pinocchio gives M = -4e60)", "blocked:negative-mass", "", lambda tmp: urdf(links=base_links(link(mass=-1)))),
+    Case("indefinite-inertia", "an inertia with a negative principal moment", "blocked:inertia-not-psd", "", lambda tmp: urdf(links=base_links(link(izz=-0.005)))),
+    Case("massless-subtree", "a joint moving nothing with mass (M singular)", "blocked:massless-subtree", "",
+         lambda tmp: urdf(links=base_links('<link name="l2"/>'))),
+    Case("triangle-inequality", "principal moments 0.001 + 0.001 < 0.005", "lint:triangle-inequality", "", lambda tmp: urdf(links=base_links(link(ixx=0.001, iyy=0.001)))),
+    Case("inertia-typo-100x", "an inertia 100x too large for the mass and size", "lint:implausible-inertia", "",
+         lambda tmp: urdf(links=base_links(link(mass=0.5, ixx=0.5, iyy=0.5, izz=0.5).replace(
+             "</link>", '<collision><geometry><box size="0.2 0.05 0.05"/></geometry></collision></link>')))),
+    Case("com-far-outside", "a CoM 5 m from a 0.2 m link", "lint:com-far", "",
+         lambda tmp: urdf(links=['<link name="base"/>', link("l1").replace('xyz="0.1 0 0"', 'xyz="5 0 0"'), link()])),
+    Case("massless-link-with-inertia", "mass 0 with a non-zero inertia", "lint:massless-with-inertia", "", lambda tmp: urdf(links=base_links(link(mass=0)))),
+    Case("point-mass", "zero inertia tensor (fine for CRBA)", "lint:point-mass", "", lambda tmp: urdf(links=base_links(link(ixx=0, iyy=0, izz=0)))),
+    Case("non-unit-axis", 'axis xyz="0 0 2" (normalised, as Pinocchio does)', "lint:non-unit-axis", "",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 2")))),
+    Case("mimic-joint", "a mimic joint (treated as independent, as Pinocchio does)", "lint:mimic", "",
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<mimic joint="j1"/>')))),
+    Case("mesh-on-fifo", "a mesh file that is a FIFO (meshes are never opened)", "accepted", "",
+         lambda tmp: urdf(links=base_links(link().replace("</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),
+]
