@@ -16,11 +16,14 @@ still compared against the robot's force scale, not against zero.
 RTOL = 1e-9
 #: absolute floor as a fraction of the robot's scale for the quantity family
 ATOL_FACTOR = 1e-9
-#: central finite-difference step for g = dV/dq, in rad (revolute) or m (prismatic);
+#: central finite-difference step for g = dV/dq, in rad (revolute), or as a fraction of the
+#: robot's size (sum of joint offsets, at least 1 mm) for prismatic joints;
 #: truncation error ~ STEP^2 |V'''|, rounding ~ eps |V| / STEP
 FD_STEP = 1e-5
 #: relative tolerance of the finite-difference gradient check (the "third opinion")
 FD_RTOL = 1e-6
+#: the difference quotient's rounding error, FD_ROUNDING * eps * |V| / step, is added to its bound
+FD_ROUNDING = 10.0
 
 #: forward dynamics: two backward-stable solves of M qdd = b may differ by ~cond(M) eps;
 #: the qdd tolerance is widened per sample to COND_SAFETY * eps * cond(M) when that exceeds RTOL
@@ -57,3 +60,6 @@ EIGENVALUE_RTOL = 1e-9
 #: settling band of step_response: |y - y_final| <= SETTLING_FRACTION * max|y - y_final|
 #: (MATLAB stepinfo's default definition, 2 %)
 SETTLING_FRACTION = 0.02
+#: ``dynval step`` notes that the plant is nonlinear at the chosen step size when a nonlinear
+#: curve leaves the linear one by more than LINEAR_AGREEMENT_FACTOR * rtol * max|y|
+LINEAR_AGREEMENT_FACTOR = 1e3

@@ -93,13 +93,15 @@ class Report:
 
 @dataclass(frozen=True)
 class States:
-    """Sampled inputs, each (N, n): q, qd, qdd, tau; ``labels`` names each sample."""
+    """Sampled inputs, each (N, n): q, qd, qdd, tau; ``labels`` names each sample;
+    ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot)."""
 
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
     tau: np.ndarray
     labels: tuple
+    fd_step: np.ndarray
 
 
 def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
@@ -130,7 +132,9 @@ def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     qdd = rng.uniform(-1.0, 1.0, size=(N, m.n)) * 2.0 * vel
     tau = rng.uniform(-1.0, 1.0, size=(N, m.n)) * force
     labels = tuple(f"random {i}" for i in range(samples)) + tuple(f"pose {name!r}" for name, _ in poses)
-    return States(q, qd, qdd, tau, labels)
+    length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
+    fd_step = np.where(m.revolute, tol.FD_STEP, tol.FD_STEP * length)
+    return States(q, qd, qdd, tau, labels, fd_step)
 
 
 # ------------------------------------------------------------------ comparisons
@@ -143,18 +147,20 @@ def _entry_name(names, shape, flat: int) -> str:
     return ", ".join(names[i] for i in idx)
 
 
-def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None) -> Check:
+def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None,
+            noise=None) -> Check:
     """Compare ``value`` with ``reference`` (both (N,) for scalars, or (N, n) / (N, n, n))
     sample by sample; the worst sample is the one with the largest error/bound ratio.
     ``inflate`` (N,) >= 1 widens the bound per sample (forward dynamics of an
-    ill-conditioned M, see :func:`conditioning_inflation`)."""
+    ill-conditioned M, see :func:`conditioning_inflation`); ``noise`` (N,) adds the
+    reference's own rounding error (a finite difference's ``eps |V| / h``)."""
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
     diff = np.abs(value - reference).reshape(N, -1)
     err = diff.max(axis=1)
     ref = np.abs(reference).reshape(N, -1).max(axis=1)
     atol = atol_factor * scale
-    bound = (atol + rtol * ref) * (1.0 if inflate is None else inflate)
+    bound = (atol + rtol * ref) * (1.0 if inflate is None else inflate) + (0.0 if noise is None else noise)
     safe = np.where(bound > 0, bound, 1.0)
     ratio = np.where(bound > 0, err / safe, np.where(err > 0, np.inf, 0.0))
     worst = int(np.argmax(ratio))
@@ -199,14 +205,14 @@ def _engine_terms(engine, s: States) -> dict:
     }
 
 
-def _fd_gravity(engine, q: np.ndarray, step: float) -> np.ndarray:
-    """dV/dq by central differences, (N, n)."""
+def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """dV/dq by central differences with step[j] on joint j, (N, n)."""
     N, n = q.shape
     out = np.empty((N, n))
     for j in range(n):
         e = np.zeros(n)
-        e[j] = step
-        out[:, j] = (engine.potential_energy(q + e) - engine.potential_energy(q - e)) / (2 * step)
+        e[j] = step[j]
+        out[:, j] = (engine.potential_energy(q + e) - engine.potential_energy(q - e)) / (2 * step[j])
     return out
 
 
@@ -228,9 +234,10 @@ def _properties(name, engine, terms, s: States, names, scales, rtol, atol_factor
     out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
                        names, scales["energy"], **kw))
     out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
-    out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, tol.FD_STEP), names,
+    out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
                        scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL,
-                       note=f"central difference, step {tol.FD_STEP:g}"))
+                       noise=tol.FD_ROUNDING * np.finfo(float).eps * np.abs(terms["V"]) / s.fd_step.min(),
+                       note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size"))
     return out
 
 
