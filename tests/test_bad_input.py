@@ -73,3 +73,23 @@ def test_readme_table_lists_every_class():
     section = section[: section.index("\n## ", 1)]
     listed = re.findall(r"^\| `([a-z0-9-]+)` \|", section, flags=re.M)
     assert listed == [c.id for c in CASES]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input_cli(case, tmp_path, deadline, capsys):
+    """The same inputs through the command line: exit codes and one-line errors."""
+    from dynval.cli import main
+
+    path = target(case, tmp_path)
+    kind, _, code = case.expect.partition(":")
+    if kind in ("refused", "blocked"):
+        assert main(["check", path, "--samples", "5"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("dynval: error: ") and "Traceback" not in err[0]
+    if kind == "refused":
+        assert main(["lint", path]) == 2
+    elif kind in ("lint", "blocked"):
+        findings = lint(path).findings
+        severity = next(f.severity for f in findings if f.code == code)
+        assert main(["lint", path]) == (1 if any(f.severity == "error" for f in findings) else 0)
+        assert code in capsys.readouterr().out and severity in ("error", "warning", "info")

@@ -85,3 +85,19 @@ def test_malformed_urdf_is_exit_2(tmp_path):
 def test_help_everywhere(cmd):
     code, out, _ = run(*cmd, "--help")
     assert code == 0 and "usage: dynval" in out
+
+
+def test_lint_exit_codes_and_json(tmp_path, capsys):
+    assert main(["lint", "pelican"]) == 0
+    assert "pelican: clean" in capsys.readouterr().out
+    js = tmp_path / "lint.json"
+    assert main(["lint", "puma560", "--json", str(js)]) == 1  # Armstrong/Corke link 3 violates the triangle inequality
+    out = capsys.readouterr().out
+    assert "triangle-inequality" in out and "link 'link3'" in out and "0.0125 + 0.066 < 0.086" in out
+    data = json.loads(js.read_text())
+    assert data[0]["passed"] is False and data[0]["findings"][1]["code"] == "triangle-inequality"
+
+
+def test_check_notes_nonblocking_lint_errors(capsys):
+    assert main(["check", "puma560", "--samples", "20", "-q"]) == 0
+    assert "triangle" in capsys.readouterr().err

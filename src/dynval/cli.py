@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import catalogue
+from . import catalogue, plots
 from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError
 
@@ -101,6 +101,17 @@ def cmd_urdf(args) -> int:
     return 0
 
 
+def cmd_lint(args) -> int:
+    from .lint import lint, to_json
+
+    reports = [lint(t) for t in args.targets]
+    for r in reports:
+        print(r.to_text())
+    if args.json:
+        _write(args.json, to_json(reports))
+    return 0 if all(r.passed for r in reports) else 1
+
+
 def _progress(i: int, total: int, label: str) -> None:
     if sys.stderr.isatty():
         bar = "#" * int(30 * i / total)
@@ -112,6 +123,7 @@ def _progress(i: int, total: int, label: str) -> None:
 
 def cmd_check(args) -> int:
     from . import report as rep
+    from .lint import require_checkable
     from .robot import load
     from .validate import validate
 
@@ -124,6 +136,9 @@ def cmd_check(args) -> int:
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
     robots = [load(t, **params) for t in targets]  # refuse bad input before any work
+    for robot in robots:  # and models that cannot be cross-checked (dynval lint), saying why
+        for f in require_checkable(robot).errors:
+            print(f"dynval: lint {robot.name}: {f} (checked anyway; see 'dynval lint')", file=sys.stderr)
     reports = []
     for i, robot in enumerate(robots):
         _progress(i, len(robots), robot.name)
@@ -139,6 +154,150 @@ def cmd_check(args) -> int:
         if path:
             _write(path, render(reports))
     return 0 if ok == len(reports) else 1
+
+
+# ------------------------------------------------------------------ step and simulate
+def _floats(values, option: str, robot) -> "np.ndarray | None":
+    """``--q0 0.1 0.2`` or ``--q0 0.1,0.2`` as an (n,) array, or a one-line ParameterError."""
+    import numpy as np
+
+    if values is None:
+        return None
+    items = [s for v in values for s in v.replace(",", " ").split()]
+    nums = []
+    for s in items:
+        try:
+            x = float(s)
+        except ValueError:
+            raise ParameterError(f"{option}: {s!r} is not a number") from None
+        if x != x or x in (float("inf"), float("-inf")):
+            raise ParameterError(f"{option}: {s!r} is not a finite number")
+        nums.append(x)
+    if len(nums) != robot.nv:
+        raise ParameterError(f"{option} expects {robot.nv} value{'s' if robot.nv != 1 else ''} for {robot.name} "
+                             f"({', '.join(robot.joint_names)}), got {len(nums)}")
+    return np.array(nums)
+
+
+def _t_end(value):
+    if value is not None and not (value > 0 and value != float("inf")):
+        raise ParameterError(f"--t-end must be a positive, finite number of seconds, got {value}")
+    return value
+
+
+def _check_output(path, option: str, plot: bool = False) -> None:
+    """Refuse an output path that cannot be written before any integration runs."""
+    if path is None:
+        return
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a directory")
+    if not parent.is_dir():
+        raise ParameterError(f"{option} {path}: no such directory {str(parent)!r}")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ParameterError(f"{option} {path}: permission denied")
+    if plot:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        kinds = FigureCanvasAgg.get_supported_filetypes()
+        if p.suffix.lower().lstrip(".") not in kinds:
+            raise ParameterError(f"{option} {path}: unsupported file type {p.suffix or '(none)'!r}; use .png, .pdf or .svg")
+
+
+def _write_output(path, text: str, option: str) -> None:
+    try:
+        _write(path, text)
+    except ParameterError as e:
+        raise ParameterError(f"{option}: {e}") from None
+
+
+def _fmt(x: float, unit: str = "") -> str:
+    if x != x:
+        return "-"
+    return f"{x:.6g}{' ' + unit if unit else ''}"
+
+
+def cmd_step(args) -> int:
+    import numpy as np
+
+    from . import statespace as ss
+    from . import tolerances as tol
+    from .robot import load
+
+    t_end = _t_end(args.t_end)
+    _check_output(args.plot, "--plot", plot=True)
+    _check_output(args.csv, "--csv")
+    robot = load(args.name, **_parse_sets(args.set))
+    q0 = _floats(args.q0, "--q0", robot)
+    r = ss.step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine)
+    A, B, C, D = r.model
+    n = robot.nv
+    vec = lambda x: "[" + ", ".join(f"{v:.6g}" for v in x) + "]"  # noqa: E731
+    print(f"{robot.name}: step response, step of {r.amplitude:g} on each input (tau = p u, p = {vec(robot.input_gain)}) "
+          f"about q0 = {vec(r.x0[:n])}, u0 = {vec(r.u0)}")
+    how = ("analytic" if r.engine == "lagrangian" else "5-point difference of Pinocchio's g, step "
+           f"{tol.LINEARIZE_FD_STEP:g}")
+    print(f"linear model (Eq 2.15-2.16) from {r.engine}, x = (q, qd), y = x; M, B, K, p exact, dg/dq {how}:")
+    if n <= 2:
+        for label, X in (("A", A), ("B", B)):
+            print(f"  {label} = [" + ", ".join("[" + ", ".join(f"{v + 0.0:.6g}" for v in row) + "]" for row in X) + "]")
+        print(f"  C = I ({2 * n}x{2 * n}), D = 0 ({2 * n}x{n})")
+    lam = np.linalg.eigvals(A)
+    tiny = tol.EIGENVALUE_RTOL * max(1.0, float(np.max(np.abs(lam))))
+    lam = np.where(np.abs(lam.real) <= tiny, 0.0, lam.real) + 1j * np.where(np.abs(lam.imag) <= tiny, 0.0, lam.imag)
+    print(f"  eigenvalues of A: {', '.join(f'{z.real + 0.0:.6g}{z.imag + 0.0:+.6g}j' for z in lam)} "
+          f"({'asymptotically stable' if r.stable else 'not asymptotically stable: no final value or settling time'})")
+    print(f"horizon 0-{r.t[-1]:g} s, {len(r.t)} samples; peak: largest |y| on the horizon; settling time: "
+          f"|y - y_final| stays within {100 * r.settling_fraction:g} % of max|y - y_final| (MATLAB stepinfo)")
+    w = max(len(s) for s in r.output_labels) + 5
+    for j, inp in enumerate(r.input_labels):
+        if B.shape[1] > 1:
+            print(f"input {inp}:")
+        print(f"  {'output':<{w}} {'final value':>12} {'peak value':>12} {'peak time':>12} {'settling time':>14}")
+        for i, out in enumerate(r.output_labels):
+            info = r.info[i][j]
+            print(f"  {f'x{i + 1} = {out}':<{w}} {_fmt(info.final_value):>12} {_fmt(info.peak_value):>12} "
+                  f"{_fmt(info.peak_time, 's'):>12} {_fmt(info.settling_time, 's'):>14}")
+    scale = float(np.max(np.abs(r.linear))) or 1.0
+    diffs = ", ".join(f"{e}: {r.max_difference(e):.3g} ({r.max_difference(e) / scale:.2g} of max|y|)" for e in r.nonlinear)
+    print(f"nonlinear model (solve_ivp {ss.METHOD}, rtol {r.rtol:g}, atol {r.atol:g}) vs linear, max |dy|: {diffs}")
+    if any(r.max_difference(e) > tol.LINEAR_AGREEMENT_FACTOR * r.rtol * scale for e in r.nonlinear):
+        print("  (the curves part: the plant is nonlinear at this step size; a smaller --amplitude stays closer "
+              "to the linear model)")
+    if args.csv:
+        _write_output(args.csv, plots.step_csv(r), "--csv")
+    if args.plot:
+        plots.plot_step(r, args.plot)
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from . import statespace as ss
+    from .robot import load
+
+    t_end = _t_end(args.t_end)
+    _check_output(args.plot, "--plot", plot=True)
+    _check_output(args.csv, "--csv")
+    robot = load(args.name, **_parse_sets(args.set))
+    q0, qd0, tau = (_floats(v, o, robot) for v, o in ((args.q0, "--q0"), (args.qd0, "--qd0"), (args.tau, "--tau")))
+    sim = ss.simulate(robot, q0, qd0, tau, t_end)
+    units = dict(zip(robot.joint_names, ("rad" if rev else "m" for rev in robot.model.revolute)))
+    vec = lambda x: "[" + ", ".join(f"{v:.6g}" for v in x) + "]"  # noqa: E731
+    print(f"{robot.name}: simulated 0-{t_end:g} s from q0 = {vec(sim.q0)}, qd0 = {vec(sim.qd0)}, tau = {vec(sim.tau)} "
+          f"(solve_ivp {ss.METHOD}, rtol {sim.rtol:g}, atol {sim.atol:g}, {len(sim.t)} samples)")
+    for e, tr in sim.trajectories.items():
+        print(f"  {e:<10} {tr.nfev:>6} RHS evaluations; E(0) = {tr.energy[0]:.10g} J, E(t_end) = {tr.energy[-1]:.10g} J, "
+              f"max |E - E(0) - W_in + W_diss| = {tr.energy_balance_error:.3g} J")
+    d = sim.difference()
+    (dq, tq, jq), (dv, tv, jv) = d["q"], d["qd"]
+    print(f"largest trajectory difference pinocchio vs lagrangian: |dq| = {dq:.3g} {units[jq]} (joint {jq}, t = {tq:.4g} s), "
+          f"|dqd| = {dv:.3g} {units[jv]}/s (joint {jv}, t = {tv:.4g} s)")
+    if args.csv:
+        _write_output(args.csv, plots.simulation_csv(sim), "--csv")
+    if args.plot:
+        plots.plot_simulation(sim, robot, args.plot)
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -163,6 +322,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout (a directory with --all)")
     s.set_defaults(func=cmd_urdf)
 
+    s = sub.add_parser("lint", help="physical consistency of a URDF's inertial data",
+                       description="Lint URDFs: inertial data (mass, inertia, triangle inequality, CoM, plausibility), "
+                                   "joints (axes, limits, types, mimic, loops) and names. One line per finding. "
+                                   "Exit 0 clean (warnings allowed), 1 on any error finding, 2 when unreadable.")
+    s.add_argument("targets", nargs="+", metavar="URDF|NAME", help="URDF path, catalogue or example-robot-data name")
+    s.add_argument("--json", metavar="FILE", help="also write the findings as JSON")
+    s.set_defaults(func=cmd_lint)
+
     s = sub.add_parser("check", help="cross-check Pinocchio and the Lagrangian engine",
                        description="Cross-check Pinocchio against the Euler-Lagrange engine, term by term. "
                                    "Exit 0 when everything passes, 1 on any disagreement, 2 on bad input.")
@@ -175,6 +342,36 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--markdown", metavar="FILE", help="also write the reports as Markdown")
     s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
     s.set_defaults(func=cmd_check)
+
+    s = sub.add_parser("step", help="step response: linear model and nonlinear model, both engines",
+                       description="Step response of a robot about q0 (lecture Algorithm 2.1, Fig 2.3): the linear model "
+                                   "(A, B, C = I, D = 0; Eq 2.15-2.16) by scipy.signal, and the nonlinear model integrated "
+                                   "with the forward dynamics of Pinocchio and of the Lagrangian engine. Prints final value, "
+                                   "peak value and time, settling time (2 %%). Outputs x1..xn = q (rad or m), "
+                                   "xn+1..x2n = qd (rad/s or m/s); input u with tau = p u.")
+    s.add_argument("name", metavar="NAME|URDF")
+    s.add_argument("--t-end", type=float, metavar="S", help="horizon in s (default: from the slowest mode; 250 s for spring_mass_damper)")
+    s.add_argument("--q0", nargs="+", metavar="Q", help="operating point, one value per joint (rad or m; default 0)")
+    s.add_argument("--amplitude", type=float, default=1.0, help="step size in input units (default 1)")
+    s.add_argument("--engine", choices=("pinocchio", "lagrangian"), default="pinocchio", help="engine of the linear model (default pinocchio)")
+    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
+    s.add_argument("--plot", metavar="FILE.png", help="write the figure (Fig 2.3 layout)")
+    s.add_argument("--csv", metavar="FILE", help="write t, x1, x2, ... (linear model), then the nonlinear curves")
+    s.set_defaults(func=cmd_step)
+
+    s = sub.add_parser("simulate", help="integrate the equations of motion with both engines",
+                       description="Integrate M qdd + C qd + g + B qd + K q = tau (constant tau) with Pinocchio's ABA and "
+                                   "with the Lagrangian engine; print the energy balance and the largest difference "
+                                   "between the two trajectories.")
+    s.add_argument("name", metavar="NAME|URDF")
+    s.add_argument("--tau", nargs="+", metavar="TAU", help="constant joint force, one value per joint (N m or N; default 0)")
+    s.add_argument("--q0", nargs="+", metavar="Q", help="initial position, one value per joint (rad or m; default 0)")
+    s.add_argument("--qd0", nargs="+", metavar="QD", help="initial velocity, one value per joint (rad/s or m/s; default 0)")
+    s.add_argument("--t-end", type=float, default=5.0, metavar="S", help="horizon in s (default 5)")
+    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
+    s.add_argument("--plot", metavar="FILE.png", help="write joint trajectories of both engines, total energy, their difference")
+    s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
+    s.set_defaults(func=cmd_simulate)
     return p
 
 

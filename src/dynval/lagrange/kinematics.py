@@ -131,6 +131,25 @@ def com_jacobian_rates(model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) 
     return Jv_rate, Jw_rate
 
 
+def com_jacobian_partials(model, kin: Kinematics, J: np.ndarray, linear: bool = True) -> np.ndarray:
+    """Partial derivatives of a CoM Jacobian, ``dJ[:, k, j, l] = dJ[:, k, j] / dq_l``, (N, n, n, n, 3).
+
+    For joint l supporting joint j (l <= j in the tree), moving q_l turns everything
+    beyond it rigidly: ``dJ[k, j]/dq_l = z_l x J[k, j]`` (l revolute, else 0). For the
+    linear Jacobian and l strictly beyond a revolute j only the CoM moves:
+    ``dJv[k, j]/dq_l = z_j x Jv[k, l]``. ``J`` is Jv (``linear``) or Jw from :func:`com_jacobians`.
+    """
+    anc = model.ancestors()  # [l, j]: l supports j
+    rev = model.revolute
+    rate_l = (anc * rev[:, None]).T[None, None, :, :, None]  # [j, l]: l <= j and l revolute
+    dJ = rate_l * np.cross(kin.z[:, None, None, :, :], J[:, :, :, None, :])
+    if linear:
+        beyond = anc & ~np.eye(model.n, dtype=bool)  # [j, l]: j strictly supports l
+        rate_j = (beyond * rev[:, None])[None, None, :, :, None]
+        dJ = dJ + rate_j * np.cross(kin.z[:, None, :, None, :], J[:, :, None, :, :])
+    return dJ
+
+
 def world_inertias(model, kin: Kinematics) -> np.ndarray:
     """Body inertias about their CoMs in world axes, ``R_i I_i R_i^T``, (N, n, 3, 3)."""
     return kin.R @ model.inertia[None] @ np.swapaxes(kin.R, -1, -2)

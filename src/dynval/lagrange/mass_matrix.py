@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import spatial
-from .kinematics import body_velocities, com_jacobian_rates, com_jacobians, forward_kinematics, world_inertias
+from .kinematics import (body_velocities, com_jacobian_partials, com_jacobian_rates, com_jacobians,
+                         forward_kinematics, world_inertias)
 
 
 def mass_matrix(model, q: np.ndarray) -> np.ndarray:
@@ -38,16 +39,8 @@ def mass_matrix_partials(model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Iw = world_inertias(model, kin)
     M = _assemble(model, Jv, Jw, Iw)
 
-    anc = model.ancestors()  # [l, j]: l supports j
-    rev = model.revolute
-    rate_l = (anc * rev[:, None]).T[None, None, :, :, None]  # [j, l]: l <= j and l revolute
-    beyond = (anc & ~np.eye(model.n, dtype=bool))  # [j, l]: j strictly supports l
-    rate_j = (beyond * rev[:, None])[None, None, :, :, None]  # j revolute, j < l
-    z = kin.z[:, None, None, :, :]  # z_l broadcast to [n, k, j, l, 3]
-    # dJ[n, k, j, l, :] = d J[k, j] / d q_l
-    dJv = rate_l * np.cross(z, Jv[:, :, :, None, :]) + rate_j * np.cross(
-        kin.z[:, None, :, None, :], Jv[:, :, None, :, :])
-    dJw = rate_l * np.cross(z, Jw[:, :, :, None, :])
+    dJv = com_jacobian_partials(model, kin, Jv, linear=True)  # [n, k, j, l, :] = dJv[k, j]/dq_l
+    dJw = com_jacobian_partials(model, kin, Jw, linear=False)
 
     A = np.einsum("k,nkila,nkja->nijl", model.mass, dJv, Jv, optimize=True)
     B = np.einsum("nkila,nkab,nkjb->nijl", dJw, Iw, Jw, optimize=True)

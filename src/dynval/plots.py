@@ -1,0 +1,140 @@
+"""Figures and tables of dynval's experiments: step responses and simulations.
+
+matplotlib is used through its object API on the Agg canvas (headless, no pyplot
+global state). The layout of :func:`plot_step` follows the lecture's Fig 2.3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ParameterError
+
+
+def save_figure(fig, path, option: str = "--plot") -> None:
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as e:
+        raise ParameterError(f"{option}: cannot write {path}: {e.strerror or e}") from None
+
+
+def new_figure(width: float, height: float):
+    """A matplotlib Figure on the Agg canvas (headless; no pyplot global state)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def csv_text(header, columns) -> str:
+    data = np.column_stack(columns)
+    lines = [",".join(header)] + [",".join(f"{v:.12g}" for v in row) for row in data]
+    return "\n".join(lines) + "\n"
+
+
+def plot_step(r, path) -> None:
+    """Fig 2.3's layout: one row per output ("To: Out(i)"), one column per input."""
+    n_out, n_in = r.linear.shape[1:]
+    fig = new_figure(6.4 + 3.2 * (n_in - 1), 1.2 + 2.4 * n_out)
+    axes = fig.subplots(n_out, n_in, sharex=True, squeeze=False)
+    styles = {"pinocchio": dict(ls="--", color="tab:orange", lw=1.2), "lagrangian": dict(ls=":", color="tab:green", lw=2.2)}
+    for i in range(n_out):
+        for j in range(n_in):
+            ax = axes[i, j]
+            ax.plot(r.t, r.linear[:, i, j], color="tab:blue", lw=1.6, label=f"linear model ({r.engine}), scipy.signal.step")
+            for e, y in r.nonlinear.items():
+                ax.plot(r.t, y[:, i, j], label=f"nonlinear model, solve_ivp + {e}", **styles[e])
+            info = r.info[i][j]
+            ax.plot([info.peak_time], [info.peak_value], "o", color="tab:red", ms=4, label="peak")
+            if info.final_value == info.final_value:
+                ax.axhline(info.final_value, color="0.4", ls="-.", lw=0.8, label="final value")
+            if info.settling_time == info.settling_time:
+                ax.axvline(info.settling_time, color="0.4", ls=":", lw=0.8,
+                           label=f"settling time ({100 * r.settling_fraction:g} %)")
+            ax.grid(True, lw=0.4, alpha=0.6)
+            ax.set_xlim(r.t[0], r.t[-1])
+            if j == 0:
+                ax.set_ylabel(f"To: Out({i + 1})\n{r.output_labels[i]}")
+            if i == 0 and n_in > 1:
+                ax.set_title(f"From: In({j + 1}) {r.input_labels[j]}", fontsize=9)
+            if i == n_out - 1:
+                ax.set_xlabel("Time (s)")
+    axes[0, 0].legend(fontsize=7, loc="best")
+    amp = f"step of {r.amplitude:g} on u" if n_in == 1 else f"step of {r.amplitude:g} on each input"
+    fig.suptitle(f"Step Response: {r.robot} ({amp}, tau = p u)")
+    fig.supylabel("Amplitude (output units)")
+    save_figure(fig, path)
+
+
+def step_csv(r) -> str:
+    n_out, n_in = r.linear.shape[1:]
+
+    def name(i, j):
+        return f"x{i + 1}" if n_in == 1 else f"x{i + 1}_u{j + 1}"
+
+    header, cols = ["t"], [r.t]
+    for j in range(n_in):
+        for i in range(n_out):
+            header.append(name(i, j))
+            cols.append(r.linear[:, i, j])
+    for e, y in r.nonlinear.items():
+        for j in range(n_in):
+            for i in range(n_out):
+                header.append(f"{name(i, j)}_{e}")
+                cols.append(y[:, i, j])
+    return csv_text(header, cols)
+
+
+def plot_simulation(sim, robot, path) -> None:
+    """Joint positions from both engines, total energy with its balance, and the engines' difference."""
+    fig = new_figure(8.0, 9.0)
+    ax_q, ax_e, ax_d = fig.subplots(3, 1, sharex=True)
+    units = ["rad" if rev else "m" for rev in robot.model.revolute]
+    colors = [f"C{k % 10}" for k in range(robot.nv)]
+    engines = list(sim.trajectories)
+    for e, ls in zip(engines, ("-", "--")):
+        tr = sim.trajectories[e]
+        for k, name in enumerate(sim.joint_names):
+            ax_q.plot(sim.t, tr.q[:, k], ls=ls, color=colors[k], lw=1.4 if ls == "-" else 1.8,
+                      label=f"{name} ({units[k]}), {e}")
+        ax_e.plot(sim.t, tr.energy, ls=ls, lw=1.4 if ls == "-" else 1.8, label=f"E = T + V + 1/2 K q^2, {e}")
+    tr0 = sim.trajectories[engines[0]]
+    ax_e.plot(sim.t, tr0.energy[0] + tr0.input_work - tr0.dissipated, ":", color="k", lw=1.0,
+              label=f"E(0) + W_in - W_diss ({engines[0]})")
+    ax_q.set_ylabel("joint position q (rad or m)")
+    ax_q.set_title(f"{sim.robot}: both engines from q0 = [{', '.join(f'{v:.4g}' for v in sim.q0)}], "
+                   f"tau = [{', '.join(f'{v:.4g}' for v in sim.tau)}] (N m or N)", fontsize=10)
+    ax_q.legend(fontsize=7, ncol=2, loc="best")
+    ax_e.set_ylabel("total energy (J)")
+    ax_e.legend(fontsize=7, loc="best")
+    ax_e.ticklabel_format(axis="y", useOffset=False)
+    if len(engines) == 2:
+        a, b = (sim.trajectories[e] for e in engines)
+        floor = 1e-16 * max(1.0, float(np.max(np.abs(a.q))))  # rounding level: exact zeros drawn here
+        for k, name in enumerate(sim.joint_names):
+            d = np.abs(a.q[:, k] - b.q[:, k])
+            ax_d.semilogy(sim.t, np.maximum(d, floor), color=colors[k], lw=1.0, label=f"{name} ({units[k]})")
+        ax_d.axhline(sim.rtol, color="0.4", ls=":", lw=0.8, label=f"integrator rtol = {sim.rtol:g}")
+        ax_d.set_ylabel(f"|q_{engines[0]} - q_{engines[1]}|\n(rad or m)")
+        ax_d.legend(fontsize=7, ncol=2, loc="best")
+    else:
+        ax_d.set_visible(False)
+    for ax in (ax_q, ax_e, ax_d):
+        ax.grid(True, lw=0.4, alpha=0.6)
+    ax_d.set_xlabel("Time (s)")
+    ax_q.set_xlim(sim.t[0], sim.t[-1])
+    save_figure(fig, path)
+
+
+def simulation_csv(sim) -> str:
+    header, cols = ["t"], [sim.t]
+    for e, tr in sim.trajectories.items():
+        for key in ("q", "qd"):
+            for k, name in enumerate(sim.joint_names):
+                header.append(f"{key}_{name}_{e}")
+                cols.append(getattr(tr, key)[:, k])
+        header.append(f"E_{e}")
+        cols.append(tr.energy)
+    return csv_text(header, cols)
