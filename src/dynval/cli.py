@@ -138,7 +138,8 @@ def cmd_check(args) -> int:
     robots = [load(t, **params) for t in targets]  # refuse bad input before any work
     for robot in robots:  # and models that cannot be cross-checked (dynval lint), saying why
         for f in require_checkable(robot).errors:
-            print(f"dynval: lint {robot.name}: {f} (checked anyway; see 'dynval lint')", file=sys.stderr)
+            print(f"dynval: lint {robot.name}: {f.severity} {f.code}: {f.element}: {f.message} "
+                  "(checked anyway; see 'dynval lint')", file=sys.stderr)
     reports = []
     for i, robot in enumerate(robots):
         _progress(i, len(robots), robot.name)
