@@ -25,8 +25,8 @@ def report_for(name, samples=1000):
     return validate(name, samples=samples, seed=0)
 
 
-@pytest.mark.parametrize("name", CATALOGUE)
 @pytest.mark.parametrize("quantity, engine", ROWS, ids=[q if e == "both" else f"{q}[{e}]" for q, e in ROWS])
+@pytest.mark.parametrize("name", CATALOGUE)
 def test_catalogue(name, quantity, engine):
     check = report_for(name).check(quantity, engine)
     assert check.passed, f"{name}: {check}"
