@@ -12,6 +12,23 @@ same URDF through yourdfpy.
 
 from .errors import DynvalError
 from .robot import Robot, load
+from .validate import validate, validate_model  # dynval.validate is the function; the module stays importable
 
-__all__ = ["DynvalError", "Robot", "load"]
+__all__ = ["DynvalError", "Robot", "load", "symbolic", "validate", "validate_model"]
 __version__ = "0.1.0"
+
+# Imported on first use, so that ``import dynval`` stays cheap (SymPy is only loaded
+# by ``dynval.symbolic``): name -> (module, attribute or None for the module itself).
+_LAZY = {
+    "symbolic": (".lagrange.symbolic", None),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        mod = importlib.import_module(module, __name__)
+        return mod if attr is None else getattr(mod, attr)
+    raise AttributeError(f"module 'dynval' has no attribute {name!r}")

@@ -301,6 +301,118 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------ symbolic equations, a user's model
+
+
+def cmd_equations(args) -> int:
+    from .lagrange import symbolic
+    from .robot import load
+
+    values = _parse_sets(args.set)
+    if args.name in catalogue.definitions():
+        catalogue.get(args.name).resolve(values)  # unknown names or non-numbers: one-line ParameterError
+        eom = symbolic.derive(args.name)
+    else:
+        eom = symbolic.derive(load(args.name))
+    if values:
+        eom = eom.substitute(values)
+    text = symbolic.render(eom, latex=args.latex)
+    if args.output:
+        _write(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _load_model_functions(path: str) -> dict:
+    """The callables M, C, g, tau defined by the Python file ``path`` (run with importlib)."""
+    import importlib.machinery
+    import importlib.util
+
+    from .validate import MODEL_FUNCTIONS
+
+    file = Path(path)
+    if not file.is_file():
+        raise ParameterError(f"no such model file: {path}")
+    name = "dynval_user_model_" + "".join(ch if ch.isalnum() else "_" for ch in file.stem)
+    loader = importlib.machinery.SourceFileLoader(name, str(file))
+    spec = importlib.util.spec_from_loader(name, loader)
+    module = importlib.util.module_from_spec(spec)
+    folder = str(file.resolve().parent)
+    sys.path.insert(0, folder)  # so that the model can import its neighbours
+    try:
+        loader.exec_module(module)
+    except Exception as e:  # the user's code: anything it raises becomes one line
+        text = " ".join(str(e).split())
+        raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}" + (f": {text}" if text else "")) from None
+    finally:
+        if folder in sys.path:
+            sys.path.remove(folder)
+    functions = {}
+    for key in MODEL_FUNCTIONS:
+        value = getattr(module, key, None)
+        if value is None:
+            continue
+        if callable(value):
+            functions[key] = value
+        else:
+            print(f"dynval: note: {path}: {key} is a {type(value).__name__}, not a function; not checked", file=sys.stderr)
+    if not functions:
+        raise ParameterError(f"model file {path} defines none of the functions "
+                             + ", ".join(f"{k}({', '.join(a)})" for k, (a, _) in MODEL_FUNCTIONS.items()))
+    return functions
+
+
+def cmd_check_model(args) -> int:
+    from . import report as rep
+    from .lint import require_checkable
+    from .robot import load
+    from .validate import validate_model
+
+    robot = load(args.robot, **_parse_sets(args.set))
+    functions = _load_model_functions(args.model)
+    for f in require_checkable(robot).errors:  # as in 'dynval check': say what lint found, check anyway
+        print(f"dynval: lint {robot.name}: {f.severity} {f.code}: {f.element}: {f.message} "
+              "(checked anyway; see 'dynval lint')", file=sys.stderr)
+    report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
+    print(f"{args.model}: checking {', '.join(functions)} against Pinocchio")
+    print(rep.summary(report) if args.quiet else rep.to_text(report))
+    for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
+        if path:
+            _write(path, render([report]))
+    return 0 if report.passed else 1
+
+
+def register(sub) -> None:
+    """Add the ``equations`` and ``check-model`` subcommands to ``sub`` (build_parser's subparsers)."""
+    s = sub.add_parser("equations", help="derive the equations of motion symbolically, step by step",
+                       description="Derive a robot's equations of motion in SymPy the lecture's way (ch. 2, Example 1, "
+                                   "Eq 2.4-2.9): kinetic energy, potential energy, the Lagrangian, Lagrange's equation, "
+                                   "then M, C, g and, for one DOF, the state-space form. Catalogue parameters stay "
+                                   "symbols (l1, m2, phi, ...). At most 4 DOF. Exit 0, or 2 on bad input.")
+    s.add_argument("name", metavar="NAME|URDF", help="catalogue name, example-robot-data name or URDF path")
+    s.add_argument("--latex", action="store_true", help="write the expressions in LaTeX")
+    s.add_argument("--set", action="append", metavar="K=V",
+                   help="put the number V for parameter K into the equations, exactly (0.3 -> 3/10; repeatable)")
+    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    s.set_defaults(func=cmd_equations)
+
+    s = sub.add_parser("check-model", help="check a hand-derived M, C, g, tau against Pinocchio",
+                       description="Check the functions M(q), C(q, qd), g(q), tau(q, qd, qdd) defined in a Python file "
+                                   "(numpy in, numpy out, one configuration per call) against Pinocchio on the seeded "
+                                   "samples of 'dynval check', including the Mdot - 2C skew test. Exit 0 when every "
+                                   "row passes, 1 on any disagreement, 2 on bad input.")
+    s.add_argument("robot", metavar="ROBOT", help="catalogue name, example-robot-data name or URDF path")
+    s.add_argument("model", metavar="MODEL.py", help="Python file defining any of M, C, g, tau")
+    s.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
+    s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
+    s.add_argument("--json", metavar="FILE", help="also write the report as JSON")
+    s.add_argument("--markdown", metavar="FILE", help="also write the report as Markdown")
+    s.add_argument("-q", "--quiet", action="store_true", help="one summary line")
+    s.set_defaults(func=cmd_check_model)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="dynval", description="Rigid-body dynamics validator: Pinocchio vs. an independent Euler-Lagrange engine.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
@@ -373,6 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="FILE.png", help="write joint trajectories of both engines, total energy, their difference")
     s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
     s.set_defaults(func=cmd_simulate)
+    register(sub)
     return p
 
 

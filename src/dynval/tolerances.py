@@ -63,3 +63,21 @@ SETTLING_FRACTION = 0.02
 #: ``dynval step`` notes that the plant is nonlinear at the chosen step size when a nonlinear
 #: curve leaves the linear one by more than LINEAR_AGREEMENT_FACTOR * rtol * max|y|
 LINEAR_AGREEMENT_FACTOR = 1e3
+
+# ---------------------------------------------------------------- validate_model (a user's own M, C, g, tau)
+#: time step h (s) of the central difference that gives Mdot from the user's M along the motion,
+#: Mdot ~ (M(q + h qd) - M(q - h qd)) / (2 h): truncation ~ h^2 |qd|^3 |M'''| / 6 (~1e-10 |M| at
+#: |qd| = pi rad/s), rounding ~ eps |M| / h (~2e-11 |M|); the largest joint move is h |qd| ~ 3e-5 rad
+MODEL_MDOT_STEP = 1e-5
+#: rtol and atol factor of the Mdot - 2C skew test when Mdot is that difference quotient
+#: (its rounding, FD_ROUNDING * eps * max|M| / MODEL_MDOT_STEP, is added to the bound)
+MODEL_MDOT_RTOL = 1e-6
+
+# ---------------------------------------------------------------- dynval.symbolic (exact numbers from floats)
+#: a model number with |x| < SYMBOLIC_SNAP (or within SYMBOLIC_SNAP * max(1, |x|) of an integer) is taken as
+#: that integer (0 for cos(pi/2) = 6e-17); the same floor as the URDF writer's; other floats become the
+#: exact rational of their decimal text
+SYMBOLIC_SNAP = 1e-14
+#: a numeric rotation whose entries are all within ROTATION_SNAP of 0 or +-1 is taken as that signed
+#: permutation (DH alphas of +-pi/2, pi); any other becomes an exactly orthogonal rational quaternion rotation
+ROTATION_SNAP = 1e-12

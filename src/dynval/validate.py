@@ -13,6 +13,10 @@ Mdot and h come from differentiating M along the motion (Jacobian rates) and fro
 Lagrange's equation; T comes from body velocities, not from M. On Pinocchio's side
 Mdot comes from RNEA derivatives, C from computeCoriolisMatrix, h from
 nonLinearEffects.
+
+:func:`validate_model` runs the same mechanism (same samples, same comparisons, same
+property checks, same :class:`Report`) on a user's own closed-form M, C, g and tau,
+given as plain numpy functions of one configuration.
 """
 
 from __future__ import annotations
@@ -32,8 +36,9 @@ from .robot import Robot, load
 class Check:
     """One row of a report.
 
-    ``engine`` is "both" for a comparison (lagrangian vs pinocchio reference) or the
-    engine a property check ran on. Errors are max-abs over entries and samples;
+    ``engine`` is "both" for a comparison (the candidate, i.e. the Lagrangian engine or
+    a user's model, against the Pinocchio reference) or the engine a property check ran
+    on ("pinocchio", "lagrangian", or "model" for :func:`validate_model`). Errors are max-abs over entries and samples;
     ``max_rel`` divides by the sample's reference norm, or by the robot's scale
     of the quantity when that is larger (so that a reference near zero does not make
     rounding look like a 100 % error). ``worst_sample`` indexes the
@@ -216,29 +221,92 @@ def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
     return out
 
 
-def _properties(name, engine, terms, s: States, names, scales, rtol, atol_factor) -> list[Check]:
-    M, C, Mdot = terms["M"], terms["C"], terms["Mdot"]
+def _properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None) -> list[Check]:
+    """Property checks of one engine's ``terms``; each runs when its inputs are present
+    (a user's model may give only some of M, C, g, tau). ``skew`` overrides the
+    tolerance keywords of the Mdot - 2C test (a finite-difference Mdot)."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
-    out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
-    worst = int(np.argmin(eig[:, 0]))
-    cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
-    out.append(Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond),
-                     0.0, 0.0, bool(eig[:, 0].min() > 0), worst, "",
-                     f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"))
-    S = Mdot - 2 * C
-    out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
-                       scales["inertia rate"], rtol=rtol, atol_factor=atol_factor,
-                       note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)"))
-    out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
-                       names, scales["energy"], **kw))
-    out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
-    out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
-                       scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL,
-                       noise=tol.FD_ROUNDING * np.finfo(float).eps * np.abs(terms["V"]) / s.fd_step.min(),
-                       note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size"))
+    M, C, Mdot = terms.get("M"), terms.get("C"), terms.get("Mdot")
+    if M is not None:
+        out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
+        eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+        worst = int(np.argmin(eig[:, 0]))
+        cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
+        out.append(Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond),
+                         0.0, 0.0, bool(eig[:, 0].min() > 0), worst, "",
+                         f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"))
+    if C is not None and Mdot is not None:
+        S = Mdot - 2 * C
+        opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
+        out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
+                           scales["inertia rate"], **opts))
+    if "T" in terms and M is not None:
+        out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
+                           names, scales["energy"], **kw))
+    if all(k in terms for k in ("h", "C qd", "g")):
+        out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
+    if "g" in terms and "V" in terms:
+        out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
+                           scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL,
+                           noise=tol.FD_ROUNDING * np.finfo(float).eps * np.abs(terms["V"]) / s.fd_step.min(),
+                           note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size"))
     return out
+
+
+#: the quantities :func:`validate` compares, in report order
+COMPARED = ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q")
+
+
+def _setup(robot_or_name, samples, rtol, atol_factor) -> Robot:
+    """The robot, after refusing what cannot be checked and bad arguments."""
+    robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
+    require_checkable(robot)  # refuse, with the reason, what cannot be cross-checked (dynval.lint)
+    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
+        raise ParameterError(f"samples must be a positive integer, got {samples!r}")
+    if not (rtol >= 0 and atol_factor >= 0):
+        raise ParameterError(f"rtol and atol_factor must be >= 0, got rtol={rtol!r}, atol_factor={atol_factor!r}")
+    return robot
+
+
+def _scales(P: dict, s: States) -> dict:
+    """The robot's typical size of each quantity family, from the reference's values."""
+    return {
+        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P["qdd"]),
+        "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
+    }
+
+
+def _comparisons(L: dict, P: dict, names, scales, rtol, atol_factor) -> list[Check]:
+    """Candidate ``L`` against reference ``P``, for each of :data:`COMPARED` that ``L`` has."""
+    out = []
+    kw = dict(rtol=rtol, atol_factor=atol_factor)
+    inflate = conditioning_inflation(P["M"], rtol)
+    for q in COMPARED:
+        if q not in L:
+            continue
+        extra = {}
+        if q == "qdd" and inflate.max() > 1.0:
+            extra = dict(inflate=inflate, note=f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)")
+        elif q == "qdd":
+            extra = dict(inflate=inflate)
+        out.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw, **extra))
+    return out
+
+
+def _coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_factor) -> Check:
+    """The C matrices compared; C is not unique, so a difference passes when every
+    engine's Mdot - 2C skew test (``skew_checks``) and the C qd comparison passed."""
+    c = compare("C", "both", C, C_ref, names, scales[tol.FAMILY["C"]], rtol=rtol, atol_factor=atol_factor)
+    if c.passed:
+        return c
+    skew_ok = bool(skew_checks) and all(p.passed for p in skew_checks)
+    cqd_ok = cqd_check is not None and cqd_check.passed
+    return Check(c.quantity, c.engine, c.max_abs, c.max_rel, c.rtol, c.atol, skew_ok and cqd_ok,
+                 c.worst_sample, c.worst_entry,
+                 "C matrices differ (a different factorisation); " + (
+                     "both satisfy Mdot = C + C^T and agree on C qd" if skew_ok and cqd_ok
+                     else "and Mdot = C + C^T or C qd fails, see below"))
 
 
 def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float = tol.RTOL,
@@ -264,12 +332,7 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     Report
         ``report.passed`` is True when every comparison and property check passed.
     """
-    robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
-    require_checkable(robot)  # refuse, with the reason, what cannot be cross-checked (dynval.lint)
-    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
-        raise ParameterError(f"samples must be a positive integer, got {samples!r}")
-    if not (rtol >= 0 and atol_factor >= 0):
-        raise ParameterError(f"rtol and atol_factor must be >= 0, got rtol={rtol!r}, atol_factor={atol_factor!r}")
+    robot = _setup(robot_or_name, samples, rtol, atol_factor)
     lag = robot.lagrangian if lagrangian is None else lagrangian
     pin = robot.pinocchio if pinocchio is None else pinocchio
     s = sample_states(robot, samples, seed)
@@ -279,31 +342,153 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
         L = _engine_terms(lag, s)
     except DynvalError as e:
         raise DynvalError(f"{robot.name}: Lagrangian engine failed: {e}") from None
-    scales = {
-        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P["qdd"]),
-        "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
-    }
+    scales = _scales(P, s)
     report = Report(robot.name, names, samples, seed, list(s.labels))
-    kw = dict(rtol=rtol, atol_factor=atol_factor)
-    inflate = conditioning_inflation(P["M"], rtol)
-    for q in ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q"):
-        extra = {}
-        if q == "qdd" and inflate.max() > 1.0:
-            extra = dict(inflate=inflate, note=f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)")
-        elif q == "qdd":
-            extra = dict(inflate=inflate)
-        report.checks.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw, **extra))
+    report.checks += _comparisons(L, P, names, scales, rtol, atol_factor)
     props = _properties("pinocchio", pin, P, s, names, scales, rtol, atol_factor)
     props += _properties("lagrangian", lag, L, s, names, scales, rtol, atol_factor)
-    c = compare("C", "both", L["C"], P["C"], names, scales[tol.FAMILY["C"]], **kw)
-    if not c.passed:
-        skew_ok = all(p.passed for p in props if p.quantity == "Mdot - 2C skew")
-        cqd_ok = report.check("C qd").passed
-        c = Check(c.quantity, c.engine, c.max_abs, c.max_rel, c.rtol, c.atol, skew_ok and cqd_ok,
-                  c.worst_sample, c.worst_entry,
-                  "C matrices differ (a different factorisation); " + (
-                      "both satisfy Mdot = C + C^T and agree on C qd" if skew_ok and cqd_ok
-                      else "and Mdot = C + C^T or C qd fails, see below"))
-    report.checks.append(c)
+    skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
+    report.checks.append(_coriolis_row(L["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
+    report.checks += props
+    return report
+
+
+# ------------------------------------------------------------------ a user's own model
+
+#: the functions :func:`validate_model` checks: name -> (arguments, result shape as text)
+MODEL_FUNCTIONS = {"M": (("q",), "(n, n)"), "C": (("q", "qd"), "(n, n)"), "g": (("q",), "(n,)"),
+                   "tau": (("q", "qd", "qdd"), "(n,)")}
+
+
+def _one_line(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
+
+
+def _call_model(name: str, fn, args: list, n: int) -> np.ndarray:
+    """``fn`` (a user's function of one configuration) on every sample: (N, n, n) or (N, n).
+
+    Each call gets fresh (n,) float arrays. An exception, a non-numeric result, a wrong
+    shape or a non-finite value raises a one-line :class:`DynvalError` naming ``name``.
+    """
+    argnames, shape_text = MODEL_FUNCTIONS[name]
+    shape = (n, n) if shape_text == "(n, n)" else (n,)
+    sig = f"{name}({', '.join(argnames)})"
+    N = args[0].shape[0]
+    out = np.empty((N,) + shape)
+    for k in range(N):
+        try:
+            value = fn(*(np.array(a[k], dtype=float) for a in args))
+        except Exception as e:  # user code: whatever it raises becomes one line naming the function
+            raise DynvalError(f"model function {sig} raised {_one_line(e)} (sample {k})") from None
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise DynvalError(f"model function {sig} returned {type(value).__name__}, "
+                              f"not a numeric array of shape {shape}") from None
+        if a.shape != shape and not (a.size == 1 and int(np.prod(shape)) == 1):
+            raise DynvalError(f"model function {sig} returned shape {a.shape}; expected {shape} "
+                              f"(n = {n} joints, one configuration per call)")
+        if not np.all(np.isfinite(a)):
+            raise DynvalError(f"model function {sig} returned NaN or inf at sample {k}")
+        out[k] = a.reshape(shape)
+    return out
+
+
+def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: int = 1000, seed: int = 0,
+                   rtol: float = tol.RTOL, atol_factor: float = tol.ATOL_FACTOR, pinocchio=None) -> Report:
+    """Check a hand-derived closed-form model against Pinocchio.
+
+    The same seeded samples (:func:`sample_states`), comparisons (:func:`compare`) and
+    property checks as :func:`validate`, and the same :class:`Report`, with the user's
+    functions in place of the Lagrangian engine. Each function takes one configuration
+    (plain numpy arrays of shape (n,), joints in ``robot.joint_names`` order, rad or m
+    and their rates) and returns numpy:
+
+    - ``M(q) -> (n, n)``: inertia matrix, kg m^2 (rotors' armature included);
+    - ``C(q, qd) -> (n, n)``: Coriolis matrix, C qd the Coriolis and centrifugal force;
+    - ``g(q) -> (n,)``: gravity vector dV/dq (gravity only, no springs), N m or N;
+    - ``tau(q, qd, qdd) -> (n,)``: inverse dynamics ``M qdd + C qd + g + B qd + K q``
+      (joint damping B and catalogue springs K included, as in :func:`validate`).
+
+    Rows: ``M`` (with "M symmetric" and "M positive definite" on the model), ``C qd``
+    and ``C``, ``g``, ``tau`` against Pinocchio, and the skew test
+    ``S + S^T = 0``, ``S = Mdot - 2C``. With M given, Mdot is the central difference
+    of the user's M along the motion, ``(M(q + h qd) - M(q - h qd)) / (2 h)`` with
+    ``h = MODEL_MDOT_STEP`` (s), tested at ``MODEL_MDOT_RTOL`` (both in
+    :mod:`dynval.tolerances`); with C alone, Pinocchio's Mdot (RNEA derivatives) at
+    ``rtol``. A C that differs from Pinocchio's passes when the skew test and C qd pass
+    (C is not unique). The skew test catches a C whose entries do not come from
+    Christoffel symbols of M even where C qd is only slightly off.
+
+    Parameters
+    ----------
+    robot_or_urdf : Robot or str
+        A robot, or anything :func:`dynval.load` accepts (catalogue name, URDF path).
+    M, C, g, tau : callable, optional
+        The user's functions; at least one.
+    samples, seed, rtol, atol_factor, pinocchio
+        As for :func:`validate`.
+
+    Returns
+    -------
+    Report
+        ``report.passed`` is True when every row passed.
+
+    Raises
+    ------
+    dynval.errors.DynvalError
+        No function given, a non-callable, or a function that raises or returns the
+        wrong shape (one line naming it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = validate_model("pendulum", M=lambda q: np.array([[1.0]]),
+    ...                    g=lambda q: np.array([9.81 * np.sin(q[0])]), samples=20)
+    >>> r.passed, [c.quantity for c in r.checks]
+    (True, ['M', 'g', 'M symmetric', 'M positive definite'])
+    """
+    given = {k: f for k, f in (("M", M), ("C", C), ("g", g), ("tau", tau)) if f is not None}
+    if not given:
+        raise ParameterError("validate_model needs at least one of M, C, g, tau (callables)")
+    for k, f in given.items():
+        if not callable(f):
+            raise ParameterError(f"{k} must be a callable {k}({', '.join(MODEL_FUNCTIONS[k][0])}), "
+                                 f"got {type(f).__name__}")
+    robot = _setup(robot_or_urdf, samples, rtol, atol_factor)
+    pin = robot.pinocchio if pinocchio is None else pinocchio
+    s = sample_states(robot, samples, seed)
+    names, n = robot.joint_names, robot.nv
+    P = _engine_terms(pin, s)
+    scales = _scales(P, s)
+    U = {}
+    if "M" in given:
+        U["M"] = _call_model("M", given["M"], [s.q], n)
+    if "C" in given:
+        U["C"] = _call_model("C", given["C"], [s.q, s.qd], n)
+        U["C qd"] = np.einsum("nij,nj->ni", U["C"], s.qd)
+    if "g" in given:
+        U["g"] = _call_model("g", given["g"], [s.q], n)
+    if "tau" in given:
+        U["tau"] = _call_model("tau", given["tau"], [s.q, s.qd, s.qdd], n)
+    skew = None
+    if "C" in given and "M" in given:
+        h = tol.MODEL_MDOT_STEP
+        plus = _call_model("M", given["M"], [s.q + h * s.qd], n)
+        minus = _call_model("M", given["M"], [s.q - h * s.qd], n)
+        U["Mdot"] = (plus - minus) / (2 * h)
+        noise = tol.FD_ROUNDING * np.finfo(float).eps * np.abs(U["M"]).reshape(len(s.q), -1).max(axis=1) / h
+        skew = dict(rtol=tol.MODEL_MDOT_RTOL, atol_factor=tol.MODEL_MDOT_RTOL, noise=noise,
+                    note=f"S + S^T = 0, S = Mdot - 2C, Mdot by central difference of M along qd (step {h:g} s)")
+    elif "C" in given:
+        U["Mdot"] = P["Mdot"]
+        skew = dict(rtol=rtol, atol_factor=atol_factor, note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
+    report = Report(robot.name, names, samples, seed, list(s.labels))
+    report.checks += _comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor)
+    props = _properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)
+    if "C" in U:
+        skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
+        report.checks.append(_coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
     report.checks += props
     return report

@@ -10,6 +10,12 @@ i is ``F_{i-1} Rz(theta_i) Tz(d_i)`` (standard) and the remaining ``Tx(a_i) Rx(a
 goes into the next joint's origin and into link i's ``<inertial>`` origin, which is
 therefore rotated by ``alpha_i``. For modified DH the URDF link frame is DH frame i.
 A fixed joint adds a massless ``tool`` link at the last DH frame.
+
+The table may hold SymPy symbols for the lengths ``a``, ``d``, the CoM, the mass, the
+inertia and the rotor data (used by :mod:`dynval.lagrange.symbolic`); the angles
+``alpha``, ``theta`` and ``inertia_rpy`` must be numbers, so every rotation stays
+numeric. Transforms with a symbolic translation are numpy object arrays; with plain
+numbers the computation is exactly the float one.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import numpy as np
 from .. import spatial
 from ..errors import ParameterError
 from . import urdf_writer as uw
+from . import xmath
 
 
 @dataclass(frozen=True)
@@ -50,12 +57,23 @@ class DHRow:
     gear_ratio: float = 1.0
 
 
+def _transform(R=None, p=None) -> np.ndarray:
+    """:func:`dynval.spatial.transform`, as an object array when ``p`` holds SymPy values."""
+    if p is None or not xmath.any_symbolic(p):
+        return spatial.transform(R=R, p=p)
+    T = np.eye(4, dtype=object)
+    if R is not None:
+        T[:3, :3] = R
+    T[:3, 3] = p
+    return T
+
+
 def _tx_rx(a: float, alpha: float) -> np.ndarray:
-    return spatial.transform(p=[a, 0.0, 0.0]) @ spatial.transform(R=spatial.rotx(alpha))
+    return _transform(p=[a, 0.0, 0.0]) @ spatial.transform(R=spatial.rotx(alpha))
 
 
 def _rz_tz(theta: float, d: float) -> np.ndarray:
-    return spatial.transform(R=spatial.rotz(theta), p=[0.0, 0.0, d])
+    return _transform(R=spatial.rotz(theta), p=[0.0, 0.0, d])
 
 
 def _xyz_rpy(T: np.ndarray) -> tuple[tuple, tuple]:
@@ -82,6 +100,9 @@ def dh_to_spec(
     for i, r in enumerate(rows, start=1):
         if r.joint not in ("revolute", "prismatic"):
             raise ParameterError(f"DH row {i}: joint must be revolute or prismatic, not {r.joint!r}")
+        if xmath.any_symbolic((r.alpha, r.theta, *r.inertia_rpy)):
+            raise ParameterError(f"DH row {i}: alpha, theta and inertia_rpy must be numbers "
+                                 "(symbolic lengths, CoMs, masses and inertias are supported)")
         if convention == "standard":
             pre, post = post_prev, _tx_rx(r.a, r.alpha)
         else:

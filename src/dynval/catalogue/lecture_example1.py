@@ -10,6 +10,7 @@ import math
 
 from . import Parameter, RobotDefinition
 from . import urdf_writer as uw
+from . import xmath
 
 
 def build(p):
@@ -21,7 +22,7 @@ def build(p):
             uw.Joint("arm_to_mass1", "fixed", "arm", "mass1", xyz=(0.0, 0.0, p["l1"])),
             uw.Joint(
                 "arm_to_mass2", "fixed", "arm", "mass2",
-                xyz=(p["l2"] * math.cos(p["phi"]), 0.0, p["l1"] + p["l2"] * math.sin(p["phi"])),
+                xyz=(p["l2"] * xmath.cos(p["phi"]), 0.0, p["l1"] + p["l2"] * xmath.sin(p["phi"])),
             ),
         ),
         comments=("dynval catalogue: lecture_example1 (Perez-Cisneros lecture notes, Example 1, Fig 2.1)",),

@@ -16,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from xml.sax.saxutils import escape, quoteattr
 
+from . import xmath
+
 DRAKE_NS = "http://drake.mit.edu"
 
 
@@ -75,7 +77,13 @@ class RobotSpec:
 
 
 def fmt(x: float) -> str:
-    """Shortest round-trip text of a float; -0 and |x| < 1e-14 print as 0."""
+    """Shortest round-trip text of a float; -0 and |x| < 1e-14 print as 0.
+
+    A SymPy expression (a build run with symbolic parameters, see
+    :mod:`dynval.catalogue.xmath`) prints as its SymPy text, e.g. in a URDF comment.
+    """
+    if xmath.is_symbolic(x):
+        return str(x)
     x = float(x)
     if abs(x) < 1e-14:
         return "0"
@@ -170,7 +178,13 @@ def box_inertia(mass: float, x: float, y: float, z: float) -> tuple:
 
     >>> box_inertia(12.0, 1.0, 2.0, 3.0)
     (13.0, 0.0, 0.0, 10.0, 0.0, 5.0)
+
+    A symbolic ``mass`` gives exact coefficients (``m/12``, side lengths as rationals).
     """
+    if xmath.is_symbolic(mass):
+        x, y, z = (xmath.exact(v, symbolic=True) for v in (x, y, z))
+        k = mass / 12
+        return (k * (y * y + z * z), 0, 0, k * (x * x + z * z), 0, k * (x * x + y * y))
     k = mass / 12.0
     return (k * (y * y + z * z), 0.0, 0.0, k * (x * x + z * z), 0.0, k * (x * x + y * y))
 

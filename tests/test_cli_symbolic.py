@@ -1,0 +1,122 @@
+"""`dynval equations` and `dynval check-model` (issue 5): exit codes 0 / 1 / 2, one-line errors.
+
+The handlers live in dynval.cli once the snippet (cmd_equations, cmd_check_model, register)
+is wired in; until then this module is skipped, saying so.
+"""
+
+import textwrap
+
+import pytest
+
+from dynval import cli
+
+if not hasattr(cli, "cmd_equations"):
+    pytest.skip("dynval.cli has no cmd_equations yet (issue-5 CLI snippet not integrated)", allow_module_level=True)
+
+from dynval.cli import main  # noqa: E402
+
+KELLY = '''
+import math
+import numpy as np
+
+m1, m2, l1, lc1, lc2, I1, I2, g0 = 6.5225, 2.0458, 0.26, 0.0983, 0.0229, 0.1213, 0.0116, 9.81
+g_value = 9.81  # a number: not a function, ignored
+
+
+def M(q):
+    c2 = math.cos(q[1])
+    return np.array([[m1*lc1**2 + m2*(l1**2 + lc2**2 + 2*l1*lc2*c2) + I1 + I2, m2*(lc2**2 + l1*lc2*c2) + I2],
+                     [m2*(lc2**2 + l1*lc2*c2) + I2, m2*lc2**2 + I2]])
+
+
+def C(q, qd):
+    h = m2*l1*lc2*math.sin(q[1])
+    return np.array([[-h*qd[1], -h*(qd[0] + qd[1])], [h*{c21}, 0.0]])
+
+
+def g(q):
+    return np.array([(m1*lc1 + m2*l1)*g0*math.sin(q[0]) + m2*lc2*g0*math.sin(q[0] + q[1]),
+                     m2*lc2*g0*math.sin(q[0] + q[1])])
+'''
+
+
+def test_equations_prints_the_lecture_steps(capsys):
+    assert main(["equations", "lecture_example1"]) == 0
+    out = capsys.readouterr().out
+    for piece in ("Step 1. Kinetic energy (Eq 2.1, 2.4)", "  T = l2**2*m2*qd1**2*cos(phi)**2/2",
+                  "  V = g*(l1*m1 + l1*m2 + l2*m2*sin(phi))", "  L = T - V = ", "  dL/dq1 = 0",
+                  "  l2**2*m2*qdd1*cos(phi)**2 = tau1", "State space (Eq 2.9)",
+                  "  d/dt qd1 = tau1/(l2**2*m2*cos(phi)**2)"):
+        assert piece in out, piece
+
+
+def test_equations_latex_set_and_output_file(tmp_path, capsys):
+    assert main(["equations", "lecture_example1", "--latex", "--set", "phi=0"]) == 0
+    out = capsys.readouterr().out
+    assert r"T = \frac{l_{2}^{2} m_{2} \dot{q}_{1}^{2}}{2}" in out and r"= \tau_{1}" in out and "% Step 4." in out
+    path = tmp_path / "pelican.txt"
+    assert main(["equations", "pelican", "-o", str(path)]) == 0
+    text = path.read_text()
+    assert "M[1,1] = I1 + I2 + l1**2*m2 + 2*l1*lc2*m2*cos(q2) + lc1**2*m1 + lc2**2*m2" in text
+    assert "C[2,1] = l1*lc2*m2*qd1*sin(q2)" in text and "State space" not in text
+
+
+def test_equations_of_the_damper_spring_mass_is_eq_2_15(capsys):
+    assert main(["equations", "spring_mass_damper"]) == 0
+    out = capsys.readouterr().out
+    assert "A = [[0, 1], [-k/m, -b/m]]" in out and "B = [[0], [p/m]]" in out and "tau1 = p*u1" in out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["equations", "puma560"], "dynval: error: puma560: too large for symbolic derivation (6 DOF > 4)\n"),
+    (["equations", "pelikan"], "did you mean 'pelican'"),
+    (["equations", "pelican", "--set", "m9=1"], "no parameter 'm9'"),
+    (["equations", "pelican", "--set", "m2=heavy"], "must be a number"),
+])
+def test_equations_bad_input_exit_2_one_line(args, message, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_check_model_passes_kellys_closed_form(tmp_path, capsys):
+    model = tmp_path / "kelly.py"
+    model.write_text(KELLY.format(c21="qd[0]"))
+    assert main(["check-model", "pelican", str(model), "--samples", "100"]) == 0
+    out = capsys.readouterr().out
+    assert "checking M, C, g against Pinocchio" in out and "Mdot - 2C skew" in out and "PASS" in out
+
+
+def test_check_model_catches_c21_with_the_wrong_velocity(tmp_path, capsys):
+    model = tmp_path / "kelly_typo.py"
+    model.write_text(KELLY.format(c21="qd[1]"))
+    js = tmp_path / "r.json"
+    assert main(["check-model", "pelican", str(model), "--samples", "100", "--json", str(js)]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL (C qd [both], C [both], Mdot - 2C skew [model])" in out
+    assert '"passed": false' in js.read_text()
+
+
+@pytest.mark.parametrize("source, message", [
+    (None, "no such model file"),
+    ("x = 1\n", "defines none of the functions M(q), C(q, qd), g(q), tau(q, qd, qdd)"),
+    ("def M(q:\n", "cannot be loaded: SyntaxError"),
+    ("raise RuntimeError('no licence')\n", "cannot be loaded: RuntimeError: no licence"),
+    ("import numpy as np\ndef M(q):\n    return np.eye(3)\n", "M(q) returned shape (3, 3); expected (2, 2)"),
+])
+def test_check_model_bad_input_exit_2_one_line(tmp_path, source, message, capsys):
+    path = tmp_path / "model.py"
+    if source is not None:
+        path.write_text(textwrap.dedent(source))
+    assert main(["check-model", "pelican", str(path), "--samples", "5"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.startswith("dynval: error: ") and err.count("\n") == 1
+
+
+def test_check_model_notes_a_number_named_like_a_function(tmp_path, capsys):
+    model = tmp_path / "numbers.py"
+    model.write_text(KELLY.format(c21="qd[0]").replace("g_value = 9.81", "tau = 9.81"))
+    assert main(["check-model", "pelican", str(model), "--samples", "20", "-q"]) == 0
+    captured = capsys.readouterr()
+    assert "tau is a float, not a function; not checked" in captured.err
+    assert "checking M, C, g against Pinocchio" in captured.out
