@@ -1,19 +1,10 @@
-"""`dynval equations` and `dynval check-model` (issue 5): exit codes 0 / 1 / 2, one-line errors.
-
-The handlers live in dynval.cli once the snippet (cmd_equations, cmd_check_model, register)
-is wired in; until then this module is skipped, saying so.
-"""
+"""`dynval equations` and `dynval check-model` (issue 5): exit codes 0 / 1 / 2, one-line errors."""
 
 import textwrap
 
 import pytest
 
-from dynval import cli
-
-if not hasattr(cli, "cmd_equations"):
-    pytest.skip("dynval.cli has no cmd_equations yet (issue-5 CLI snippet not integrated)", allow_module_level=True)
-
-from dynval.cli import main  # noqa: E402
+from dynval.cli import main
 
 KELLY = '''
 import math
@@ -120,3 +111,14 @@ def test_check_model_notes_a_number_named_like_a_function(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "tau is a float, not a function; not checked" in captured.err
     assert "checking M, C, g against Pinocchio" in captured.out
+
+
+@pytest.mark.parametrize("body", ["import sys\nsys.exit(0)\n",
+                                  "import sys, numpy as np\ndef g(q):\n    sys.exit(0)\n"])
+def test_check_model_file_that_exits_is_refused(body, tmp_path, capsys):
+    """A model file (or function) calling sys.exit must not decide dynval's exit code."""
+    path = tmp_path / "exits.py"
+    path.write_text(body)
+    assert main(["check-model", "pelican", str(path), "--samples", "5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "SystemExit" in err[0]

@@ -442,3 +442,12 @@ def test_bad_input_from_a_shell(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert "--plot" in p.stderr and not target.exists()
+
+
+def test_failed_integration_is_a_one_line_error():
+    """A torque of 1e300 makes the integrator give up at once: a DynvalError, not an IndexError."""
+    from dynval.errors import DynvalError
+
+    robot = dynval.load("pelican")
+    with pytest.raises(DynvalError, match="integration with the .* engine failed"):
+        ss.simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)

@@ -286,3 +286,17 @@ def test_catalogue_builds_are_backend_agnostic():
     assert sp.simplify(spec.joints[1].xyz[0] - a) == 0 and spec.links[1].inertial.mass == sp.Symbol("m")
     with pytest.raises(ParameterError, match="alpha, theta and inertia_rpy must be numbers"):
         dh_to_spec("t", [DHRow(a=0.1, alpha=phi, d=0.1)])
+
+
+def test_spring_on_a_revolute_joint():
+    """A torsional spring k on the pendulum's hinge: tau = m l^2 qdd + m g l sin q + k q exactly,
+    and the lambdified model agrees with Pinocchio (the spring's 1/2 k q^2 has a bare q)."""
+    import numpy as np
+
+    robot = dynval.load(str(Path(__file__).resolve().parents[1] / "urdf" / "pendulum.urdf"))
+    robot.stiffness = np.array([2.0])
+    eom = symbolic.derive(robot)
+    q, qdd, g = eom.q[0], eom.qdd[0], sp.Symbol("g")  # m = l = 1 in urdf/pendulum.urdf
+    assert sp.expand(eom.dL_dq[0] - (-g * sp.sin(q) - 2 * q)) == 0
+    assert sp.expand(eom.tau[0] - (qdd + g * sp.sin(q) + 2 * q)) == 0
+    assert dynval.validate(robot, lagrangian=symbolic.SymbolicDynamics(eom), samples=50).passed

@@ -342,7 +342,7 @@ def _load_model_functions(path: str) -> dict:
     sys.path.insert(0, folder)  # so that the model can import its neighbours
     try:
         loader.exec_module(module)
-    except Exception as e:  # the user's code: anything it raises becomes one line
+    except (Exception, SystemExit) as e:  # the user's code: anything it raises (or exits with) is one line
         text = " ".join(str(e).split())
         raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}" + (f": {text}" if text else "")) from None
     finally:

@@ -295,10 +295,12 @@ def _integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarra
         qdd = dyn.forward_dynamics(q, qd, tau)
         return np.concatenate([qd, qdd, [qd @ (damping * qd)]])
 
-    sol = solve_ivp(rhs, (float(t[0]), float(t[-1])), np.concatenate([x0, [0.0]]), method=METHOD,
-                    t_eval=t, rtol=rtol, atol=atol)
+    with np.errstate(all="ignore"):  # an overflow ends in sol.status != 0, reported below in one line
+        sol = solve_ivp(rhs, (float(t[0]), float(t[-1])), np.concatenate([x0, [0.0]]), method=METHOD,
+                        t_eval=t, rtol=rtol, atol=atol)
     if sol.status != 0:
-        raise DynvalError(f"integration with the {engine} engine failed at t = {sol.t[-1]:.6g} s: {sol.message}")
+        reached = sol.t[-1] if len(sol.t) else t[0]  # t_eval points reached before the failure
+        raise DynvalError(f"integration with the {engine} engine failed after t = {reached:.6g} s: {sol.message}")
     return sol.y.T, sol.nfev
 
 

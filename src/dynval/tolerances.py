@@ -71,7 +71,7 @@ LINEAR_AGREEMENT_FACTOR = 1e3
 MODEL_MDOT_STEP = 1e-5
 #: rtol and atol factor of the Mdot - 2C skew test when Mdot is that difference quotient
 #: (its rounding, FD_ROUNDING * eps * max|M| / MODEL_MDOT_STEP, is added to the bound)
-MODEL_MDOT_RTOL = 1e-6
+MODEL_MDOT_RTOL = 1e-8
 
 # ---------------------------------------------------------------- dynval.symbolic (exact numbers from floats)
 #: a model number with |x| < SYMBOLIC_SNAP (or within SYMBOLIC_SNAP * max(1, |x|) of an integer) is taken as

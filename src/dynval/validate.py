@@ -379,13 +379,15 @@ def _call_model(name: str, fn, args: list, n: int) -> np.ndarray:
     for k in range(N):
         try:
             value = fn(*(np.array(a[k], dtype=float) for a in args))
-        except Exception as e:  # user code: whatever it raises becomes one line naming the function
+        except (Exception, SystemExit) as e:  # user code: whatever it raises (or exits with) is one line
             raise DynvalError(f"model function {sig} raised {_one_line(e)} (sample {k})") from None
         try:
+            if np.iscomplexobj(value):
+                raise TypeError("complex")
             a = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+        except Exception:  # anything that does not turn into a real float array
             raise DynvalError(f"model function {sig} returned {type(value).__name__}, "
-                              f"not a numeric array of shape {shape}") from None
+                              f"not a numeric array of shape {shape} (real floats)") from None
         if a.shape != shape and not (a.size == 1 and int(np.prod(shape)) == 1):
             raise DynvalError(f"model function {sig} returned shape {a.shape}; expected {shape} "
                               f"(n = {n} joints, one configuration per call)")

@@ -313,21 +313,23 @@ class _Ring:
     def matrix(self, M):
         return M.applyfunc(self.reduce)
 
+    def _partial_q(self, expr, i):
+        """d expr / d q_i, unreduced: through c_i = cos q_i and s_i = sin q_i for a revolute
+        joint, and through q_i itself wherever it appears bare (a spring's 1/2 k q_i^2)."""
+        dq = sp.diff(expr, self.q[i])
+        if self.revolute[i]:
+            dq += sp.diff(expr, self.c[i]) * -self.s[i] + sp.diff(expr, self.s[i]) * self.c[i]
+        return dq
+
     def diff_q(self, expr, i):
         """d expr / d q_i."""
-        if self.revolute[i]:
-            return self.reduce(sp.diff(expr, self.c[i]) * -self.s[i] + sp.diff(expr, self.s[i]) * self.c[i])
-        return self.reduce(sp.diff(expr, self.q[i]))
+        return self.reduce(self._partial_q(expr, i))
 
     def ddt(self, expr):
         """Total time derivative along q(t): ``sum_i d/dq_i qd_i + d/dqd_i qdd_i``."""
         out = sp.S.Zero
         for i in range(self.n):
-            if self.revolute[i]:
-                dq = sp.diff(expr, self.c[i]) * -self.s[i] + sp.diff(expr, self.s[i]) * self.c[i]
-            else:
-                dq = sp.diff(expr, self.q[i])
-            out += dq * self.qd[i] + sp.diff(expr, self.qd[i]) * self.qdd[i]
+            out += self._partial_q(expr, i) * self.qd[i] + sp.diff(expr, self.qd[i]) * self.qdd[i]
         return self.reduce(out)
 
     # ----- back to sines and cosines
