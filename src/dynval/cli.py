@@ -181,9 +181,9 @@ def _floats(values, option: str, robot) -> "np.ndarray | None":
 
 
 def _t_end(value):
-    if value is not None and not (value > 0 and value != float("inf")):
-        raise ParameterError(f"--t-end must be a positive, finite number of seconds, got {value}")
-    return value
+    from .statespace import check_horizon
+
+    return None if value is None else check_horizon(value, "--t-end")
 
 
 def _check_output(path, option: str, plot: bool = False) -> None:

@@ -60,13 +60,19 @@ def _vector(robot, value, name: str, size: int | None = None) -> np.ndarray:
     return a
 
 
-def _positive_time(t_end, name: str = "t_end") -> float:
+#: longest horizon dynval integrates, s (a bound on run time for any input)
+MAX_T_END = 1e5
+
+
+def check_horizon(t_end, name: str = "t_end") -> float:
     try:
         t = float(t_end)
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a positive number of seconds, got {t_end!r}") from None
     if not (math.isfinite(t) and t > 0.0):
         raise ParameterError(f"{name} must be a positive, finite number of seconds, got {t_end!r}")
+    if t > MAX_T_END:
+        raise ParameterError(f"{name} = {t:g} s is longer than dynval integrates ({MAX_T_END:g} s)")
     return t
 
 
@@ -276,7 +282,7 @@ def linearize(robot, x0=None, u0=None, engine: str = "pinocchio") -> LinearModel
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -np.linalg.solve(M, stiff)
-    A[n:, n:] = -np.linalg.solve(M, np.diag(robot.model.damping))
+    A[n:, n:] = -np.linalg.solve(M, np.diag(dyn.damping))  # each engine's own reading of the URDF damping
     B = np.zeros((2 * n, n))
     B[n:] = np.linalg.solve(M, np.diag(p))
     return LinearModel(A, B, np.eye(2 * n), np.zeros((2 * n, n)))
@@ -288,7 +294,7 @@ def _integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarra
     W_diss' = qd^T B qd; returns the (T, 2n + 1) samples at ``t`` and the RHS count."""
     dyn = _engine(robot, engine)
     n = robot.nv
-    damping = np.asarray(robot.model.damping, dtype=float)
+    damping = np.asarray(dyn.damping, dtype=float)
 
     def rhs(_t, y):
         q, qd = y[:n], y[n:2 * n]
@@ -395,7 +401,7 @@ def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=
     q0 = np.zeros(n) if q0 is None else _vector(robot, q0, "q0")
     qd0 = np.zeros(n) if qd0 is None else _vector(robot, qd0, "qd0")
     tau = np.zeros(n) if tau is None else _vector(robot, tau, "tau")
-    t_end = _positive_time(t_end)
+    t_end = check_horizon(t_end)
     _check_tolerances(rtol, atol)
     if isinstance(engines, str) or not engines:
         raise ParameterError(f"engines must be a non-empty sequence of {ENGINES}, got {engines!r}")
@@ -621,7 +627,7 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     u0 = equilibrium_input(robot, q0, engine)
     model = linearize(robot, x0, u0, engine)
     A, B, C, D = model
-    t_end = default_horizon(A) if t_end is None else _positive_time(t_end)
+    t_end = default_horizon(A) if t_end is None else check_horizon(t_end)
     t = np.linspace(0.0, t_end, _points(points))
 
     n_in = B.shape[1]
