@@ -16,22 +16,11 @@ Run from the repository root (``dynval`` installed, or else taken from ``src/``)
 """
 
 import argparse
-import importlib.metadata
-import json
-import os
-import platform
-import shlex
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-try:
-    import dynval
-except ImportError:  # not installed: use the source tree next to this script
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    import dynval
+from common import dynval, machine_info, write_json
 
 OPERATIONS = {"mass_matrix": ("q",), "coriolis_matrix": ("q", "qd"), "gravity": ("q",),  # name: arguments
               "inverse_dynamics": ("q", "qd", "qdd"), "forward_dynamics": ("q", "qd", "tau")}
@@ -123,25 +112,12 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=5, help="timed runs, best kept")
     parser.add_argument("--json", metavar="FILE", help="also write machine info and records to FILE")
     args = parser.parse_args(argv)
-    info = {
-        "command": shlex.join(getattr(sys, "orig_argv", [sys.executable, *sys.argv])),
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "pinocchio": importlib.metadata.version("pin"),
-        "dynval": dynval.__version__,
-        "cpu_count": os.cpu_count(),
-        **{k: getattr(args, k) for k in ("batch", "single", "repeat")},
-    }
-    print("\n".join(f"{key + ':':<12}{value}" for key, value in info.items()) + "\n")
+    info = machine_info("numpy", "pin", **{k: getattr(args, k) for k in ("batch", "single", "repeat")})
     start = time.perf_counter()
     records = [rec for name in args.robots for rec in bench_robot(name, args.batch, args.single, args.repeat)]
     print_table(records)
     print(f"\nratio = lagrangian / pinocchio; total benchmark time {time.perf_counter() - start:.1f} s")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump({"info": info, "records": records}, f, indent=2)
-        print(f"wrote {args.json}")
+    write_json(args.json, info, records)
 
 
 if __name__ == "__main__":

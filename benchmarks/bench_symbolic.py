@@ -18,20 +18,9 @@ Run from the repository root (``dynval`` installed, or else taken from ``src/``)
 """
 
 import argparse
-import importlib.metadata
-import json
-import os
-import platform
-import shlex
-import sys
 import time
-from pathlib import Path
 
-try:
-    import dynval
-except ImportError:  # not installed: use the source tree next to this script
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    import dynval
+from common import dynval, machine_info, write_json
 
 ROBOTS = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3", "anthropomorphic3", "scara",
           "puma560", "branching_tree"]
@@ -120,27 +109,14 @@ def main(argv=None):
     import sympy  # noqa: F401  (imported once, untimed by the derivations)
 
     sympy_import = time.perf_counter() - start
-    info = {
-        "command": shlex.join(getattr(sys, "orig_argv", [sys.executable, *sys.argv])),
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "sympy": importlib.metadata.version("sympy"),
-        "pinocchio": importlib.metadata.version("pin"),
-        "dynval": dynval.__version__,
-        "cpu_count": os.cpu_count(),
-        "sympy import (s)": round(sympy_import, 3),
-        **{k: getattr(args, k) for k in ("repeat", "samples")},
-    }
-    print("\n".join(f"{key + ':':<18}{value}" for key, value in info.items()) + "\n")
+    info = machine_info("sympy", "pin", **{"sympy import (s)": round(sympy_import, 3), "repeat": args.repeat,
+                                           "samples": args.samples})
     start = time.perf_counter()
     records = [bench_robot(name, args.repeat, args.samples) for name in args.robots]
     print_table(records)
     print(f"\nfirst = first derivation in this process, best = best of {args.repeat}; "
           f"total benchmark time {time.perf_counter() - start:.1f} s")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump({"info": info, "records": records}, f, indent=2)
-        print(f"wrote {args.json}")
+    write_json(args.json, info, records)
 
 
 if __name__ == "__main__":

@@ -383,7 +383,17 @@ def cmd_check_model(args) -> int:
     return 0 if report.passed else 1
 
 
-def register(sub) -> None:
+def _report_options(s) -> None:
+    """The options 'check' and 'check-model' share: sampling, parameters, report files."""
+    s.add_argument("--samples", type=int, default=1000, help="random states per robot (default 1000)")
+    s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (single robot)")
+    s.add_argument("--json", metavar="FILE", help="also write the report(s) as JSON")
+    s.add_argument("--markdown", metavar="FILE", help="also write the report(s) as Markdown")
+    s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
+
+
+def _add_model_commands(sub) -> None:
     """Add the ``equations`` and ``check-model`` subcommands to ``sub`` (build_parser's subparsers)."""
     s = sub.add_parser("equations", help="derive the equations of motion symbolically, step by step",
                        description="Derive a robot's equations of motion in SymPy the lecture's way (ch. 2, Example 1, "
@@ -404,12 +414,7 @@ def register(sub) -> None:
                                    "row passes, 1 on any disagreement, 2 on bad input.")
     s.add_argument("robot", metavar="ROBOT", help="catalogue name, example-robot-data name or URDF path")
     s.add_argument("model", metavar="MODEL.py", help="Python file defining any of M, C, g, tau")
-    s.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
-    s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
-    s.add_argument("--json", metavar="FILE", help="also write the report as JSON")
-    s.add_argument("--markdown", metavar="FILE", help="also write the report as Markdown")
-    s.add_argument("-q", "--quiet", action="store_true", help="one summary line")
+    _report_options(s)
     s.set_defaults(func=cmd_check_model)
 
 
@@ -448,12 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "Exit 0 when everything passes, 1 on any disagreement, 2 on bad input.")
     s.add_argument("targets", nargs="*", metavar="NAME|URDF", help="catalogue name, example-robot-data name or URDF path")
     s.add_argument("--all", action="store_true", help="check every catalogue robot")
-    s.add_argument("--samples", type=int, default=1000, help="random states per robot (default 1000)")
-    s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (single robot)")
-    s.add_argument("--json", metavar="FILE", help="also write the reports as JSON")
-    s.add_argument("--markdown", metavar="FILE", help="also write the reports as Markdown")
-    s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
+    _report_options(s)
     s.set_defaults(func=cmd_check)
 
     s = sub.add_parser("step", help="step response: linear model and nonlinear model, both engines",
@@ -485,7 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="FILE.png", help="write joint trajectories of both engines, total energy, their difference")
     s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
     s.set_defaults(func=cmd_simulate)
-    register(sub)
+    _add_model_commands(sub)
     return p
 
 
