@@ -77,7 +77,7 @@ def test_spring_mass_damper_is_eq_2_10_to_2_15():
     the damper is a non-conservative generalised force Q = -b qd."""
     eom = symbolic.derive("spring_mass_damper")
     m, k, b, p = sp.symbols("m k b p")
-    (x,), (xd,), (xdd,), (tau,) = eom.q, eom.qd, eom.qdd, eom.tau_symbols
+    (x,), (xd,), (xdd,) = eom.q, eom.qd, eom.qdd
     assert zero(eom.T - m * xd**2 / 2)
     assert eom.V_gravity == 0 and zero(eom.V_spring - k * x**2 / 2) and zero(eom.V - k * x**2 / 2)
     assert zero(eom.Q[0] + b * xd)

@@ -1,7 +1,7 @@
 """dynval.validate_model: a hand-derived M, C, g, tau checked against Pinocchio.
 
 The correct model is Kelly, Santibanez & Loria's closed form of the Pelican (ch. 5),
-written here by hand; the mistakes are the ones people make (pitfalls.md: a public
+written out once in tests/test_closed_forms.py; the mistakes are the ones people make (pitfalls.md: a public
 Pelican implementation has c21 using qd2 instead of qd1).
 """
 
@@ -15,36 +15,35 @@ from dynval import symbolic, tolerances
 from dynval.errors import DynvalError, ParameterError
 from dynval.validate import Report, validate
 
+from test_closed_forms import kelly_pelican
+
 P = dynval.load("pelican").params
-m1, m2, l1, lc1, lc2, I1, I2, G0 = (P[k] for k in ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2", "g"))
+m2, l1, lc2 = P["m2"], P["l1"], P["lc2"]
 
 
 def M(q):
-    c2 = math.cos(q[1])
-    return np.array([[m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * c2) + I1 + I2, m2 * (lc2**2 + l1 * lc2 * c2) + I2],
-                     [m2 * (lc2**2 + l1 * lc2 * c2) + I2, m2 * lc2**2 + I2]])
+    return kelly_pelican(P, q, np.zeros(2))[0]
 
 
 def C(q, qd):
-    h = m2 * l1 * lc2 * math.sin(q[1])
-    return np.array([[-h * qd[1], -h * (qd[0] + qd[1])], [h * qd[0], 0.0]])
+    return kelly_pelican(P, q, qd)[1]
+
+
+def g(q):
+    return kelly_pelican(P, q, np.zeros(2))[2]
 
 
 def C_c21_wrong_velocity(q, qd):
     """The published mistake: c21 = h qd2 instead of h qd1."""
-    h = m2 * l1 * lc2 * math.sin(q[1])
-    return np.array([[-h * qd[1], -h * (qd[0] + qd[1])], [h * qd[1], 0.0]])
+    Cq = C(q, qd)
+    Cq[1, 0] = m2 * l1 * lc2 * math.sin(q[1]) * qd[1]
+    return Cq
 
 
 def C_not_christoffel(q, qd):
     """Right C qd, but not from Christoffel symbols: Mdot - 2C is not skew."""
     h = m2 * l1 * lc2 * math.sin(q[1])
     return np.array([[-2 * h * qd[1], -h * qd[1]], [h * qd[0], 0.0]])
-
-
-def g(q):
-    return np.array([(m1 * lc1 + m2 * l1) * G0 * math.sin(q[0]) + m2 * lc2 * G0 * math.sin(q[0] + q[1]),
-                     m2 * lc2 * G0 * math.sin(q[0] + q[1])])
 
 
 def tau(q, qd, qdd):

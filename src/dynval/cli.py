@@ -158,7 +158,7 @@ def cmd_check(args) -> int:
 
 
 # ------------------------------------------------------------------ step and simulate
-def _floats(values, option: str, robot) -> "np.ndarray | None":
+def _floats(values, option: str, robot):
     """``--q0 0.1 0.2`` or ``--q0 0.1,0.2`` as an (n,) array, or a one-line ParameterError."""
     import numpy as np
 

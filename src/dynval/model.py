@@ -28,13 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import UnsupportedModelError, URDFError
+from .errors import URDFError
 from .schema import check_document
 
 MAX_URDF_BYTES = 64 * 1024 * 1024
 DRAKE_NS = "{http://drake.mit.edu}"
-MOVING = ("revolute", "continuous", "prismatic")
-SUPPORTED = MOVING + ("fixed",)
 
 
 def _frozen(a) -> np.ndarray:
@@ -211,16 +209,6 @@ def parse_xml(source: str | os.PathLike | bytes):
     return root
 
 
-def _number(text, what: str) -> float:
-    try:
-        x = float(text)
-    except (TypeError, ValueError):
-        raise URDFError(f"{what}: {text!r} is not a number") from None
-    if not math.isfinite(x):
-        raise URDFError(f"{what}: {text!r} is not finite")
-    return x
-
-
 def read_armature(root) -> dict[str, float]:
     """Joint name -> armature (rotor_inertia * gear_ratio**2) from ``<transmission>`` elements."""
     out: dict[str, float] = {}
@@ -230,24 +218,16 @@ def read_armature(root) -> dict[str, float]:
             rotor = act.find(DRAKE_NS + "rotor_inertia")
             if rotor is None:
                 continue
-            where = f"transmission {t.get('name')!r}"
-            inertia = _number(rotor.get("value"), f"{where}: drake:rotor_inertia")
+            inertia = float(rotor.get("value"))
             ratio_el = act.find(DRAKE_NS + "gear_ratio")
             if ratio_el is not None:
-                ratio = _number(ratio_el.get("value"), f"{where}: drake:gear_ratio")
+                ratio = float(ratio_el.get("value"))
             else:
                 red = act.find("mechanicalReduction")
-                ratio = _number(red.text, f"{where}: mechanicalReduction") if red is not None else 1.0
+                ratio = float(red.text) if red is not None else 1.0
             for name in joints:
                 out[name] = out.get(name, 0.0) + inertia * ratio * ratio
     return out
-
-
-def _check_finite(a, what: str) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
-    if not np.all(np.isfinite(a)):
-        raise URDFError(f"{what} is not finite: {np.array2string(a.ravel(), precision=4)}")
-    return a
 
 
 def _link_inertial(link) -> tuple[float, np.ndarray, np.ndarray]:
@@ -255,10 +235,9 @@ def _link_inertial(link) -> tuple[float, np.ndarray, np.ndarray]:
     if link.inertial is None:
         return 0.0, np.zeros(3), np.zeros((3, 3))
     ine = link.inertial
-    T = np.eye(4) if ine.origin is None else _check_finite(ine.origin, f"link {link.name!r}: inertial origin")
+    T = np.eye(4) if ine.origin is None else np.asarray(ine.origin, dtype=float)
     m = 0.0 if ine.mass is None else float(ine.mass)
-    _check_finite(m, f"link {link.name!r}: mass")
-    I = np.zeros((3, 3)) if ine.inertia is None else _check_finite(ine.inertia, f"link {link.name!r}: inertia")
+    I = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
     R = T[:3, :3]
     return m, T[:3, 3].copy(), R @ I @ R.T
 
@@ -282,32 +261,24 @@ def combine_inertias(parts) -> tuple[float, np.ndarray, np.ndarray]:
     return float(m), np.asarray(c, dtype=float), I
 
 
+def _number(text, default: float) -> float:
+    return default if text is None else float(text)  # yourdfpy keeps some values as strings
+
+
 def _joint(j, armature: dict[str, float]) -> Joint:
-    where = f"joint {j.name!r}"
-    if j.type not in SUPPORTED:
-        raise UnsupportedModelError(f"{where}: type {j.type!r} is not supported (revolute, continuous, prismatic, fixed)")
-    origin = np.eye(4) if j.origin is None else _check_finite(j.origin, f"{where}: origin")
-    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else _check_finite(j.axis, f"{where}: axis")
+    """dynval's record of a yourdfpy joint (the document has passed schema.check_document)."""
+    origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
     lower, upper, effort, velocity = -math.inf, math.inf, math.inf, math.inf
     if j.type != "fixed":
-        norm = float(np.linalg.norm(axis))
-        if norm < 1e-12:
-            raise URDFError(f"{where}: axis is zero")
-        axis = axis / norm
+        axis = axis / np.linalg.norm(axis)  # non-zero by the schema; URDF axes may be non-unit
         if j.limit is not None:
-            effort = _number(j.limit.effort, f"{where}: limit effort") if j.limit.effort is not None else math.inf
-            velocity = _number(j.limit.velocity, f"{where}: limit velocity") if j.limit.velocity is not None else math.inf
+            effort, velocity = _number(j.limit.effort, math.inf), _number(j.limit.velocity, math.inf)
             if j.type != "continuous":
-                lower = _number(j.limit.lower, f"{where}: limit lower") if j.limit.lower is not None else 0.0
-                upper = _number(j.limit.upper, f"{where}: limit upper") if j.limit.upper is not None else 0.0
-        elif j.type != "continuous":
-            raise URDFError(f"{where}: a {j.type} joint needs a <limit>")
+                lower, upper = _number(j.limit.lower, 0.0), _number(j.limit.upper, 0.0)
     damping = friction = 0.0
-    if j.dynamics is not None:  # yourdfpy keeps these as strings
-        if j.dynamics.damping is not None:
-            damping = _number(j.dynamics.damping, f"{where}: dynamics damping")
-        if j.dynamics.friction is not None:
-            friction = _number(j.dynamics.friction, f"{where}: dynamics friction")
+    if j.dynamics is not None:
+        damping, friction = _number(j.dynamics.damping, 0.0), _number(j.dynamics.friction, 0.0)
     return Joint(
         name=j.name, type=j.type, parent=j.parent, child=j.child,
         origin=_frozen(origin), axis=_frozen(axis), lower=lower, upper=upper,
@@ -336,29 +307,24 @@ def load_model(source: str | os.PathLike | bytes) -> Model:
 
 
 def build_model(root, robot) -> Model:
-    """A :class:`Model` from the lxml root (for transmissions) and yourdfpy's parse of it."""
+    """A :class:`Model` from the lxml root (for transmissions) and yourdfpy's parse of it.
+
+    The document must have passed :func:`dynval.schema.check_document` (names unique,
+    links present, one root, a tree, finite numbers, supported joint types): the builder
+    does not repeat those checks; anything they miss surfaces as a one-line URDFError.
+    """
+    try:
+        return _build_model(root, robot)
+    except (ValueError, TypeError, KeyError, IndexError, ZeroDivisionError) as e:
+        raise URDFError(f"URDF {robot.name!r}: cannot be built: {type(e).__name__}: {e}") from None
+
+
+def _build_model(root, robot) -> Model:
     armature = read_armature(root)
-    links = {}
-    for link in robot.links:
-        if link.name in links:
-            raise URDFError(f"link {link.name!r} is defined twice")
-        links[link.name] = link
+    links = {link.name: link for link in robot.links}
     joints = [_joint(j, armature) for j in robot.joints]
-    by_child: dict[str, Joint] = {}
-    names = set()
-    for j in joints:
-        if j.name in names:
-            raise URDFError(f"joint {j.name!r} is defined twice")
-        names.add(j.name)
-        for end in (j.parent, j.child):
-            if end not in links:
-                raise URDFError(f"joint {j.name!r} refers to a missing link {end!r}")
-        if j.child in by_child:
-            raise URDFError(f"link {j.child!r} has two parent joints ({by_child[j.child].name!r}, {j.name!r}): closed loops are not supported")
-        by_child[j.child] = j
-    roots = [name for name in links if name not in by_child]
-    if len(roots) != 1:
-        raise URDFError(f"URDF {robot.name!r} must have exactly one root link, found {len(roots)}: {roots[:5]}")
+    children_of_joints = {j.child for j in joints}
+    roots = [name for name in links if name not in children_of_joints]  # exactly one, by the schema
     children: dict[str, list[Joint]] = {name: [] for name in links}
     for j in joints:
         children[j.parent].append(j)

@@ -10,8 +10,9 @@ _HEAD = ("quantity", "engine", "max abs err", "max rel err", "rtol", "atol", "wo
 def _rows(report):
     for c in report.checks:
         sample = report.samples[c.worst_sample] if c.worst_sample < len(report.samples) else str(c.worst_sample)
+        show_note = c.note and (not c.passed or c.quantity == "C")  # C: say whether the factorisations differ
         yield (c.quantity, c.engine, f"{c.max_abs:.2e}", f"{c.max_rel:.2e}", f"{c.rtol:.0e}", f"{c.atol:.1e}",
-               sample, c.worst_entry, ("pass" if c.passed else "FAIL") + (f"  ({c.note})" if c.note and not c.passed or c.quantity == "C" and c.note else ""))
+               sample, c.worst_entry, ("pass" if c.passed else "FAIL") + (f"  ({c.note})" if show_note else ""))
 
 
 def summary(report) -> str:

@@ -286,10 +286,10 @@ def _comparisons(L: dict, P: dict, names, scales, rtol, atol_factor) -> list[Che
         if q not in L:
             continue
         extra = {}
-        if q == "qdd" and inflate.max() > 1.0:
-            extra = dict(inflate=inflate, note=f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)")
-        elif q == "qdd":
-            extra = dict(inflate=inflate)
+        if q == "qdd":
+            extra["inflate"] = inflate
+            if inflate.max() > 1.0:
+                extra["note"] = f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
         out.append(compare(q, "both", L[q], P[q], names, scales[tol.FAMILY[q]], **kw, **extra))
     return out
 
