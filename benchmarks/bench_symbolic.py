@@ -75,7 +75,7 @@ def bench_robot(name, repeat, samples):
     robot = dynval.load(name)
     ops = sum(sympy.count_ops(e) for m in (eom.M, eom.C, eom.g) for e in m)
     start = time.perf_counter()
-    report = validate(robot, samples=samples, seed=0, lagrangian=symbolic.SymbolicDynamics(eom))
+    report = validate(robot, samples=samples, seed=0, candidate=symbolic.SymbolicDynamics(eom))
     worst = max((report.check(q) for q in COMPARED), key=lambda c: c.max_rel)
     rec.update(n=eom.n, first_s=times[0], best_s=min(times), budget_s=BUDGET.get(name), ops=ops, passed=report.passed,
                worst_rel=worst.max_rel, worst_quantity=worst.quantity, validate_s=time.perf_counter() - start)

@@ -158,7 +158,7 @@ def test_exact_identities(name):
 def test_symbolic_engine_passes_validate(name):
     robot = dynval.load(name)
     engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
-    report = validate(robot, samples=500, seed=3, lagrangian=engine)
+    report = validate(robot, samples=500, seed=3, candidate=engine)
     assert report.passed, str(report)
     assert report.check("tau").max_rel < 1e-12 and report.check("M").max_rel < 1e-12
 
@@ -170,7 +170,7 @@ def test_parameter_values_reach_the_numeric_engine():
     engine = symbolic.SymbolicDynamics(eom)
     M = engine.mass_matrix(np.zeros((3, 1)))
     np.testing.assert_allclose(M, np.full((3, 1, 1), 2.5 * 0.7**2 * math.cos(0.3) ** 2), rtol=1e-14, atol=0.0)
-    assert validate(robot, samples=50, seed=1, lagrangian=engine).passed
+    assert validate(robot, samples=50, seed=1, candidate=engine).passed
     by_name = symbolic.SymbolicDynamics(symbolic.derive("lecture_example1", phi=0.3, m2=2.5, l2=0.7))
     np.testing.assert_allclose(by_name.mass_matrix([0.0]), M[0], rtol=0.0, atol=0.0)
 
@@ -201,7 +201,7 @@ def test_urdf_input_is_exact_and_equals_the_catalogue_route():
 
 def test_example_robot_data_double_pendulum():
     robot = dynval.load("double_pendulum")
-    report = validate(robot, samples=200, seed=0, lagrangian=symbolic.SymbolicDynamics(symbolic.derive(robot)))
+    report = validate(robot, samples=200, seed=0, candidate=symbolic.SymbolicDynamics(symbolic.derive(robot)))
     assert report.passed, str(report)
 
 
@@ -299,4 +299,4 @@ def test_spring_on_a_revolute_joint():
     q, qdd, g = eom.q[0], eom.qdd[0], sp.Symbol("g")  # m = l = 1 in urdf/pendulum.urdf
     assert sp.expand(eom.dL_dq[0] - (-g * sp.sin(q) - 2 * q)) == 0
     assert sp.expand(eom.tau[0] - (qdd + g * sp.sin(q) + 2 * q)) == 0
-    assert dynval.validate(robot, lagrangian=symbolic.SymbolicDynamics(eom), samples=50).passed
+    assert dynval.validate(robot, candidate=symbolic.SymbolicDynamics(eom), samples=50).passed

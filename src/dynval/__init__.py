@@ -11,8 +11,9 @@ same URDF through yourdfpy.
 """
 
 from .errors import DynvalError
+from .model_check import validate_model
 from .robot import Robot, load
-from .validate import validate, validate_model  # dynval.validate is the function; the module stays importable
+from .validate import validate  # dynval.validate is the function; the module stays importable
 
 __all__ = ["DynvalError", "Robot", "load", "symbolic", "validate", "validate_model"]
 __version__ = "0.1.0"

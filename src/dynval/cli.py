@@ -121,9 +121,14 @@ def _progress(i: int, total: int, label: str) -> None:
         sys.stderr.flush()
 
 
+def _lint_notes(report) -> None:
+    """The lint errors a check ran despite (they do not block it), one line each on stderr."""
+    for line in report.lint:
+        print(f"dynval: lint {report.robot}: {line} (checked anyway; see 'dynval lint')", file=sys.stderr)
+
+
 def cmd_check(args) -> int:
     from . import report as rep
-    from .lint import require_checkable
     from .robot import load
     from .validate import validate
 
@@ -136,14 +141,11 @@ def cmd_check(args) -> int:
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
     robots = [load(t, **params) for t in targets]  # refuse bad input before any work
-    for robot in robots:  # and models that cannot be cross-checked (dynval lint), saying why
-        for f in require_checkable(robot).errors:
-            print(f"dynval: lint {robot.name}: {f.severity} {f.code}: {f.element}: {f.message} "
-                  "(checked anyway; see 'dynval lint')", file=sys.stderr)
     reports = []
     for i, robot in enumerate(robots):
         _progress(i, len(robots), robot.name)
         reports.append(validate(robot, samples=args.samples, seed=args.seed))
+        _lint_notes(reports[-1])
         _progress(i + 1, len(robots), robot.name)
     for r in reports:
         print(rep.summary(r) if args.quiet else rep.to_text(r))
@@ -329,7 +331,7 @@ def _load_model_functions(path: str) -> dict:
     import importlib.machinery
     import importlib.util
 
-    from .validate import MODEL_FUNCTIONS
+    from .model_check import MODEL_FUNCTIONS
 
     file = Path(path)
     if not file.is_file():
@@ -365,16 +367,13 @@ def _load_model_functions(path: str) -> dict:
 
 def cmd_check_model(args) -> int:
     from . import report as rep
-    from .lint import require_checkable
+    from .model_check import validate_model
     from .robot import load
-    from .validate import validate_model
 
     robot = load(args.robot, **_parse_sets(args.set))
     functions = _load_model_functions(args.model)
-    for f in require_checkable(robot).errors:  # as in 'dynval check': say what lint found, check anyway
-        print(f"dynval: lint {robot.name}: {f.severity} {f.code}: {f.element}: {f.message} "
-              "(checked anyway; see 'dynval lint')", file=sys.stderr)
     report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
+    _lint_notes(report)
     print(f"{args.model}: checking {', '.join(functions)} against Pinocchio")
     print(rep.summary(report) if args.quiet else rep.to_text(report))
     for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):

@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from .errors import URDFError
+from .xmlns import DRAKE_TAG
 from .schema import check_document
 
 MAX_URDF_BYTES = 64 * 1024 * 1024
-DRAKE_NS = "{http://drake.mit.edu}"
 
 
 def _frozen(a) -> np.ndarray:
@@ -215,11 +215,11 @@ def read_armature(root) -> dict[str, float]:
     for t in root.iter("transmission"):
         joints = [j.get("name") for j in t.findall("joint")]
         for act in t.findall("actuator"):
-            rotor = act.find(DRAKE_NS + "rotor_inertia")
+            rotor = act.find(DRAKE_TAG + "rotor_inertia")
             if rotor is None:
                 continue
             inertia = float(rotor.get("value"))
-            ratio_el = act.find(DRAKE_NS + "gear_ratio")
+            ratio_el = act.find(DRAKE_TAG + "gear_ratio")
             if ratio_el is not None:
                 ratio = float(ratio_el.get("value"))
             else:

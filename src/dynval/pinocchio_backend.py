@@ -23,8 +23,10 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 
+from .engine import QUANTITIES, terms_by_methods
 from .errors import UnsupportedModelError, URDFError
 from .inputs import batch, unbatch
+from .xmlns import DRAKE_TAG
 
 
 def read_joint_extras(path) -> tuple[dict, dict]:
@@ -35,7 +37,6 @@ def read_joint_extras(path) -> tuple[dict, dict]:
     damping is ``<joint><dynamics damping=...>``. The file has already passed dynval's
     hardened parse (dynval.model) when a Robot exists.
     """
-    drake = "{http://drake.mit.edu}"
     root = ET.parse(path).getroot()
     damping = {}
     for joint in root.findall("joint"):
@@ -46,10 +47,10 @@ def read_joint_extras(path) -> tuple[dict, dict]:
     for trans in root.findall("transmission"):
         names = [j.get("name") for j in trans.findall("joint")]
         for act in trans.findall("actuator"):
-            rotor = act.find(drake + "rotor_inertia")
+            rotor = act.find(DRAKE_TAG + "rotor_inertia")
             if rotor is None:
                 continue
-            ratio = act.find(drake + "gear_ratio")
+            ratio = act.find(DRAKE_TAG + "gear_ratio")
             if ratio is not None:
                 G = float(ratio.get("value"))
             else:
@@ -61,7 +62,12 @@ def read_joint_extras(path) -> tuple[dict, dict]:
 
 
 class PinocchioDynamics:
-    """Pinocchio's answers for a :class:`dynval.Robot`, in dynval's coordinates."""
+    """Pinocchio's answers for a :class:`dynval.Robot`, in dynval's coordinates.
+
+    Implements :class:`dynval.engine.Dynamics`; the reference engine of :func:`dynval.validate`.
+    """
+
+    name = "pinocchio"
 
     def __init__(self, robot):
         try:
@@ -83,7 +89,8 @@ class PinocchioDynamics:
             self.continuous.append(j.nq == 2)
         self.idx_q, self.idx_v = np.array(self.idx_q), np.array(self.idx_v)
         self.continuous = np.array(self.continuous, dtype=bool)
-        self.n = len(names)
+        self.n = self.nq = self.nv = len(names)
+        self.joint_names = tuple(names)
         self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
         try:
             armature, damping = read_joint_extras(robot.urdf_path)
@@ -145,6 +152,15 @@ class PinocchioDynamics:
         """g(q) by computeGeneralizedGravity."""
         return self._map(lambda q: self._from_v(pin.computeGeneralizedGravity(
             self.model, self.data, self._to_q(q))), q=q)
+
+    def gravity_jacobian(self, q):
+        """dg/dq, (n, n) or (N, n, n), by computeGeneralizedGravityDerivatives (analytic)."""
+        return self._map(lambda q: self._from_vv(pin.computeGeneralizedGravityDerivatives(
+            self.model, self.data, self._to_q(q))), q=q)
+
+    def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
+        """:meth:`dynval.engine.Dynamics.terms`, one Pinocchio call per method and sample."""
+        return terms_by_methods(self, q, qd, qdd, tau, quantities)
 
     def coriolis_matrix(self, q, qd):
         """Pinocchio's C(q, qd) (computeCoriolisMatrix), with Mdot = C + C^T."""

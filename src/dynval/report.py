@@ -1,8 +1,83 @@
-"""Rendering a :class:`~dynval.validate.Report` as a text table, Markdown or JSON."""
+"""The result of a check: :class:`Check` rows in a :class:`Report`, and its renderings
+as a text table, Markdown or JSON.
+
+:func:`dynval.validate` and :func:`dynval.validate_model` fill a Report; the CLI prints it.
+This module needs nothing from either (records and renderers only).
+"""
 
 from __future__ import annotations
 
 import json
+from dataclasses import asdict, dataclass, field
+
+from .errors import ParameterError
+
+
+@dataclass(frozen=True)
+class Check:
+    """One row of a report.
+
+    ``engine`` is "both" for a comparison (the candidate, i.e. the Lagrangian engine or
+    a user's model, against the Pinocchio reference) or the engine a property check ran
+    on (its ``name``: "pinocchio", "lagrangian", "symbolic", or "model" for
+    :func:`dynval.validate_model`). Errors are max-abs over entries and samples;
+    ``max_rel`` divides by the sample's reference norm, or by the robot's scale
+    of the quantity when that is larger (so that a reference near zero does not make
+    rounding look like a 100 % error). ``worst_sample`` indexes the
+    report's ``samples``; ``worst_entry`` names joints (row, column for matrices).
+    """
+
+    quantity: str
+    engine: str
+    max_abs: float
+    max_rel: float
+    rtol: float
+    atol: float
+    passed: bool
+    worst_sample: int
+    worst_entry: str = ""
+    note: str = ""
+
+
+@dataclass
+class Report:
+    """Result of :func:`dynval.validate`; ``passed`` is True when every check passed.
+
+    ``lint`` holds one line per lint error of the robot that did not block the check
+    (e.g. a triangle-inequality violation), so that callers can show it.
+    """
+
+    robot: str
+    joint_names: tuple
+    n_samples: int
+    seed: int
+    samples: list = field(default_factory=list)
+    checks: list = field(default_factory=list)
+    lint: list = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def failures(self) -> list[Check]:
+        return [c for c in self.checks if not c.passed]
+
+    def check(self, quantity: str, engine: str = "both") -> Check:
+        """The row for ``quantity`` on ``engine``."""
+        for c in self.checks:
+            if c.quantity == quantity and c.engine == engine:
+                return c
+        rows = ", ".join(f"{c.quantity!r} [{c.engine}]" for c in self.checks)
+        raise ParameterError(f"report of {self.robot} has no row {quantity!r} [{engine}]; rows: {rows}")
+
+    def to_dict(self) -> dict:
+        return {"robot": self.robot, "passed": self.passed, "joint_names": list(self.joint_names),
+                "n_samples": self.n_samples, "seed": self.seed, "samples": self.samples,
+                "checks": [asdict(c) for c in self.checks], "lint": list(self.lint)}
+
+    def __str__(self) -> str:
+        return to_text(self)
+
 
 _HEAD = ("quantity", "engine", "max abs err", "max rel err", "rtol", "atol", "worst sample", "worst entry", "result")
 

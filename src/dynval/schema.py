@@ -16,10 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .xmlns import DRAKE_TAG
+
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 MAX_ELEMENTS = 100_000
-DRAKE_NS = "{http://drake.mit.edu}"
 
 
 @dataclass(frozen=True)
@@ -142,13 +143,13 @@ def _check_transmissions(c: _Collector, root, joint_names):
                 c.add("warning", "missing-joint", element, f"refers to a missing joint {j.get('name')!r}; ignored")
         for act in t.findall("actuator"):
             for tag in ("rotor_inertia", "gear_ratio"):
-                el = act.find(DRAKE_NS + tag)
+                el = act.find(DRAKE_TAG + tag)
                 if el is not None:
                     v = c.numbers(el, "value", element)
                     if tag == "rotor_inertia" and v is not None and v < 0:
                         c.add("error", "negative-rotor-inertia", element, f"drake:rotor_inertia = {v:g} < 0", v)
             red = act.find("mechanicalReduction")
-            if red is not None and act.find(DRAKE_NS + "gear_ratio") is None and act.find(DRAKE_NS + "rotor_inertia") is not None:
+            if red is not None and act.find(DRAKE_TAG + "gear_ratio") is None and act.find(DRAKE_TAG + "rotor_inertia") is not None:
                 try:
                     if not math.isfinite(float(red.text)):
                         raise ValueError

@@ -16,9 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from xml.sax.saxutils import escape, quoteattr
 
+from ..xmlns import DRAKE
 from . import xmath
-
-DRAKE_NS = "http://drake.mit.edu"
 
 
 @dataclass(frozen=True)
@@ -160,7 +159,7 @@ def render(spec: RobotSpec) -> str:
     lines = ['<?xml version="1.0"?>']
     for c in spec.comments:
         lines.append(f"<!-- {escape(c).replace('--', '- -')} -->")
-    ns = f' xmlns:drake="{DRAKE_NS}"' if spec.transmissions else ""
+    ns = f' xmlns:drake="{DRAKE}"' if spec.transmissions else ""
     lines.append(f"<robot name={quoteattr(spec.name)}{ns}>")
     for link in spec.links:
         lines += _link(link)

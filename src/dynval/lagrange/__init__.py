@@ -4,76 +4,137 @@ It works from dynval's own :class:`~dynval.model.Model` (parsed by yourdfpy) and
 derives everything from energies and Jacobians: one concept per module
 (kinematics, energy, mass_matrix, coriolis, gravity, dynamics), each a pure function
 of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a robot's
-model, gravity and passive terms and offers the same methods as the Pinocchio adapter.
+model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
+
+Per-state sharing: :meth:`LagrangianDynamics.terms` computes the kinematics and CoM
+Jacobians of a batch once (:class:`~.kinematics.State`), and dM/dq and Mdot once,
+for every quantity asked; each single-quantity method is ``terms`` with one name.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..engine import QUANTITIES
 from ..inputs import batch, unbatch
 from . import coriolis, dynamics, energy, gravity, mass_matrix
+from .kinematics import State
 
 # batch chunk so that the (N, n, n, n, 3) partials stay around 30 MB
 _CHUNK_ELEMENTS = 1_000_000
+#: quantities that need dM/dq (Christoffel symbols, dT/dq in Lagrange's equation) and Mdot
+_NEEDS_DM = frozenset({"C", "C qd", "h", "tau", "qdd"})
+_NEEDS_MDOT = frozenset({"Mdot", "h", "tau", "qdd"})
 
 
 class LagrangianDynamics:
-    """Euler-Lagrange dynamics of a :class:`dynval.Robot`; inputs (n,) or (N, n)."""
+    """Euler-Lagrange dynamics of a :class:`dynval.Robot`; inputs (n,) or (N, n).
+
+    Implements :class:`dynval.engine.Dynamics` (nq = nv = n, one coordinate per joint).
+
+    >>> import dynval
+    >>> pend = dynval.load("pendulum").lagrangian          # point mass 1 kg on a 1 m rod
+    >>> round(float(pend.gravity([0.5])[0]), 6), pend.mass_matrix([0.5]).tolist()
+    (4.703165, [[1.0]])
+    """
+
+    name = "lagrangian"
 
     def __init__(self, robot):
         self.model = robot.model
-        self.n = robot.model.n
+        self.n = self.nq = self.nv = robot.model.n
+        self.joint_names = robot.model.joint_names
         self.gravity_vector = np.asarray(robot.gravity, dtype=float)
         self.damping = robot.model.damping
         self.stiffness = np.asarray(robot.stiffness, dtype=float)
 
-    def _run(self, fn, **arrays):
-        rows, single = batch(self.n, **arrays)
-        N = rows[0].shape[0]
+    # ------------------------------------------------------------ all quantities of a batch
+    def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
+        """:meth:`dynval.engine.Dynamics.terms`: the quantities of one batch (N, n) of states,
+        with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
+        (q, qd, qdd, tau), _ = batch(self.n, q=q, qd=qd, qdd=qdd, tau=tau)
+        N = q.shape[0]
         step = max(1, _CHUNK_ELEMENTS // max(1, self.n**3 * 3))
-        parts = [fn(*(r[s:s + step] for r in rows)) for s in range(0, N, step)]
-        return unbatch(np.concatenate(parts) if parts else np.zeros((0,)), single)
+        parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
+                 for s in range(0, max(N, 1), step)]
+        return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
+    def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
+        m, g0 = self.model, self.gravity_vector
+        s = State(m, q, qd)
+        wanted = set(quantities)
+        out = {}
+        if wanted & _NEEDS_DM:
+            M, dM = mass_matrix.mass_matrix_partials(m, q, state=s)
+        elif wanted & {"M"}:
+            M, dM = mass_matrix.mass_matrix(m, q, state=s), None
+        Mdot = mass_matrix.mass_matrix_rate(m, q, qd, state=s) if wanted & _NEEDS_MDOT else None
+        g = gravity.gravity(m, q, g0, state=s) if wanted & {"g", "h", "tau", "qdd"} else None
+        h = dynamics.bias_force(qd, dM, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
+        passive = qd * self.damping + q * self.stiffness
+        C = coriolis.coriolis_matrix(dM, qd) if wanted & {"C", "C qd"} else None
+        for quantity in quantities:
+            out[quantity] = {
+                "M": lambda: M, "C": lambda: C, "Mdot": lambda: Mdot, "g": lambda: g, "h": lambda: h,
+                "C qd": lambda: np.einsum("nij,nj->ni", C, qd),
+                "tau": lambda: dynamics.inverse_dynamics(M, h, qdd, passive),
+                "qdd": lambda: dynamics.forward_dynamics(M, h, tau, passive),
+                "T": lambda: energy.kinetic_energy(m, q, qd, state=s),
+                "V": lambda: energy.potential_energy(m, q, g0, state=s),
+                "B qd + K q": lambda: passive,
+            }[quantity]()
+        return out
+
+    def _one(self, quantity: str, **arrays):
+        """One quantity through :meth:`terms`; missing inputs are zeros (they do not enter it)."""
+        rows, single = batch(self.n, **arrays)
+        full = dict(zip(arrays, rows))
+        zeros = np.zeros_like(rows[0])
+        args = [full.get(k, zeros) for k in ("q", "qd", "qdd", "tau")]
+        return unbatch(self.terms(*args, (quantity,))[quantity], single)
+
+    # ------------------------------------------------------------ the interface, one quantity each
     def passive_forces(self, q, qd):
-        """B qd + K q: joint damping and springs, N m or N."""
-        (q, qd), single = batch(self.n, q=q, qd=qd)
-        return unbatch(qd * self.damping + q * self.stiffness, single)
+        """B qd + K q: joint damping and springs, (n,) or (N, n), N m or N."""
+        return self._one("B qd + K q", q=q, qd=qd)
 
     def mass_matrix(self, q):
-        """M(q) (n, n) or (N, n, n)."""
-        return self._run(lambda q: mass_matrix.mass_matrix(self.model, q), q=q)
+        """M(q), (n, n) or (N, n, n), kg m^2 or kg (Spong Eq 7.50)."""
+        return self._one("M", q=q)
 
     def coriolis_matrix(self, q, qd):
-        """C(q, qd) from Christoffel symbols."""
-        return self._run(lambda q, qd: coriolis.coriolis_matrix(self.model, q, qd), q=q, qd=qd)
+        """C(q, qd) from Christoffel symbols of the analytic dM/dq, (n, n) or (N, n, n), kg m^2/s."""
+        return self._one("C", q=q, qd=qd)
 
     def mass_matrix_derivative(self, q, qd):
-        """Mdot(q, qd) by differentiating M along the motion (Jacobian rates), analytic."""
-        return self._run(lambda q, qd: mass_matrix.mass_matrix_rate(self.model, q, qd), q=q, qd=qd)
+        """Mdot(q, qd) by differentiating M along the motion (Jacobian rates), analytic, (n, n) or (N, n, n)."""
+        return self._one("Mdot", q=q, qd=qd)
 
     def gravity(self, q):
-        """g(q) = dV/dq."""
-        return self._run(lambda q: gravity.gravity(self.model, q, self.gravity_vector), q=q)
+        """g(q) = dV/dq, (n,) or (N, n), N m or N (Spong Eq 7.56)."""
+        return self._one("g", q=q)
+
+    def gravity_jacobian(self, q):
+        """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:func:`.gravity.gravity_jacobian`)."""
+        (q,), single = batch(self.n, q=q)
+        return unbatch(gravity.gravity_jacobian(self.model, q, self.gravity_vector), single)
 
     def nonlinear_effects(self, q, qd):
-        """h = Mdot qd - dT/dq + g (= C qd + g)."""
-        return self._run(lambda q, qd: dynamics.bias_forces(self.model, q, qd, self.gravity_vector)[1], q=q, qd=qd)
+        """h = Mdot qd - dT/dq + g (= C qd + g), (n,) or (N, n), N m or N."""
+        return self._one("h", q=q, qd=qd)
 
     def inverse_dynamics(self, q, qd, qdd):
-        """tau = M qdd + h + B qd + K q, h from Lagrange's equation."""
-        return self._run(lambda q, qd, qdd: dynamics.inverse_dynamics(
-            self.model, q, qd, qdd, self.gravity_vector, qd * self.damping + q * self.stiffness), q=q, qd=qd, qdd=qdd)
+        """tau = M qdd + h + B qd + K q, h from Lagrange's equation, (n,) or (N, n), N m or N."""
+        return self._one("tau", q=q, qd=qd, qdd=qdd)
 
     def forward_dynamics(self, q, qd, tau):
-        """qdd = M^{-1}(tau - h - B qd - K q), by Cholesky."""
-        return self._run(lambda q, qd, tau: dynamics.forward_dynamics(
-            self.model, q, qd, tau, self.gravity_vector, qd * self.damping + q * self.stiffness), q=q, qd=qd, tau=tau)
+        """qdd = M^{-1}(tau - h - B qd - K q), by Cholesky, (n,) or (N, n), rad/s^2 or m/s^2."""
+        return self._one("qdd", q=q, qd=qd, tau=tau)
 
     def kinetic_energy(self, q, qd):
-        """T(q, qd) in J, from body velocities."""
-        return self._run(lambda q, qd: energy.kinetic_energy(self.model, q, qd), q=q, qd=qd)
+        """T(q, qd) in J, from body velocities, float or (N,)."""
+        return self._one("T", q=q, qd=qd)
 
     def potential_energy(self, q):
-        """V(q) in J (gravity only; springs are a passive force term)."""
-        return self._run(lambda q: energy.potential_energy(self.model, q, self.gravity_vector), q=q)
+        """V(q) in J (gravity only; springs are a passive force term), float or (N,)."""
+        return self._one("V", q=q)

@@ -1,8 +1,10 @@
 """Inverse and forward dynamics from Lagrange's equation (step 4 of the lecture).
 
 tau = M(q) qdd + Mdot qd - dT/dq + g(q) + B qd + K q   (lecture Eq 2.3 written out,
-with damping B and springs K as their own terms; equal to M qdd + C qd + g + ...). Forward dynamics solves M qdd = tau - C qd - g - B qd - K q
-by Cholesky (M symmetric positive definite).
+with damping B and springs K as their own terms; equal to M qdd + C qd + g + ...).
+Forward dynamics solves M qdd = tau - h - B qd - K q by Cholesky (M symmetric
+positive definite). The functions here are arithmetic on the terms: M, dM/dq and
+Mdot come from :mod:`.mass_matrix`, g from :mod:`.gravity`.
 """
 
 from __future__ import annotations
@@ -10,28 +12,24 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DynvalError
-from .gravity import gravity
-from .mass_matrix import mass_matrix_partials, mass_matrix_rate
 
 
-def bias_forces(model, q, qd, gravity_vector) -> tuple[np.ndarray, np.ndarray]:
-    """(M, h) with h the velocity and gravity terms of Lagrange's equation (Eq 2.3):
-
+def bias_force(qd: np.ndarray, dM: np.ndarray, Mdot: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """h, the velocity and gravity terms of Lagrange's equation (Eq 2.3), (N, n) in N m or N:
     d/dt dL/dqd - dL/dq = M qdd + Mdot qd - dT/dq + dV/dq, so
-    h = Mdot qd - 1/2 [qd^T (dM/dq_i) qd]_i + g.
 
-    Mdot comes from the time route (:func:`mass_matrix_rate`), dT/dq from dM/dq; the
-    Christoffel C (:mod:`.coriolis`) is not used here, so ``h = C qd + g`` is a check.
+        h = Mdot qd - 1/2 [qd^T (dM/dq_i) qd]_i + g.
+
+    ``Mdot`` (N, n, n) comes from the time route (:func:`~.mass_matrix.mass_matrix_rate`),
+    dT/dq from ``dM`` (N, n, n, n); the Christoffel C (:mod:`.coriolis`) is not used here,
+    so ``h = C qd + g`` is a check.
     """
-    M, dM = mass_matrix_partials(model, q)
-    Mdot = mass_matrix_rate(model, q, qd)
     dT_dq = 0.5 * np.einsum("ni,nijl,nj->nl", qd, dM, qd)
-    return M, np.einsum("nij,nj->ni", Mdot, qd) - dT_dq + gravity(model, q, gravity_vector)
+    return np.einsum("nij,nj->ni", Mdot, qd) - dT_dq + g
 
 
-def inverse_dynamics(model, q, qd, qdd, gravity_vector, passive) -> np.ndarray:
-    """tau (N, n) = M qdd + C qd + g + passive, ``passive`` = B qd + K q (N, n)."""
-    M, h = bias_forces(model, q, qd, gravity_vector)
+def inverse_dynamics(M: np.ndarray, h: np.ndarray, qdd: np.ndarray, passive: np.ndarray) -> np.ndarray:
+    """tau (N, n) = M qdd + h + passive, ``passive`` = B qd + K q (N, n), in N m or N."""
     return np.einsum("nij,nj->ni", M, qdd) + h + passive
 
 
@@ -45,7 +43,6 @@ def cholesky_solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
 
 
-def forward_dynamics(model, q, qd, tau, gravity_vector, passive) -> np.ndarray:
-    """qdd (N, n) = M^{-1} (tau - C qd - g - passive)."""
-    M, h = bias_forces(model, q, qd, gravity_vector)
+def forward_dynamics(M: np.ndarray, h: np.ndarray, tau: np.ndarray, passive: np.ndarray) -> np.ndarray:
+    """qdd (N, n) = M^{-1} (tau - h - passive), rad/s^2 or m/s^2."""
     return cholesky_solve(M, tau - h - passive)

@@ -7,20 +7,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import com_jacobian_partials, com_jacobians, forward_kinematics
+from ..model import Model
+from .kinematics import State, com_jacobian_partials, state_of
 
 
-def gravity(model, q: np.ndarray, gravity_vector: np.ndarray) -> np.ndarray:
+def gravity(model: Model, q: np.ndarray, gravity_vector: np.ndarray, *, state: State | None = None) -> np.ndarray:
     """g(q), q (N, n) -> (N, n) in N m or N; ``gravity_vector`` (3,) in m/s^2."""
-    kin = forward_kinematics(model, q)
-    Jv, _ = com_jacobians(model, kin)
-    return -np.einsum("k,a,nkja->nj", model.mass, gravity_vector, Jv)
+    s = state_of(model, q, state=state)
+    return -np.einsum("k,a,nkja->nj", model.mass, gravity_vector, s.Jv)
 
 
-def gravity_jacobian(model, q: np.ndarray, gravity_vector: np.ndarray) -> np.ndarray:
+def gravity_jacobian(model: Model, q: np.ndarray, gravity_vector: np.ndarray, *,
+                     state: State | None = None) -> np.ndarray:
     """dg/dq (the Hessian of V), q (N, n) -> (N, n, n) with ``[:, j, l] = dg_j/dq_l``,
-    in N m/rad or N/m: ``-sum_k m_k g^T dJv[k, j]/dq_l``, analytic."""
-    kin = forward_kinematics(model, q)
-    Jv, _ = com_jacobians(model, kin)
-    dJv = com_jacobian_partials(model, kin, Jv, linear=True)
+    in N m/rad or N/m: ``-sum_k m_k g^T dJv[k, j]/dq_l``, analytic, with the Jacobian-column
+    rates of :func:`~dynval.lagrange.kinematics.com_jacobian_partials` (the same as for dM/dq)."""
+    s = state_of(model, q, state=state)
+    dJv = com_jacobian_partials(model, s.kin, s.Jv, linear=True)
     return -np.einsum("k,a,nkjla->njl", model.mass, gravity_vector, dJv)

@@ -8,10 +8,12 @@ Source: Spong, Hutchinson & Vidyasagar, Robot Modeling and Control, sec. 4.6 and
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from .. import spatial
+from ..model import Model
 
 
 @dataclass(frozen=True)
@@ -28,7 +30,7 @@ class Kinematics:
     c: np.ndarray
 
 
-def forward_kinematics(model, q: np.ndarray) -> Kinematics:
+def forward_kinematics(model: Model, q: np.ndarray) -> Kinematics:
     """Body poses for q (N, n): ``T_i = T_parent(i) X_i motion_i(q_i)``.
 
     ``motion_i`` is a rotation ``axis_angle(axis_i, q_i)`` (revolute, continuous) or a
@@ -58,7 +60,7 @@ def forward_kinematics(model, q: np.ndarray) -> Kinematics:
     return Kinematics(R, p, z, c)
 
 
-def com_jacobians(model, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+def com_jacobians(model: Model, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
     """Linear and angular CoM Jacobians, each (N, n_bodies, n_joints, 3).
 
     ``Jv[k, j] = z_j x (c_k - p_j)`` (revolute) or ``z_j`` (prismatic) and
@@ -84,7 +86,7 @@ class Velocities:
     vc: np.ndarray
 
 
-def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> Velocities:
+def body_velocities(model: Model, kin: Kinematics, qd: np.ndarray) -> Velocities:
     """Body velocities by the outward recursion ``w_i = w_p + z_i qd_i`` (revolute),
     ``v_i = v_p + w_p x (p_i - p_p) + z_i qd_i`` (prismatic term), ``v_ci = v_i + w_i x (c_i - p_i)``.
 
@@ -105,7 +107,7 @@ def body_velocities(model, kin: Kinematics, qd: np.ndarray) -> Velocities:
     return Velocities(w, v, v + np.cross(w, kin.c - kin.p))
 
 
-def com_jacobian_rates(model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def com_jacobian_rates(model: Model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Time derivatives of the CoM Jacobians along the motion, each (N, n_bodies, n_joints, 3).
 
     Joint j's axis is fixed in its parent body, so ``zdot_j = w_parent(j) x z_j``; then
@@ -131,7 +133,7 @@ def com_jacobian_rates(model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) 
     return Jv_rate, Jw_rate
 
 
-def com_jacobian_partials(model, kin: Kinematics, J: np.ndarray, linear: bool = True) -> np.ndarray:
+def com_jacobian_partials(model: Model, kin: Kinematics, J: np.ndarray, linear: bool = True) -> np.ndarray:
     """Partial derivatives of a CoM Jacobian, ``dJ[:, k, j, l] = dJ[:, k, j] / dq_l``, (N, n, n, n, 3).
 
     For joint l supporting joint j (l <= j in the tree), moving q_l turns everything
@@ -150,6 +152,56 @@ def com_jacobian_partials(model, kin: Kinematics, J: np.ndarray, linear: bool = 
     return dJ
 
 
-def world_inertias(model, kin: Kinematics) -> np.ndarray:
+def world_inertias(model: Model, kin: Kinematics) -> np.ndarray:
     """Body inertias about their CoMs in world axes, ``R_i I_i R_i^T``, (N, n, 3, 3)."""
     return kin.R @ model.inertia[None] @ np.swapaxes(kin.R, -1, -2)
+
+
+class State:
+    """What every quantity of one batch of states shares, each computed on first use.
+
+    ``State(model, q, qd)`` holds q (N, n) and qd (N, n) (or None) and, lazily, ``kin``
+    (:func:`forward_kinematics`), ``Jv``, ``Jw`` (:func:`com_jacobians`), ``Iw``
+    (:func:`world_inertias`) and ``vel`` (:func:`body_velocities`, needs qd). The
+    algorithm modules take it as ``state=`` so that M, dM/dq, Mdot, g, T and V of the
+    same states share one forward-kinematics pass and one set of Jacobians.
+
+    >>> import dynval
+    >>> s = State(dynval.load("pendulum").model, np.zeros((1, 1)))
+    >>> s.Jv.shape, s.kin is s.kin
+    ((1, 1, 1, 3), True)
+    """
+
+    def __init__(self, model: Model, q: np.ndarray, qd: np.ndarray | None = None):
+        self.model, self.q, self.qd = model, q, qd
+
+    @cached_property
+    def kin(self) -> Kinematics:
+        return forward_kinematics(self.model, self.q)
+
+    @cached_property
+    def _jacobians(self) -> tuple[np.ndarray, np.ndarray]:
+        return com_jacobians(self.model, self.kin)
+
+    @property
+    def Jv(self) -> np.ndarray:
+        return self._jacobians[0]
+
+    @property
+    def Jw(self) -> np.ndarray:
+        return self._jacobians[1]
+
+    @cached_property
+    def Iw(self) -> np.ndarray:
+        return world_inertias(self.model, self.kin)
+
+    @cached_property
+    def vel(self) -> Velocities:
+        if self.qd is None:
+            raise ValueError("State without qd has no velocities")
+        return body_velocities(self.model, self.kin, self.qd)
+
+
+def state_of(model: Model, q: np.ndarray, qd: np.ndarray | None = None, state: State | None = None) -> State:
+    """``state`` when given (shared with other quantities), else a new :class:`State` of (q, qd)."""
+    return State(model, q, qd) if state is None else state

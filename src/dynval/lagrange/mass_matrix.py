@@ -14,29 +14,27 @@ from __future__ import annotations
 import numpy as np
 
 from .. import spatial
-from .kinematics import (body_velocities, com_jacobian_partials, com_jacobian_rates, com_jacobians,
-                         forward_kinematics, world_inertias)
+from ..model import Model
+from .kinematics import State, com_jacobian_partials, com_jacobian_rates, state_of
 
 
-def mass_matrix(model, q: np.ndarray) -> np.ndarray:
+def mass_matrix(model: Model, q: np.ndarray, *, state: State | None = None) -> np.ndarray:
     """M(q), q (N, n) -> (N, n, n) in kg m^2 / kg (armature on the diagonal)."""
-    kin = forward_kinematics(model, q)
-    Jv, Jw = com_jacobians(model, kin)
-    return _assemble(model, Jv, Jw, world_inertias(model, kin))
+    s = state_of(model, q, state=state)
+    return _assemble(model, s.Jv, s.Jw, s.Iw)
 
 
-def _assemble(model, Jv, Jw, Iw) -> np.ndarray:
+def _assemble(model: Model, Jv, Jw, Iw) -> np.ndarray:
     M = np.einsum("k,nkia,nkja->nij", model.mass, Jv, Jv)
     M += np.einsum("nkia,nkab,nkjb->nij", Jw, Iw, Jw, optimize=True)
     M += np.diag(model.armature)
     return M
 
 
-def mass_matrix_partials(model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def mass_matrix_partials(model: Model, q: np.ndarray, *, state: State | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(M, dM): M (N, n, n) and ``dM[:, i, j, l] = dM_ij / dq_l``, (N, n, n, n)."""
-    kin = forward_kinematics(model, q)
-    Jv, Jw = com_jacobians(model, kin)
-    Iw = world_inertias(model, kin)
+    s = state_of(model, q, state=state)
+    kin, Jv, Jw, Iw = s.kin, s.Jv, s.Jw, s.Iw
     M = _assemble(model, Jv, Jw, Iw)
 
     dJv = com_jacobian_partials(model, kin, Jv, linear=True)  # [n, k, j, l, :] = dJv[k, j]/dq_l
@@ -51,7 +49,7 @@ def mass_matrix_partials(model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return M, dM + np.swapaxes(dM, 1, 2)
 
 
-def mass_matrix_rate(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+def mass_matrix_rate(model: Model, q: np.ndarray, qd: np.ndarray, *, state: State | None = None) -> np.ndarray:
     """Mdot(q, qd) = dM/dt along the motion, (N, n, n), by differentiating M in time:
 
     Mdot = sum_k m_k (Jvdot^T Jv + Jv^T Jvdot) + Jwdot^T Iw Jw + Jw^T Iw Jwdot
@@ -60,11 +58,9 @@ def mass_matrix_rate(model, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     with the Jacobian rates of :func:`~dynval.lagrange.kinematics.com_jacobian_rates`.
     A route independent of :func:`mass_matrix_partials` (no dM/dq).
     """
-    kin = forward_kinematics(model, q)
-    vel = body_velocities(model, kin, qd)
-    Jv, Jw = com_jacobians(model, kin)
+    s = state_of(model, q, qd, state=state)
+    kin, vel, Jv, Jw, Iw = s.kin, s.vel, s.Jv, s.Jw, s.Iw
     Jv_rate, Jw_rate = com_jacobian_rates(model, kin, vel, Jv)
-    Iw = world_inertias(model, kin)
     A = np.einsum("k,nkia,nkja->nij", model.mass, Jv_rate, Jv)
     A += np.einsum("nkia,nkab,nkjb->nij", Jw_rate, Iw, Jw, optimize=True)
     S = spatial.skew(vel.w)
