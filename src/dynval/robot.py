@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from . import catalogue
+from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .model import Model, load_model
 
-STANDARD_GRAVITY = 9.81
 
 
 class Robot:

@@ -19,6 +19,9 @@ from typing import Callable, Mapping
 from ..errors import ParameterError, UnknownRobotError
 from . import urdf_writer
 
+#: the gravity magnitude (m/s^2) of a robot whose catalogue entry does not set ``g``, and of URDF files
+STANDARD_GRAVITY = 9.81
+
 
 @dataclass(frozen=True)
 class Parameter:
