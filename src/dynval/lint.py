@@ -25,7 +25,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .errors import DynvalError
+from .catalogue.resolve import resolve_urdf
+from .errors import DynvalError, UnsupportedModelError
+from .lagrange import LagrangianDynamics
+from .model import build_model, parse_urdf, parse_xml
 from .schema import Finding, check_document
 
 #: findings that make a model impossible to cross-check; dynval check refuses them
@@ -106,13 +109,14 @@ def _link_scale(link, child_offsets) -> float:
     return scale
 
 
-def _link_findings(robot) -> list[Finding]:
+def _link_findings(urdf) -> list[Finding]:
+    """Per-link physics of ``urdf``, yourdfpy's reading of the document (:func:`dynval.model.parse_urdf`)."""
     out = []
     offsets: dict[str, list[float]] = {}
-    for j in robot.joints:
+    for j in urdf.joints:
         if j.origin is not None:
             offsets.setdefault(j.parent, []).append(float(np.linalg.norm(j.origin[:3, 3])))
-    for link in robot.links:
+    for link in urdf.links:
         ine = link.inertial
         if ine is None:
             continue
@@ -147,8 +151,8 @@ def _link_findings(robot) -> list[Finding]:
 
 
 def _model_findings(model, rng) -> list[Finding]:
-    from .lagrange.mass_matrix import mass_matrix
-
+    """Checkability of dynval's :class:`~dynval.model.Model`: size, massless subtrees, M(q) singular
+    (M from the Lagrangian engine, :class:`~dynval.lagrange.LagrangianDynamics`)."""
     out = []
     if model.n == 0:
         return [Finding("error", "no-moving-joints", f"robot {model.name!r}", "has no moving joints: nothing to check")]
@@ -166,10 +170,11 @@ def _model_findings(model, rng) -> list[Finding]:
     lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in model.joints])
     hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in model.joints])
     q = np.vstack([np.zeros(model.n), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, model.n))])
-    eig = np.linalg.eigvalsh(mass_matrix(model, q))
+    M = LagrangianDynamics(model).mass_matrix(q)
+    eig = np.linalg.eigvalsh(M)
     worst = int(np.argmin(eig[:, 0] / np.maximum(eig[:, -1], np.finfo(float).tiny)))
     if eig[worst, 0] <= SINGULAR_RTOL * eig[worst, -1]:
-        weak = model.joint_names[int(np.argmin(np.diag(mass_matrix(model, q[worst:worst + 1])[0])))]
+        weak = model.joint_names[int(np.argmin(np.diag(M[worst])))]
         out.append(Finding("error", "singular-mass-matrix", f"joint {weak!r}",
                            f"M(q) is singular at q = {np.round(q[worst], 3).tolist()} (smallest eigenvalue "
                            f"{eig[worst, 0]:.3g}, largest {eig[worst, -1]:.3g})", float(eig[worst, 0])))
@@ -182,19 +187,16 @@ def lint(target: str | os.PathLike, seed: int = 0) -> LintReport:
     Raises :class:`~dynval.errors.URDFError` only when the file cannot be read at all
     (missing, not XML, entity declarations, too large); everything else is a finding.
     """
-    from .model import _yourdfpy_robot, build_model, parse_xml
-    from .robot import resolve_urdf
-
     name, path = resolve_urdf(target)
     root = parse_xml(path)
     report = LintReport(name, str(path), check_document(root))
     if report.errors:
         report.readable = False
         return report
-    robot = _yourdfpy_robot(root)
-    report.findings += _link_findings(robot)
+    urdf = parse_urdf(root)
+    report.findings += _link_findings(urdf)
     try:
-        model = build_model(root, robot)
+        model = build_model(root, urdf)
     except DynvalError as e:  # a document rule the schema does not know yet
         report.findings.append(Finding("error", "unreadable", f"robot {name!r}", str(e)))
         report.readable = False
@@ -206,8 +208,6 @@ def lint(target: str | os.PathLike, seed: int = 0) -> LintReport:
 def require_checkable(robot) -> LintReport:
     """Lint ``robot``'s URDF; raise :class:`~dynval.errors.UnsupportedModelError` naming the first
     blocking finding when the model cannot be cross-checked. Returns the report otherwise."""
-    from .errors import UnsupportedModelError
-
     report = lint(robot.urdf_path)
     report.target = robot.name
     if report.blocking:

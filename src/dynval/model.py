@@ -287,7 +287,9 @@ def _joint(j, armature: dict[str, float]) -> Joint:
     )
 
 
-def _yourdfpy_robot(root):
+def parse_urdf(root):
+    """yourdfpy's reading (a ``yourdfpy.URDF`` robot description) of an lxml root that passed
+    :func:`parse_xml`; a one-line URDFError when yourdfpy cannot read it."""
     import yourdfpy
 
     try:
@@ -303,26 +305,27 @@ def load_model(source: str | os.PathLike | bytes) -> Model:
     if errors:
         more = f" (and {len(errors) - 1} more problem(s); see 'dynval lint')" if len(errors) > 1 else ""
         raise URDFError(f"{errors[0].element}: {errors[0].message}{more}")
-    return build_model(root, _yourdfpy_robot(root))
+    return build_model(root, parse_urdf(root))
 
 
-def build_model(root, robot) -> Model:
-    """A :class:`Model` from the lxml root (for transmissions) and yourdfpy's parse of it.
+def build_model(root, urdf) -> Model:
+    """A :class:`Model` from the lxml root (for transmissions) and ``urdf``, yourdfpy's parse of it
+    (:func:`parse_urdf`).
 
     The document must have passed :func:`dynval.schema.check_document` (names unique,
     links present, one root, a tree, finite numbers, supported joint types): the builder
     does not repeat those checks; anything they miss surfaces as a one-line URDFError.
     """
     try:
-        return _build_model(root, robot)
+        return _build_model(root, urdf)
     except (ValueError, TypeError, KeyError, IndexError, ZeroDivisionError) as e:
-        raise URDFError(f"URDF {robot.name!r}: cannot be built: {type(e).__name__}: {e}") from None
+        raise URDFError(f"URDF {urdf.name!r}: cannot be built: {type(e).__name__}: {e}") from None
 
 
-def _build_model(root, robot) -> Model:
+def _build_model(root, urdf) -> Model:
     armature = read_armature(root)
-    links = {link.name: link for link in robot.links}
-    joints = [_joint(j, armature) for j in robot.joints]
+    links = {link.name: link for link in urdf.links}
+    joints = [_joint(j, armature) for j in urdf.joints]
     children_of_joints = {j.child for j in joints}
     roots = [name for name in links if name not in children_of_joints]  # exactly one, by the schema
     children: dict[str, list[Joint]] = {name: [] for name in links}
@@ -363,7 +366,7 @@ def _build_model(root, robot) -> Model:
         bodies.append(Body(j.child, m, _frozen(c), _frozen(I), tuple(members[i])))
     m, c, I = combine_inertias(parts[-1])
     return Model(
-        name=robot.name, root=roots[0], joints=tuple(moving), bodies=tuple(bodies), parent=tuple(parent),
+        name=urdf.name, root=roots[0], joints=tuple(moving), bodies=tuple(bodies), parent=tuple(parent),
         placement=_frozen(np.array(placement).reshape(len(moving), 4, 4)),
         root_body=Body(roots[0], m, _frozen(c), _frozen(I), tuple(members[-1])),
         fixed_joints=tuple(fixed), frames={k: (b, _frozen(T)) for k, (b, T) in frames.items()},

@@ -9,9 +9,7 @@ for revolute and continuous joints, a displacement (m) for prismatic ones.
 
 from __future__ import annotations
 
-import hashlib
 import os
-import tempfile
 from functools import cached_property
 from pathlib import Path
 
@@ -21,6 +19,7 @@ from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
+from .catalogue.resolve import looks_like_path, write_urdf
 from .model import Model, load_model
 
 
@@ -85,7 +84,7 @@ class Robot:
         """The hand-written Euler-Lagrange engine (:class:`dynval.lagrange.LagrangianDynamics`)."""
         from .lagrange import LagrangianDynamics
 
-        return LagrangianDynamics(self)
+        return LagrangianDynamics(self.model, self.gravity, self.stiffness)
 
     def joint_vector(self, values: dict, what: str = "pose") -> np.ndarray:
         """An (n,) array from {joint name: value}; joints not named are 0."""
@@ -99,48 +98,6 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, urdf={str(self.urdf_path)!r})"
-
-
-def _cache_dir() -> Path:
-    base = os.environ.get("DYNVAL_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache"), "dynval")
-    path = Path(base) / "urdf"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        return path
-    except OSError:
-        path = Path(tempfile.gettempdir()) / f"dynval-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "urdf"
-        path.mkdir(parents=True, exist_ok=True)
-        return path
-
-
-def write_urdf(name: str, text: str) -> Path:
-    """Write rendered URDF text to the content-addressed cache and return its path."""
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    path = _cache_dir() / f"{name}-{digest}.urdf"
-    if not path.exists():
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    return path
-
-
-def _looks_like_path(name: str) -> bool:
-    return name.endswith((".urdf", ".xml")) or os.sep in name or "/" in name or os.path.exists(name)
-
-
-def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
-    """(name, URDF path) for a catalogue name (default parameters), an example-robot-data
-    name (floating bases included) or a path, without reading the file."""
-    name = os.fspath(name_or_path)
-    defs = catalogue.definitions()
-    if name in defs:
-        return name, write_urdf(name, defs[name].render())
-    if name in erd.ZOO:
-        return name, erd.urdf_path(name)
-    if _looks_like_path(name):
-        return Path(name).name, Path(name).resolve()
-    raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
 
 
 def load(name_or_path: str | os.PathLike, **params) -> Robot:
@@ -180,7 +137,7 @@ def load(name_or_path: str | os.PathLike, **params) -> Robot:
                 f"example-robot-data robot {name!r} has a floating base, which dynval does not support yet")
         path = erd.urdf_path(name)
         return Robot(name, path, load_model(path), source=f"example-robot-data: {entry.path}")
-    if _looks_like_path(name):
+    if looks_like_path(name):
         path = Path(name).resolve()
         model = load_model(path)
         return Robot(model.name, path, model, source=str(path))

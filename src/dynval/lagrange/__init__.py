@@ -15,8 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES
 from ..inputs import batch, unbatch
+from ..model import Model
 from . import coriolis, dynamics, energy, gravity, mass_matrix
 from .kinematics import State
 
@@ -28,9 +30,18 @@ _NEEDS_MDOT = frozenset({"Mdot", "h", "tau", "qdd"})
 
 
 class LagrangianDynamics:
-    """Euler-Lagrange dynamics of a :class:`dynval.Robot`; inputs (n,) or (N, n).
+    """Euler-Lagrange dynamics of a :class:`~dynval.model.Model`; inputs (n,) or (N, n).
 
     Implements :class:`dynval.engine.Dynamics` (nq = nv = n, one coordinate per joint).
+
+    Parameters
+    ----------
+    model : dynval.model.Model
+        dynval's own model of the URDF (joint damping and armature included).
+    gravity : array_like (3,)
+        Gravitational acceleration in the root frame, m/s^2.
+    stiffness : array_like (n,), optional
+        Joint springs K (rest at q = 0), N m/rad or N/m; default none.
 
     >>> import dynval
     >>> pend = dynval.load("pendulum").lagrangian          # point mass 1 kg on a 1 m rod
@@ -40,13 +51,13 @@ class LagrangianDynamics:
 
     name = "lagrangian"
 
-    def __init__(self, robot):
-        self.model = robot.model
-        self.n = self.nq = self.nv = robot.model.n
-        self.joint_names = robot.model.joint_names
-        self.gravity_vector = np.asarray(robot.gravity, dtype=float)
-        self.damping = robot.model.damping
-        self.stiffness = np.asarray(robot.stiffness, dtype=float)
+    def __init__(self, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness=None):
+        self.model = model
+        self.n = self.nq = self.nv = model.n
+        self.joint_names = model.joint_names
+        self.gravity_vector = np.asarray(gravity, dtype=float)
+        self.damping = model.damping
+        self.stiffness = np.zeros(model.n) if stiffness is None else np.asarray(stiffness, dtype=float)
 
     # ------------------------------------------------------------ all quantities of a batch
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:

@@ -1,0 +1,63 @@
+"""Where a robot's URDF file is: catalogue names, example-robot-data names, paths.
+
+A catalogue robot is rendered to URDF text and written once into a content-addressed
+cache (one file per parameter variant, named ``NAME-DIGEST.urdf``); example-robot-data
+names resolve to the installed package's files (:mod:`.example_robot_data`); anything
+that looks like a path is taken as one. Nothing here reads the file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import UnknownRobotError
+from . import definitions, unknown_name_message
+from . import example_robot_data as erd
+
+
+def cache_dir() -> Path:
+    """The directory of rendered catalogue URDFs: ``$DYNVAL_CACHE_DIR/urdf``, else
+    ``$XDG_CACHE_HOME/dynval/urdf`` (``~/.cache/dynval/urdf``), else a per-user temporary directory."""
+    base = os.environ.get("DYNVAL_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache"), "dynval")
+    path = Path(base) / "urdf"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+    except OSError:
+        path = Path(tempfile.gettempdir()) / f"dynval-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "urdf"
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+
+
+def write_urdf(name: str, text: str) -> Path:
+    """Write rendered URDF text to the content-addressed cache and return its path."""
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = cache_dir() / f"{name}-{digest}.urdf"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return path
+
+
+def looks_like_path(name: str) -> bool:
+    """True when ``name`` reads as a file path rather than a robot name."""
+    return name.endswith((".urdf", ".xml")) or os.sep in name or "/" in name or os.path.exists(name)
+
+
+def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
+    """(name, URDF path) for a catalogue name (default parameters), an example-robot-data
+    name (floating bases included) or a path, without reading the file."""
+    name = os.fspath(name_or_path)
+    defs = definitions()
+    if name in defs:
+        return name, write_urdf(name, defs[name].render())
+    if name in erd.ZOO:
+        return name, erd.urdf_path(name)
+    if looks_like_path(name):
+        return Path(name).name, Path(name).resolve()
+    raise UnknownRobotError(unknown_name_message(name, list(defs) + list(erd.ZOO)))

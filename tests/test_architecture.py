@@ -1,0 +1,193 @@
+"""The architecture, held by reading the imports (ast) of every module under src/dynval.
+
+Layers, lowest first; a module may import from its own layer or below, never above:
+
+    foundation  errors, tolerances, inputs, spatial, xmlns
+    model       catalogue, schema, model
+    engines     engine (the interface), lagrange, pinocchio_backend, symbolic
+    lint        lint
+    robot       robot (assembles a model and its engines; dynval.load)
+    analyses    report, validate, model_check, statespace, simulation, step_response
+    front       plots, cli, the package __init__ and __main__
+
+Besides the order: no import cycle between components; only the Pinocchio adapter imports
+pinocchio; engines do not import each other (only the interface, dynval.engine); outside
+an engine package, only its public face is imported (``dynval.lagrange``, not
+``dynval.lagrange.mass_matrix``); no module imports another module's private names.
+Imports inside functions count as much as those at the top.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dynval
+
+SRC = Path(dynval.__file__).parent
+
+LAYERS = (
+    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns"}),
+    ("model", {"catalogue", "schema", "model"}),
+    ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
+    ("lint", {"lint"}),
+    ("robot", {"robot"}),
+    ("analyses", {"report", "validate", "model_check", "statespace", "simulation", "step_response"}),
+    ("front", {"plots", "cli", "__init__", "__main__"}),
+)
+LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}
+ENGINE_PACKAGES = {"lagrange", "symbolic"}
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _is_package(path: Path) -> bool:
+    return path.name == "__init__.py"
+
+
+def _exists(module: str) -> bool:
+    rel = Path(*module.split("."))
+    return (SRC.parent / rel).with_suffix(".py").is_file() or (SRC.parent / rel / "__init__.py").is_file()
+
+
+def imports(path: Path, text: str | None = None) -> list[tuple[str, str, int]]:
+    """(imported module, imported name or "", line) for every import in ``path`` (or in ``text``
+    as if it were that file), absolute names."""
+    tree = ast.parse(path.read_text() if text is None else text, filename=str(path))
+    here = _module_name(path)
+    package = here if _is_package(path) else here.rpartition(".")[0]
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(a.name, "", node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            for a in node.names:
+                sub = f"{module}.{a.name}"
+                out.append((sub, "", node.lineno) if _exists(sub) else (module, a.name, node.lineno))
+        elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) == "import_module":
+            arg = node.args[0] if node.args else None
+            if isinstance(arg, ast.Constant) and isinstance(arg.value, str) and not arg.value.startswith("."):
+                out.append((arg.value, "", node.lineno))
+    return out
+
+
+def component(module: str) -> str | None:
+    """The top-level component of a dynval module ("lagrange" for dynval.lagrange.kinematics)."""
+    parts = module.split(".")
+    if parts[0] != "dynval":
+        return None
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+MODULES = sorted(SRC.rglob("*.py"))
+EDGES = [(_module_name(p), p, target, name, line) for p in MODULES for target, name, line in imports(p)]
+
+
+def _where(path, line):
+    return f"{path.relative_to(SRC.parent)}:{line}"
+
+
+def test_every_module_is_in_a_layer():
+    missing = {component(_module_name(p)) for p in MODULES} - set(LAYER)
+    assert not missing, f"modules without a layer in tests/test_architecture.py: {sorted(missing)}"
+
+
+def test_imports_flow_down_the_layers():
+    bad = []
+    for source, path, target, _, line in EDGES:
+        a, b = component(source) or "__init__", component(target)
+        if b is not None and a != b and LAYER[b] > LAYER[a]:
+            bad.append(f"{_where(path, line)}: {a} ({LAYERS[LAYER[a]][0]}) imports {target} ({LAYERS[LAYER[b]][0]})")
+    assert not bad, "imports against the layer order:\n" + "\n".join(bad)
+
+
+def test_no_cycles_between_components():
+    graph = {}
+    for source, _, target, _, _ in EDGES:
+        a, b = component(source) or "__init__", component(target)
+        if b is not None and a != b:
+            graph.setdefault(a, set()).add(b)
+    state, cycles = {}, []
+
+    def visit(node, stack):
+        state[node] = "open"
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(" -> ".join(stack[stack.index(nxt):] + [nxt]))
+            elif nxt not in state:
+                visit(nxt, stack + [nxt])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    assert not cycles, "import cycles: " + "; ".join(cycles)
+
+
+def test_only_the_adapter_imports_pinocchio():
+    bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
+           if t.split(".")[0] == "pinocchio" and s != "dynval.pinocchio_backend"]
+    assert not bad, "pinocchio imported outside dynval.pinocchio_backend:\n" + "\n".join(bad)
+
+
+def test_engines_do_not_import_each_other():
+    engines = LAYERS[LAYER["engine"]][1] - {"engine"}
+    bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
+           if component(s) in engines and component(t) in engines and component(s) != component(t)]
+    assert not bad, "an engine imports another engine (only dynval.engine is shared):\n" + "\n".join(bad)
+
+
+def test_engine_packages_are_used_through_their_public_face():
+    bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
+           if component(t) in ENGINE_PACKAGES and component(s) != component(t) and t.count(".") > 1]
+    assert not bad, "a module reaches into an engine package's submodules:\n" + "\n".join(bad)
+
+
+def test_no_private_names_across_modules():
+    bad = [f"{_where(p, line)}: {t}.{n}" for s, p, t, n, line in EDGES
+           if n.startswith("_") and not n.startswith("__") and t.startswith("dynval") and t != s]
+    assert not bad, "private names imported from another module:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("statement", ["import dynval", "import dynval.cli; dynval.cli.build_parser()"])
+def test_start_up_does_not_import_heavy_packages(statement):
+    """``import dynval`` and the CLI's parser stay cheap: SymPy, matplotlib, yourdfpy/trimesh load on first use."""
+    code = f"{statement}; import sys; print(' '.join(sorted(m for m in ('sympy', 'matplotlib', 'yourdfpy', "\
+           "'trimesh', 'pinocchio', 'numba') if m in sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == []
+
+
+def test_a_check_lints_each_robot_once(monkeypatch, capsys):
+    import dynval.lint
+    from dynval.cli import main
+
+    calls = []
+    original = dynval.lint.lint
+    monkeypatch.setattr(dynval.lint, "lint", lambda *a, **k: calls.append(a) or original(*a, **k))
+    assert main(["check", "puma560", "--samples", "5", "-q"]) == 0
+    assert len(calls) == 1
+    assert "triangle-inequality" in capsys.readouterr().err  # its finding is still shown, once
+
+
+def test_the_rules_see_a_leak():
+    """The reader resolves an upward import inside a function and a private import, as if the text were
+    a module of the Lagrangian engine (a rule that cannot fail would hold nothing)."""
+    text = "def f():\n    from ..robot import load\n    from ..model import _frozen\n    return load, _frozen\n"
+    probe = SRC / "lagrange" / "probe.py"  # never written: the text is read as if it lived there
+    found = imports(probe, text)
+    assert found == [("dynval.robot", "load", 2), ("dynval.model", "_frozen", 3)]
+    assert LAYER[component("dynval.robot")] > LAYER[component(_module_name(probe))]
