@@ -46,3 +46,25 @@ def unbatch(x: np.ndarray, single: bool) -> np.ndarray | float:
         x = x[0]
         return float(x) if np.ndim(x) == 0 else x
     return x
+
+
+def batch_state(nq: int, nv: int, **arrays) -> tuple[list[np.ndarray], bool]:
+    """:func:`batch` for a state whose ``q`` has nq entries and every other array nv
+    (a floating base: nq = nv + 1). Returns the arrays as (N, nq) / (N, nv) and ``single``.
+
+    >>> (q, qd), single = batch_state(3, 2, q=[0.0, 0.0, 1.0], qd=[0.5, 0.5])
+    >>> q.shape, qd.shape, single
+    ((1, 3), (1, 2), True)
+    """
+    if nq == nv:
+        return batch(nv, **arrays)
+    out, singles, sizes = [], set(), set()
+    for name, x in arrays.items():
+        (a,), single = batch(nq if name == "q" else nv, **{name: x})
+        out.append(a)
+        singles.add(single)
+        sizes.add(a.shape[0])
+    if len(singles) > 1 or len(sizes) > 1:
+        shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
+        raise InputError(f"inputs mix a single configuration and a batch, or batches of different sizes: {shapes}")
+    return out, singles == {True}

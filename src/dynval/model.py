@@ -75,6 +75,12 @@ class Body:
     links: tuple[str, ...]
 
 
+#: names of a floating base's coordinates (Pinocchio's free-flyer order): in q, position (m) then the
+#: orientation as a unit quaternion (x, y, z, w); in qd, the base twist in the base frame, linear then angular
+BASE_CONFIGURATION_NAMES = ("base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw")
+BASE_VELOCITY_NAMES = ("base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz")
+
+
 @dataclass(frozen=True)
 class Model:
     """A fixed-base kinematic tree of moving joints.
@@ -93,6 +99,9 @@ class Model:
     root_body: Body
     fixed_joints: tuple[Joint, ...] = ()
     frames: dict = field(default_factory=dict)
+    #: number of leading coordinates that form a floating base's exponential chart (0 or 6); set only on
+    #: the Lagrangian engine's extended model (:func:`dynval.lagrange.floating.floating_model`)
+    chart: int = 0
 
     @property
     def n(self) -> int:

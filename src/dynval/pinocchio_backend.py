@@ -24,8 +24,9 @@ import numpy as np
 import pinocchio as pin
 
 from .engine import QUANTITIES, terms_by_methods
-from .errors import UnsupportedModelError, URDFError
-from .inputs import batch, unbatch
+from . import tolerances as tol
+from .errors import InputError, UnsupportedModelError, URDFError
+from .inputs import batch_state, unbatch
 from .xmlns import DRAKE_TAG
 
 
@@ -70,27 +71,34 @@ class PinocchioDynamics:
     name = "pinocchio"
 
     def __init__(self, robot):
+        self.floating = bool(getattr(robot, "floating_base", False))
         try:
-            self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
+            if self.floating:  # the free-flyer comes first: q[:7] = (p, quaternion x y z w), v[:6] = body twist
+                self.model = pin.buildModelFromUrdf(str(robot.urdf_path), pin.JointModelFreeFlyer())
+            else:
+                self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
         self.data = self.model.createData()
-        names = robot.joint_names
+        names = tuple(robot.joint_names)
+        base = 6 if self.floating else 0
         if self.model.nv != len(names):
             raise UnsupportedModelError(
-                f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} joints")
-        self.idx_q, self.idx_v, self.continuous = [], [], []
-        for name in names:
+                f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} coordinates")
+        idx_q, idx_v, continuous = [], [], []
+        for name in names[base:]:
             if not self.model.existJointName(name):
                 raise UnsupportedModelError(f"joint {name!r} is not in Pinocchio's model of {robot.name!r}")
             j = self.model.joints[self.model.getJointId(name)]
-            self.idx_q.append(j.idx_q)
-            self.idx_v.append(j.idx_v)
-            self.continuous.append(j.nq == 2)
-        self.idx_q, self.idx_v = np.array(self.idx_q), np.array(self.idx_v)
-        self.continuous = np.array(self.continuous, dtype=bool)
-        self.n = self.nq = self.nv = len(names)
-        self.joint_names = tuple(names)
+            idx_q.append(j.idx_q)
+            idx_v.append(j.idx_v)
+            continuous.append(j.nq == 2)
+        self.idx_q = np.array(idx_q, dtype=int)
+        self.idx_v = np.array(list(range(base)) + idx_v, dtype=int)  # dynval's velocity order -> Pinocchio's
+        self.continuous = np.array(continuous, dtype=bool)
+        self.nv = self.n = len(names)
+        self.nq = self.nv + (1 if self.floating else 0)
+        self.joint_names = names
         self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
         try:
             armature, damping = read_joint_extras(robot.urdf_path)
@@ -98,7 +106,7 @@ class PinocchioDynamics:
             raise URDFError(f"{robot.urdf_path}: cannot read armature or damping: {e}") from None
         self.model.armature = self._to_v(np.array([armature.get(n, 0.0) for n in names]))
         self.damping = np.array([damping.get(n, 0.0) for n in names])
-        self.stiffness = np.asarray(robot.stiffness, dtype=float)
+        self.stiffness = np.concatenate([np.zeros(base), np.asarray(robot.stiffness, dtype=float)])
 
     # ------------------------------------------------------------ coordinates
     def _to_v(self, x: np.ndarray) -> np.ndarray:
@@ -108,11 +116,21 @@ class PinocchioDynamics:
 
     def _to_q(self, q: np.ndarray) -> np.ndarray:
         out = np.zeros(self.model.nq)
+        if self.floating:
+            norm = np.linalg.norm(q[3:7])
+            if abs(norm - 1.0) > tol.QUATERNION_ATOL:
+                raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
+                                 f"{norm:.12g} (normalise it)")
+            out[:7], q = q[:7], q[7:]
         rev = ~self.continuous
         out[self.idx_q[rev]] = q[rev]
         out[self.idx_q[self.continuous]] = np.cos(q[self.continuous])
         out[self.idx_q[self.continuous] + 1] = np.sin(q[self.continuous])
         return out
+
+    def _joint_coordinates(self, q: np.ndarray) -> np.ndarray:
+        """q (..., nq) as (..., nv) with zeros for a floating base's six (the springs' argument, K q)."""
+        return q if not self.floating else np.concatenate([np.zeros(q.shape[:-1] + (6,)), q[..., 7:]], axis=-1)
 
     def _from_v(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x)[self.idx_v]
@@ -122,14 +140,24 @@ class PinocchioDynamics:
 
     def _map(self, fn, **arrays):
         """Evaluate ``fn(*row)`` for each sample of the validated arrays and stack."""
-        rows, single = batch(self.n, **arrays)
+        rows, single = batch_state(self.nq, self.nv, **arrays)
         out = np.array([fn(*r) for r in zip(*rows)])
         return unbatch(out, single)
 
+    def integrate(self, q, v):
+        """q (+) v by pin.integrate for a floating base (q . exp(v)), q + v for the joints, (nq,) or (N, nq)."""
+        def f(q, v):
+            out = q.copy()
+            if self.floating:
+                out[:7] = pin.integrate(self.model, self._to_q(q), self._to_v(v))[:7]
+            out[self.nq - self.nv + 6 * self.floating:] += v[6 * self.floating:]
+            return out
+        return self._map(f, q=q, v=v)
+
     def passive_forces(self, q, qd):
         """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
-        (q, qd), single = batch(self.n, q=q, qd=qd)
-        return unbatch(qd * self.damping + q * self.stiffness, single)
+        (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
+        return unbatch(qd * self.damping + self._joint_coordinates(q) * self.stiffness, single)
 
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q):
@@ -140,7 +168,7 @@ class PinocchioDynamics:
         """tau = rnea(q, qd, qdd) + B qd + K q."""
         def f(q, qd, qdd):
             tau = pin.rnea(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(qdd))
-            return self._from_v(tau) + self.damping * qd + self.stiffness * q
+            return self._from_v(tau) + self.damping * qd + self.stiffness * self._joint_coordinates(q)
         return self._map(f, q=q, qd=qd, qdd=qdd)
 
     def nonlinear_effects(self, q, qd):
@@ -170,7 +198,7 @@ class PinocchioDynamics:
     def forward_dynamics(self, q, qd, tau):
         """qdd = aba(q, qd, tau - B qd - K q)."""
         def f(q, qd, tau):
-            u = tau - self.damping * qd - self.stiffness * q
+            u = tau - self.damping * qd - self.stiffness * self._joint_coordinates(q)
             return self._from_v(pin.aba(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(u)))
         return self._map(f, q=q, qd=qd, tau=tau)
 

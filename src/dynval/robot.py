@@ -18,9 +18,9 @@ import numpy as np
 from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
+from .errors import ParameterError, UnknownRobotError
 from .catalogue.resolve import looks_like_path, write_urdf
-from .model import Model, load_model
+from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
 
 
 
@@ -43,11 +43,17 @@ class Robot:
         Named configurations.
     params : dict[str, float]
         The resolved catalogue parameters (empty for URDF files).
+    floating_base : bool
+        A free-flyer joint under the root link (Pinocchio's JointModelFreeFlyer): nq = n + 7, nv = n + 6.
+    notes : list of str
+        What a report on this robot should say about how it was loaded (e.g. a base welded on request).
     """
 
     def __init__(self, name, urdf_path, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY),
-                 stiffness=None, input_gain=None, poses=None, params=None, source=""):
+                 stiffness=None, input_gain=None, poses=None, params=None, source="", floating_base=False, notes=()):
         self.name = name
+        self.floating_base = bool(floating_base)
+        self.notes = list(notes)
         self.urdf_path = Path(urdf_path)
         self.model = model
         self.gravity = np.array(gravity, dtype=float)
@@ -60,17 +66,23 @@ class Robot:
 
     @property
     def nq(self) -> int:
-        """Configuration size of dynval's public API (one coordinate per joint)."""
-        return self.model.nq
+        """Configuration size: one coordinate per joint, plus 7 for a floating base (position, quaternion)."""
+        return self.model.n + (len(BASE_CONFIGURATION_NAMES) if self.floating_base else 0)
 
     @property
     def nv(self) -> int:
-        """Velocity size (= nq for the fixed-base trees dynval handles now)."""
-        return self.model.nv
+        """Velocity size: one rate per joint, plus 6 for a floating base (its twist); nq - 1 when floating."""
+        return self.model.n + (len(BASE_VELOCITY_NAMES) if self.floating_base else 0)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return self.model.joint_names
+        """One name per velocity coordinate (the base's six first when floating), the order of qd, qdd, tau."""
+        return (BASE_VELOCITY_NAMES if self.floating_base else ()) + self.model.joint_names
+
+    @property
+    def configuration_names(self) -> tuple[str, ...]:
+        """One name per configuration coordinate, the order of q."""
+        return (BASE_CONFIGURATION_NAMES if self.floating_base else ()) + self.model.joint_names
 
     @cached_property
     def pinocchio(self):
@@ -84,12 +96,12 @@ class Robot:
         """The hand-written Euler-Lagrange engine (:class:`dynval.lagrange.LagrangianDynamics`)."""
         from .lagrange import LagrangianDynamics
 
-        return LagrangianDynamics(self.model, self.gravity, self.stiffness)
+        return LagrangianDynamics(self.model, self.gravity, self.stiffness, floating=self.floating_base)
 
     def joint_vector(self, values: dict, what: str = "pose") -> np.ndarray:
         """An (n,) array from {joint name: value}; joints not named are 0."""
         q = np.zeros(self.model.n)
-        index = {name: i for i, name in enumerate(self.joint_names)}
+        index = {name: i for i, name in enumerate(self.model.joint_names)}
         for key, v in values.items():
             if key not in index:
                 raise ParameterError(f"{what}: robot {self.name!r} has no joint {key!r}")
@@ -100,13 +112,17 @@ class Robot:
         return f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, urdf={str(self.urdf_path)!r})"
 
 
-def load(name_or_path: str | os.PathLike, **params) -> Robot:
+def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **params) -> Robot:
     """Load a robot by catalogue name, example-robot-data name, or URDF path.
 
     Parameters
     ----------
     name_or_path : str or path
         ``"pelican"``, ``"ur5"``, or ``"path/to/robot.urdf"``.
+    floating_base : bool, optional
+        True puts a free-flyer under the root link, False welds it to the world; None (default)
+        takes example-robot-data's own choice for its models (its loaders' free-flyer) and a fixed
+        base for catalogue robots and URDF files.
     **params : float
         Catalogue parameters (SI units), e.g. ``phi=0.3, m2=2.0``.
 
@@ -123,22 +139,26 @@ def load(name_or_path: str | os.PathLike, **params) -> Robot:
         p = d.resolve(params)
         path = write_urdf(name, catalogue.urdf_writer.render(d.build(p)))
         model = load_model(path)
-        robot = Robot(name, path, model, gravity=(0.0, 0.0, -p.get("g", STANDARD_GRAVITY)), params=p, source=d.source)
+        robot = Robot(name, path, model, gravity=(0.0, 0.0, -p.get("g", STANDARD_GRAVITY)), params=p, source=d.source,
+                      floating_base=bool(floating_base))
         robot.stiffness = robot.joint_vector(d.springs(p), "springs")
         robot.input_gain = np.ones(model.n) + robot.joint_vector({k: v - 1.0 for k, v in d.input_gains(p).items()}, "input gains")
-        robot.poses = {k: robot.joint_vector(v, f"pose {k!r}") for k, v in d.poses(p).items()}
+        if not robot.floating_base:  # a named pose fixes the joints only; with a floating base it has no base pose
+            robot.poses = {k: robot.joint_vector(v, f"pose {k!r}") for k, v in d.poses(p).items()}
         return robot
     if params:
         raise ParameterError(f"parameters ({', '.join(params)}) apply to catalogue robots only, not to {name!r}")
     if name in erd.ZOO:
         entry = erd.ZOO[name]
-        if not entry.fixed_base:
-            raise UnsupportedModelError(
-                f"example-robot-data robot {name!r} has a floating base, which dynval does not support yet")
         path = erd.urdf_path(name)
-        return Robot(name, path, load_model(path), source=f"example-robot-data: {entry.path}")
+        floating = not entry.fixed_base if floating_base is None else bool(floating_base)
+        notes = []
+        if not entry.fixed_base and not floating:
+            notes.append(f"example-robot-data gives {name} a floating base; checked with the base welded to the world")
+        return Robot(name, path, load_model(path), source=f"example-robot-data: {entry.path}", floating_base=floating,
+                     notes=notes)
     if looks_like_path(name):
         path = Path(name).resolve()
         model = load_model(path)
-        return Robot(model.name, path, model, source=str(path))
+        return Robot(model.name, path, model, source=str(path), floating_base=bool(floating_base))
     raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))

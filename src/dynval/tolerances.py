@@ -81,3 +81,8 @@ SYMBOLIC_SNAP = 1e-14
 #: a numeric rotation whose entries are all within ROTATION_SNAP of 0 or +-1 is taken as that signed
 #: permutation (DH alphas of +-pi/2, pi); any other becomes an exactly orthogonal rational quaternion rotation
 ROTATION_SNAP = 1e-12
+
+# ---------------------------------------------------------------- floating bases
+#: a configuration's base quaternion (q[3:7], x y z w) may differ from unit norm by this much; beyond, both
+#: engines refuse it (dynval never normalises silently)
+QUATERNION_ATOL = 1e-9

@@ -17,9 +17,10 @@ import numpy as np
 
 from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES
-from ..inputs import batch, unbatch
+from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, energy, gravity, mass_matrix
+from . import coriolis, dynamics, energy, floating, gravity, mass_matrix
+from .floating import floating_model
 from .kinematics import State
 
 # batch chunk so that the (N, n, n, n, 3) partials stay around 30 MB
@@ -32,7 +33,8 @@ _NEEDS_MDOT = frozenset({"Mdot", "h", "tau", "qdd"})
 class LagrangianDynamics:
     """Euler-Lagrange dynamics of a :class:`~dynval.model.Model`; inputs (n,) or (N, n).
 
-    Implements :class:`dynval.engine.Dynamics` (nq = nv = n, one coordinate per joint).
+    Implements :class:`dynval.engine.Dynamics` (nq = nv = n, one coordinate per joint; a floating base adds
+    the free-flyer's 7 / 6).
 
     Parameters
     ----------
@@ -42,6 +44,8 @@ class LagrangianDynamics:
         Gravitational acceleration in the root frame, m/s^2.
     stiffness : array_like (n,), optional
         Joint springs K (rest at q = 0), N m/rad or N/m; default none.
+    floating : bool
+        A floating base (free-flyer) under the root link: nq = 7 + n, nv = 6 + n, see :mod:`.floating`.
 
     >>> import dynval
     >>> pend = dynval.load("pendulum").lagrangian          # point mass 1 kg on a 1 m rod
@@ -51,28 +55,39 @@ class LagrangianDynamics:
 
     name = "lagrangian"
 
-    def __init__(self, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness=None):
+    def __init__(self, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness=None, floating: bool = False):
         self.model = model
-        self.n = self.nq = self.nv = model.n
-        self.joint_names = model.joint_names
+        self.floating = bool(floating)
+        self.tree = floating_model(model) if self.floating else model  # the tree Lagrange's equations see
+        self.n = self.nv = self.tree.n
+        self.nq = self.nv + (1 if self.floating else 0)
+        self.joint_names = self.tree.joint_names
         self.gravity_vector = np.asarray(gravity, dtype=float)
-        self.damping = model.damping
-        self.stiffness = np.zeros(model.n) if stiffness is None else np.asarray(stiffness, dtype=float)
+        self.damping = self.tree.damping
+        k = np.zeros(model.n) if stiffness is None else np.asarray(stiffness, dtype=float)
+        self.stiffness = np.concatenate([np.zeros(self.nv - model.n), k])
 
     # ------------------------------------------------------------ all quantities of a batch
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
         """:meth:`dynval.engine.Dynamics.terms`: the quantities of one batch (N, n) of states,
         with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
-        (q, qd, qdd, tau), _ = batch(self.n, q=q, qd=qd, qdd=qdd, tau=tau)
+        (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
         step = max(1, _CHUNK_ELEMENTS // max(1, self.n**3 * 3))
         parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
                  for s in range(0, max(N, 1), step)]
         return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
+    def _tree_state(self, q, qd=None) -> tuple[np.ndarray, State]:
+        """The tree's coordinates (the chart's, delta = 0, for a floating base) and their State."""
+        if not self.floating:
+            return q, State(self.tree, q, qd)
+        x = floating.chart_coordinates(q)
+        return x, State(self.tree, x, qd, floating.base_pose(q))
+
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
-        m, g0 = self.model, self.gravity_vector
-        s = State(m, q, qd)
+        m, g0 = self.tree, self.gravity_vector
+        q, s = self._tree_state(q, qd)
         wanted = set(quantities)
         out = {}
         if wanted & _NEEDS_DM:
@@ -84,6 +99,9 @@ class LagrangianDynamics:
         h = dynamics.bias_force(qd, dM, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
         passive = qd * self.damping + q * self.stiffness
         C = coriolis.coriolis_matrix(dM, qd) if wanted & {"C", "C qd"} else None
+        if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
+            h = None if h is None else h + floating.bias_chart_term(M, qd)
+            C = None if C is None else floating.coriolis_to_twist_basis(C, M, qd)
         for quantity in quantities:
             out[quantity] = {
                 "M": lambda: M, "C": lambda: C, "Mdot": lambda: Mdot, "g": lambda: g, "h": lambda: h,
@@ -98,9 +116,9 @@ class LagrangianDynamics:
 
     def _one(self, quantity: str, **arrays):
         """One quantity through :meth:`terms`; missing inputs are zeros (they do not enter it)."""
-        rows, single = batch(self.n, **arrays)
+        rows, single = batch_state(self.nq, self.nv, **arrays)
         full = dict(zip(arrays, rows))
-        zeros = np.zeros_like(rows[0])
+        zeros = np.zeros((rows[0].shape[0], self.nv))
         args = [full.get(k, zeros) for k in ("q", "qd", "qdd", "tau")]
         return unbatch(self.terms(*args, (quantity,))[quantity], single)
 
@@ -127,8 +145,17 @@ class LagrangianDynamics:
 
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:func:`.gravity.gravity_jacobian`)."""
-        (q,), single = batch(self.n, q=q)
-        return unbatch(gravity.gravity_jacobian(self.model, q, self.gravity_vector), single)
+        (q,), single = batch_state(self.nq, self.nv, q=q)
+        x, s = self._tree_state(q)
+        G = gravity.gravity_jacobian(self.tree, x, self.gravity_vector, state=s)
+        if self.floating:
+            G = floating.gravity_jacobian_to_twist_basis(G, gravity.gravity(self.tree, x, self.gravity_vector, state=s))
+        return unbatch(G, single)
+
+    def integrate(self, q, v):
+        """q (+) v, (nq,) or (N, nq): joints q + v; a floating base's pose times exp(v_base) (own SE(3) exp)."""
+        (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
+        return unbatch(floating.integrate(q, v) if self.floating else q + v, single)
 
     def nonlinear_effects(self, q, qd):
         """h = Mdot qd - dT/dq + g (= C qd + g), (n,) or (N, n), N m or N."""

@@ -30,23 +30,26 @@ class Kinematics:
     c: np.ndarray
 
 
-def forward_kinematics(model: Model, q: np.ndarray) -> Kinematics:
+def forward_kinematics(model: Model, q: np.ndarray, root: tuple | None = None) -> Kinematics:
     """Body poses for q (N, n): ``T_i = T_parent(i) X_i motion_i(q_i)``.
 
     ``motion_i`` is a rotation ``axis_angle(axis_i, q_i)`` (revolute, continuous) or a
-    translation ``axis_i q_i`` (prismatic), in joint i's frame.
+    translation ``axis_i q_i`` (prismatic), in joint i's frame. ``root`` = (R (N, 3, 3),
+    p (N, 3)) is the pose of the root frame in the world per sample (a floating base's
+    pose, :mod:`.floating`); default the identity.
     """
     N, n = q.shape
     R = np.empty((N, n, 3, 3))
     p = np.empty((N, n, 3))
     z = np.empty((N, n, 3))
     revolute = model.revolute
+    R_root, p_root = (np.eye(3), np.zeros(3)) if root is None else root
     for i in range(n):
         X = model.placement[i]
         a = model.joints[i].axis
         k = model.parent[i]
-        Rp = np.eye(3) if k < 0 else R[:, k]
-        pp = np.zeros(3) if k < 0 else p[:, k]
+        Rp = R_root if k < 0 else R[:, k]
+        pp = p_root if k < 0 else p[:, k]
         R0 = Rp @ X[:3, :3]  # joint frame before the motion, (N, 3, 3) or (3, 3)
         o = pp + Rp @ X[:3, 3]
         z[:, i] = R0 @ a
@@ -110,7 +113,8 @@ def body_velocities(model: Model, kin: Kinematics, qd: np.ndarray) -> Velocities
 def com_jacobian_rates(model: Model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Time derivatives of the CoM Jacobians along the motion, each (N, n_bodies, n_joints, 3).
 
-    Joint j's axis is fixed in its parent body, so ``zdot_j = w_parent(j) x z_j``; then
+    Joint j's axis is fixed in its parent body, so ``zdot_j = w_parent(j) x z_j`` (a floating
+    base's six axes and origin are fixed in the base body: its own w and v); then
     ``d/dt Jv[k, j] = zdot_j x (c_k - p_j) + z_j x (v_ck - v_j)`` (revolute) or ``zdot_j``
     (prismatic), and ``d/dt Jw[k, j] = zdot_j`` (revolute). Velocities come from
     :func:`body_velocities`, not from dM/dq, so ``Mdot`` built from these is a second
@@ -121,11 +125,17 @@ def com_jacobian_rates(model: Model, kin: Kinematics, vel: Velocities, Jv: np.nd
     for j in range(n):
         if model.parent[j] >= 0:
             w_parent[:, j] = vel.w[:, model.parent[j]]
+    v_origin = vel.v
+    if model.chart:  # a floating base's six axes and their origin are fixed in the base body itself
+        base = model.chart - 1
+        w_parent[:, :model.chart] = vel.w[:, base, None]
+        v_origin = vel.v.copy()
+        v_origin[:, :model.chart] = vel.v[:, base, None]
     zdot = np.cross(w_parent, kin.z)  # (N, j, 3)
     A = model.ancestors().T[None, :, :, None]  # [k, j]
     rev = model.revolute[None, None, :, None]
     lever = kin.c[:, :, None, :] - kin.p[:, None, :, :]
-    lever_rate = vel.vc[:, :, None, :] - vel.v[:, None, :, :]
+    lever_rate = vel.vc[:, :, None, :] - v_origin[:, None, :, :]
     zd = np.broadcast_to(zdot[:, None, :, :], lever.shape)
     zj = np.broadcast_to(kin.z[:, None, :, :], lever.shape)
     Jv_rate = np.where(rev, np.cross(zd, lever) + np.cross(zj, lever_rate), zd) * A
@@ -140,16 +150,35 @@ def com_jacobian_partials(model: Model, kin: Kinematics, J: np.ndarray, linear: 
     beyond it rigidly: ``dJ[k, j]/dq_l = z_l x J[k, j]`` (l revolute, else 0). For the
     linear Jacobian and l strictly beyond a revolute j only the CoM moves:
     ``dJv[k, j]/dq_l = z_j x Jv[k, l]``. ``J`` is Jv (``linear``) or Jw from :func:`com_jacobians`.
+    Each rule is weighted by :func:`support_weights` (1 in a tree; 1/2 between two coordinates of
+    a floating base's exponential chart).
     """
-    anc = model.ancestors()  # [l, j]: l supports j
+    anc = support_weights(model)  # [l, j]: l supports j
     rev = model.revolute
     rate_l = (anc * rev[:, None]).T[None, None, :, :, None]  # [j, l]: l <= j and l revolute
     dJ = rate_l * np.cross(kin.z[:, None, None, :, :], J[:, :, :, None, :])
     if linear:
-        beyond = anc & ~np.eye(model.n, dtype=bool)  # [j, l]: j strictly supports l
+        beyond = anc * ~np.eye(model.n, dtype=bool)  # [j, l]: j strictly supports l
         rate_j = (beyond * rev[:, None])[None, None, :, :, None]
         dJ = dJ + rate_j * np.cross(kin.z[:, None, :, None, :], J[:, :, None, :, :])
     return dJ
+
+
+def support_weights(model: Model) -> np.ndarray:
+    """(n, n) weights ``[l, j]`` of "coordinate l moves what coordinate j moves" in the partial derivatives.
+
+    In a tree, 1 when joint l supports joint j (l == j included), else 0. Among the six
+    coordinates of a floating base's exponential chart (``model.chart``; :mod:`.floating`), the
+    second derivatives of ``pose0 exp(delta)`` at delta = 0 are the average of both orders,
+    ``1/2 ([e_l] [e_j] + [e_j] [e_l])`` (the chart is symmetric, a serial chain is not): weight
+    1/2 both ways, 1 on the diagonal; the base's coordinates support every joint (weight 1).
+    """
+    W = model.ancestors().astype(float)
+    c = model.chart
+    if c:
+        W[:c, :c] = 0.5
+        W[np.arange(c), np.arange(c)] = 1.0
+    return W
 
 
 def world_inertias(model: Model, kin: Kinematics) -> np.ndarray:
@@ -160,7 +189,8 @@ def world_inertias(model: Model, kin: Kinematics) -> np.ndarray:
 class State:
     """What every quantity of one batch of states shares, each computed on first use.
 
-    ``State(model, q, qd)`` holds q (N, n) and qd (N, n) (or None) and, lazily, ``kin``
+    ``State(model, q, qd, root)`` holds q (N, n), qd (N, n) (or None), the root pose (see
+    :func:`forward_kinematics`) and, lazily, ``kin``
     (:func:`forward_kinematics`), ``Jv``, ``Jw`` (:func:`com_jacobians`), ``Iw``
     (:func:`world_inertias`) and ``vel`` (:func:`body_velocities`, needs qd). The
     algorithm modules take it as ``state=`` so that M, dM/dq, Mdot, g, T and V of the
@@ -172,12 +202,12 @@ class State:
     ((1, 1, 1, 3), True)
     """
 
-    def __init__(self, model: Model, q: np.ndarray, qd: np.ndarray | None = None):
-        self.model, self.q, self.qd = model, q, qd
+    def __init__(self, model: Model, q: np.ndarray, qd: np.ndarray | None = None, root: tuple | None = None):
+        self.model, self.q, self.qd, self.root = model, q, qd, root
 
     @cached_property
     def kin(self) -> Kinematics:
-        return forward_kinematics(self.model, self.q)
+        return forward_kinematics(self.model, self.q, self.root)
 
     @cached_property
     def _jacobians(self) -> tuple[np.ndarray, np.ndarray]:
