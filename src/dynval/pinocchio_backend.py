@@ -146,11 +146,12 @@ class PinocchioDynamics:
 
     def integrate(self, q, v):
         """q (+) v by pin.integrate for a floating base (q . exp(v)), q + v for the joints, (nq,) or (N, nq)."""
+        if not self.floating:
+            (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
+            return unbatch(q + v, single)
+
         def f(q, v):
-            out = q.copy()
-            if self.floating:
-                out[:7] = pin.integrate(self.model, self._to_q(q), self._to_v(v))[:7]
-            out[self.nq - self.nv + 6 * self.floating:] += v[6 * self.floating:]
+            out = np.concatenate([pin.integrate(self.model, self._to_q(q), self._to_v(v))[:7], q[7:] + v[6:]])
             return out
         return self._map(f, q=q, v=v)
 

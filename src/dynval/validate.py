@@ -80,7 +80,27 @@ def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     labels = tuple(f"random {i}" for i in range(samples)) + tuple(f"pose {name!r}" for name, _ in poses)
     length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
     fd_step = np.where(m.revolute, tol.FD_STEP, tol.FD_STEP * length)
+    if robot.floating_base:
+        q, qd, qdd, tau, fd_step = _floating_states(rng, q, qd, qdd, tau, fd_step, length, force)
     return States(q, qd, qdd, tau, labels, fd_step)
+
+
+def _floating_states(rng, q, qd, qdd, tau, fd_step, length, force):
+    """The base's part of the states, drawn after the joints' (so fixed-base streams are unchanged):
+    position uniform in a box of +-(robot size) m, orientation uniform on SO(3) (a normalised Gaussian
+    quaternion, x y z w), twist +-1 m/s and +-pi rad/s, its rate twice that per second, a wrench of
+    +-(robot weight x size); finite-difference steps as for prismatic and revolute joints."""
+    N = len(q)
+    quat = rng.normal(size=(N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    base_q = np.concatenate([rng.uniform(-length, length, (N, 3)), quat], axis=1)
+    rate = np.array([1.0, 1.0, 1.0, math.pi, math.pi, math.pi])
+    base_v = rng.uniform(-1.0, 1.0, (N, 6)) * rate
+    base_a = rng.uniform(-1.0, 1.0, (N, 6)) * 2.0 * rate
+    base_f = rng.uniform(-1.0, 1.0, (N, 6)) * force
+    step = np.array([tol.FD_STEP * length] * 3 + [tol.FD_STEP] * 3)
+    return (np.hstack([base_q, q]), np.hstack([base_v, qd]), np.hstack([base_a, qdd]), np.hstack([base_f, tau]),
+            np.concatenate([step, fd_step]))
 
 
 # ------------------------------------------------------------------ comparisons
@@ -142,13 +162,15 @@ def engine_terms(engine: Dynamics, s: States) -> dict:
 
 
 def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
-    """dV/dq by central differences with step[j] on joint j, (N, n)."""
-    N, n = q.shape
-    out = np.empty((N, n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = step[j]
-        out[:, j] = (engine.potential_energy(q + e) - engine.potential_energy(q - e)) / (2 * step[j])
+    """dV/dq by central differences with step[j] on velocity coordinate j, (N, nv), through the engine's
+    own ``integrate`` (q + e_j h for joints; a floating base moves along exp(e_j h))."""
+    N, nv = len(q), len(step)
+    out = np.empty((N, nv))
+    for j in range(nv):
+        e = np.zeros((N, nv))
+        e[:, j] = step[j]
+        V = [engine.potential_energy(engine.integrate(q, sign * e)) for sign in (1.0, -1.0)]
+        out[:, j] = (V[0] - V[1]) / (2 * step[j])
     return out
 
 
