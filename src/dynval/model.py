@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import URDFError
-from .xmlns import DRAKE_TAG
 from .schema import check_document
+from .xmlns import DRAKE_TAG
 
 MAX_URDF_BYTES = 64 * 1024 * 1024
 

@@ -18,10 +18,9 @@ import numpy as np
 from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .catalogue.resolve import looks_like_path, write_urdf
+from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .model import Model, load_model
-
 
 
 class Robot:

@@ -33,7 +33,6 @@ from .lint import require_checkable
 from .report import Check, Report
 from .robot import Robot, load
 
-
 # ------------------------------------------------------------------ sampling
 
 

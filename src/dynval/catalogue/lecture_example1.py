@@ -8,9 +8,8 @@ T = 1/2 m2 l2^2 cos^2(phi) qd^2 (Eq 2.4), V = m1 l1 g + m2 (l1 + l2 sin(phi)) g 
 
 import math
 
-from . import Parameter, RobotDefinition
+from . import Parameter, RobotDefinition, xmath
 from . import urdf_writer as uw
-from . import xmath
 
 
 def build(p):
