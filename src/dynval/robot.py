@@ -18,10 +18,9 @@ import numpy as np
 from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .errors import ParameterError, UnknownRobotError
 from .catalogue.resolve import looks_like_path, write_urdf
+from .errors import ParameterError, UnknownRobotError
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
-
 
 
 class Robot:
