@@ -70,7 +70,8 @@ class Dynamics(Protocol):
     nq, nv : int
         Sizes of q and of qd (= qdd = tau).
     joint_names : tuple of str
-        One name per velocity coordinate, in dynval's order.
+        One name per velocity coordinate, in dynval's order (a floating base's six first:
+        base_vx, base_vy, base_vz, base_wx, base_wy, base_wz).
     damping : ndarray (nv,)
         Joint damping B (diagonal), N m s/rad or N s/m, as this engine read it.
     stiffness : ndarray (nv,)
@@ -117,6 +118,10 @@ class Dynamics(Protocol):
 
     def passive_forces(self, q, qd):
         """B qd + K q, (nv,) or (N, nv), N m or N."""
+
+    def integrate(self, q, v):
+        """q (+) v, (nq,) or (N, nq): the configuration reached from q moving with velocity v (nv) for 1 s;
+        q + v for joints, ``pose exp(v)`` for a floating base (Pinocchio's pin.integrate)."""
 
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
         """The named ``quantities`` (keys of :data:`QUANTITIES`) on one batch of states, (N, ...) each.

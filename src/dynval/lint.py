@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .catalogue.resolve import resolve_urdf
+from .catalogue.resolve import default_floating_base, resolve_urdf
 from .errors import DynvalError, UnsupportedModelError
 from .lagrange import LagrangianDynamics
 from .model import build_model, parse_urdf, parse_xml
@@ -150,12 +150,16 @@ def _link_findings(urdf) -> list[Finding]:
     return out
 
 
-def _model_findings(model, rng) -> list[Finding]:
+def _model_findings(model, rng, floating: bool = False) -> list[Finding]:
     """Checkability of dynval's :class:`~dynval.model.Model`: size, massless subtrees, M(q) singular
-    (M from the Lagrangian engine, :class:`~dynval.lagrange.LagrangianDynamics`)."""
+    (M from the Lagrangian engine, :class:`~dynval.lagrange.LagrangianDynamics`, with a free-flyer under
+    the root link when ``floating``)."""
     out = []
-    if model.n == 0:
+    if model.n == 0 and not floating:
         return [Finding("error", "no-moving-joints", f"robot {model.name!r}", "has no moving joints: nothing to check")]
+    if floating and model.total_mass + model.root_body.mass == 0:
+        return [Finding("error", "massless-subtree", f"link {model.root!r}",
+                        "the floating base carries no mass: M is singular, forward dynamics undefined")]
     if model.n > MAX_CHECK_JOINTS:
         out.append(Finding("error", "too-many-joints", f"robot {model.name!r}",
                            f"{model.n} moving joints, more than dynval check handles ({MAX_CHECK_JOINTS})", model.n))
@@ -170,24 +174,30 @@ def _model_findings(model, rng) -> list[Finding]:
     lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in model.joints])
     hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in model.joints])
     q = np.vstack([np.zeros(model.n), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, model.n))])
-    M = LagrangianDynamics(model).mass_matrix(q)
+    engine = LagrangianDynamics(model, floating=floating)
+    if floating:  # the base at the origin, unrotated (M does not depend on the base pose's position)
+        q = np.hstack([np.zeros((len(q), 6)), np.ones((len(q), 1)), q])
+    M = engine.mass_matrix(q)
     eig = np.linalg.eigvalsh(M)
     worst = int(np.argmin(eig[:, 0] / np.maximum(eig[:, -1], np.finfo(float).tiny)))
     if eig[worst, 0] <= SINGULAR_RTOL * eig[worst, -1]:
-        weak = model.joint_names[int(np.argmin(np.diag(M[worst])))]
+        weak = engine.joint_names[int(np.argmin(np.diag(M[worst])))]
         out.append(Finding("error", "singular-mass-matrix", f"joint {weak!r}",
                            f"M(q) is singular at q = {np.round(q[worst], 3).tolist()} (smallest eigenvalue "
                            f"{eig[worst, 0]:.3g}, largest {eig[worst, -1]:.3g})", float(eig[worst, 0])))
     return out
 
 
-def lint(target: str | os.PathLike, seed: int = 0) -> LintReport:
+def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = None) -> LintReport:
     """Lint a catalogue robot, an example-robot-data model or a URDF file.
 
+    ``floating_base`` as for :func:`dynval.load` (None: example-robot-data's choice for its models,
+    else fixed): the checkability findings (massless subtrees, singular M) then include the base.
     Raises :class:`~dynval.errors.URDFError` only when the file cannot be read at all
     (missing, not XML, entity declarations, too large); everything else is a finding.
     """
     name, path = resolve_urdf(target)
+    floating = default_floating_base(path) if floating_base is None else bool(floating_base)
     root = parse_xml(path)
     report = LintReport(name, str(path), check_document(root))
     if report.errors:
@@ -201,14 +211,17 @@ def lint(target: str | os.PathLike, seed: int = 0) -> LintReport:
         report.findings.append(Finding("error", "unreadable", f"robot {name!r}", str(e)))
         report.readable = False
         return report
-    report.findings += _model_findings(model, np.random.default_rng(seed))
+    if floating:
+        report.findings.append(Finding("info", "floating-base", f"link {model.root!r}",
+                                       "carries a free-flyer (nq = n + 7, nv = n + 6)"))
+    report.findings += _model_findings(model, np.random.default_rng(seed), floating)
     return report
 
 
 def require_checkable(robot) -> LintReport:
     """Lint ``robot``'s URDF; raise :class:`~dynval.errors.UnsupportedModelError` naming the first
     blocking finding when the model cannot be cross-checked. Returns the report otherwise."""
-    report = lint(robot.urdf_path)
+    report = lint(robot.urdf_path, floating_base=robot.floating_base)
     report.target = robot.name
     if report.blocking:
         first, more = report.blocking[0], len(report.blocking) - 1

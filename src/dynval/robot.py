@@ -18,7 +18,7 @@ import numpy as np
 from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .catalogue.resolve import looks_like_path, write_urdf
+from .catalogue.resolve import default_floating_base, looks_like_path, write_urdf
 from .errors import ParameterError, UnknownRobotError
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
 
@@ -148,16 +148,16 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     if params:
         raise ParameterError(f"parameters ({', '.join(params)}) apply to catalogue robots only, not to {name!r}")
     if name in erd.ZOO:
-        entry = erd.ZOO[name]
-        path = erd.urdf_path(name)
-        floating = not entry.fixed_base if floating_base is None else bool(floating_base)
-        notes = []
-        if not entry.fixed_base and not floating:
-            notes.append(f"example-robot-data gives {name} a floating base; checked with the base welded to the world")
-        return Robot(name, path, load_model(path), source=f"example-robot-data: {entry.path}", floating_base=floating,
-                     notes=notes)
-    if looks_like_path(name):
+        path, label, source = erd.urdf_path(name), name, f"example-robot-data: {erd.ZOO[name].path}"
+    elif looks_like_path(name):
         path = Path(name).resolve()
-        model = load_model(path)
-        return Robot(model.name, path, model, source=str(path), floating_base=bool(floating_base))
-    raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
+        label, source = None, str(path)
+    else:
+        raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
+    model = load_model(path)
+    usual = default_floating_base(path)
+    floating = usual if floating_base is None else bool(floating_base)
+    notes = []
+    if usual and not floating:
+        notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")
+    return Robot(label or model.name, path, model, source=source, floating_base=floating, notes=notes)

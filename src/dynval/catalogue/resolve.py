@@ -61,3 +61,17 @@ def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
     if looks_like_path(name):
         return Path(name).name, Path(name).resolve()
     raise UnknownRobotError(unknown_name_message(name, list(defs) + list(erd.ZOO)))
+
+
+def default_floating_base(path: str | os.PathLike) -> bool:
+    """Whether the URDF file at ``path`` gets a floating base by default: example-robot-data's choice
+    (its loaders' free-flyer) for a file of its models directory, found by path; else False."""
+    try:
+        resolved = Path(path).resolve()
+        root = erd.models_dir().resolve()
+    except (OSError, UnknownRobotError):
+        return False
+    for entry in erd.ZOO.values():
+        if (root / entry.path).resolve() == resolved:
+            return not entry.fixed_base
+    return False
