@@ -1,14 +1,13 @@
-"""Shared fixtures: catalogue robots and example-robot-data arms, with readable ids."""
+"""Shared fixtures: catalogue robots, example-robot-data arms and the two engines, with readable ids.
+
+Helpers and references shared by several test modules live in tests/references.py.
+"""
 
 import numpy as np
 import pytest
 
 import dynval
-from dynval import catalogue
-from dynval.catalogue import example_robot_data as erd
-
-CATALOGUE = list(catalogue.definitions())
-ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base]
+from references import CATALOGUE, ENGINE_NAMES, ZOO_FIXED
 
 
 @pytest.fixture(scope="session", params=CATALOGUE)
@@ -19,16 +18,18 @@ def robot(request):
 
 @pytest.fixture(scope="session", params=ZOO_FIXED)
 def zoo_robot(request):
-    """Each fixed-base example-robot-data model."""
+    """Each fixed-base example-robot-data model (tests using it are marked slow)."""
     return dynval.load(request.param)
+
+
+@pytest.fixture(params=ENGINE_NAMES, ids=ENGINE_NAMES)
+def engine(request):
+    """The name of each engine, "pinocchio" and "lagrangian": ``getattr(robot, engine)``
+    is that engine of any robot (the ``robot`` fixture's, or one a test loads itself)."""
+    return request.param
 
 
 @pytest.fixture
 def rng():
+    """A seeded generator, fresh for each test (so each test's draws do not depend on the others)."""
     return np.random.default_rng(12345)
-
-
-def random_states(robot, rng, N=8):
-    """Random (q, qd, qdd) batches of shape (N, n) in a moderate range."""
-    n = robot.nq
-    return (rng.uniform(-1.5, 1.5, (N, n)), rng.uniform(-2, 2, (N, n)), rng.uniform(-3, 3, (N, n)))

@@ -42,7 +42,7 @@ def test_parametric_variant_changes_the_model():
     ({"m9": 1.0}, "no parameter 'm9'"),
     ({"m2": "heavy"}, "must be a number"),
     ({"m2": float("nan")}, "must be finite"),
-])
+], ids=["unknown-parameter", "not-a-number", "nan"])
 def test_bad_parameters_are_refused(kwargs, message):
     with pytest.raises(ParameterError, match=message):
         dynval.load("pelican", **kwargs)
@@ -131,4 +131,5 @@ def test_standard_and_modified_dh_describe_the_same_arm(tmp_path, rng):
         p.write_text(render(dh_to_spec(name, rows, conv)))
         robots.append(dynval.load(str(p)))
     q = rng.uniform(-2, 2, (6, 2))
-    np.testing.assert_allclose(robots[0].pinocchio.mass_matrix(q), robots[1].pinocchio.mass_matrix(q), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(robots[0].pinocchio.mass_matrix(q), robots[1].pinocchio.mass_matrix(q),
+                               rtol=1e-12, atol=1e-14)

@@ -6,12 +6,11 @@ import numpy as np
 import pytest
 
 import dynval
+from references import kelly_pelican
 
-ENGINES = ["pinocchio", "lagrangian"]
 
-
-@pytest.mark.parametrize("engine", ENGINES)
-@pytest.mark.parametrize("params", [{}, {"phi": 0.3, "m2": 2.0}, {"phi": -1.1, "l2": 1.3, "m1": 5.0, "g": 3.7}])
+@pytest.mark.parametrize("params", [{}, {"phi": 0.3, "m2": 2.0}, {"phi": -1.1, "l2": 1.3, "m1": 5.0, "g": 3.7}],
+                         ids=["default", "phi=0.3,m2=2", "phi=-1.1,l2=1.3,m1=5,g=3.7"])
 def test_lecture_example1(engine, params, rng):
     """Eq 2.4-2.8: M = m2 l2^2 cos^2(phi), C = 0, g = 0, V = m1 l1 g + m2 (l1 + l2 sin phi) g."""
     robot = dynval.load("lecture_example1", **params)
@@ -30,24 +29,6 @@ def test_lecture_example1(engine, params, rng):
     np.testing.assert_allclose(e.inverse_dynamics(q, qd, qdd), inertia * qdd, rtol=1e-12, atol=1e-12)  # Eq 2.8
 
 
-def kelly_pelican(p, q, qd):
-    """Kelly, Santibanez & Loria, ch. 5: M(q), C(q, qd) (Christoffel), g(q) of the Pelican."""
-    m1, m2, l1, lc1, lc2, I1, I2, g = (p[k] for k in ("m1", "m2", "l1", "lc1", "lc2", "I1", "I2", "g"))
-    q1, q2 = q
-    qd1, qd2 = qd
-    c2, s2 = math.cos(q2), math.sin(q2)
-    M = np.array([
-        [m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * c2) + I1 + I2, m2 * (lc2**2 + l1 * lc2 * c2) + I2],
-        [m2 * (lc2**2 + l1 * lc2 * c2) + I2, m2 * lc2**2 + I2],
-    ])
-    h = m2 * l1 * lc2 * s2
-    C = np.array([[-h * qd2, -h * (qd1 + qd2)], [h * qd1, 0.0]])
-    G = np.array([(m1 * lc1 + m2 * l1) * g * math.sin(q1) + m2 * lc2 * g * math.sin(q1 + q2),
-                  m2 * lc2 * g * math.sin(q1 + q2)])
-    return M, C, G
-
-
-@pytest.mark.parametrize("engine", ENGINES)
 def test_pelican_matches_kelly(engine, rng):
     robot = dynval.load("pelican")
     e = getattr(robot, engine)
@@ -66,17 +47,17 @@ def test_pelican_book_values():
     assert (p["m1"], p["m2"], p["I1"], p["I2"], p["g"]) == (6.5225, 2.0458, 0.1213, 0.0116, 9.81)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
 def test_cartesian_robot_is_diagonal_and_constant(engine, rng):
     robot = dynval.load("cartesian3")
     p, e = robot.params, getattr(robot, engine)
     q = rng.uniform(0, 0.4, (5, 3))
     total = p["m1"] + p["m2"] + p["m3"]
-    np.testing.assert_allclose(e.mass_matrix(q), np.diag([total, p["m2"] + p["m3"], p["m3"]])[None].repeat(5, 0), rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(e.gravity(q), np.array([[total * p["g"], 0.0, 0.0]]).repeat(5, 0), rtol=1e-12, atol=1e-12)
+    M = np.diag([total, p["m2"] + p["m3"], p["m3"]])
+    np.testing.assert_allclose(e.mass_matrix(q), M[None].repeat(5, 0), rtol=1e-12, atol=1e-14)
+    g = np.array([total * p["g"], 0.0, 0.0])
+    np.testing.assert_allclose(e.gravity(q), g[None].repeat(5, 0), rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
 def test_pendulum(engine, rng):
     robot = dynval.load("pendulum", l=0.8, m=1.5)
     e = getattr(robot, engine)
@@ -85,7 +66,6 @@ def test_pendulum(engine, rng):
     np.testing.assert_allclose(e.gravity(q)[:, 0], 1.5 * 9.81 * 0.8 * np.sin(q[:, 0]), rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
 def test_spring_mass_damper_is_eq_2_11(engine, rng):
     """m xdd + b xd + k x = tau (Eq 2.11 with the input p u as tau)."""
     robot = dynval.load("spring_mass_damper")
@@ -93,10 +73,10 @@ def test_spring_mass_damper_is_eq_2_11(engine, rng):
     x, xd, xdd = (rng.uniform(-5, 5, (6, 1)) for _ in range(3))
     np.testing.assert_allclose(e.inverse_dynamics(x, xd, xdd), 10.0 * xdd + 0.5 * xd + 0.1 * x, rtol=1e-12, atol=1e-12)
     tau = rng.uniform(-1, 1, (6, 1))
-    np.testing.assert_allclose(e.forward_dynamics(x, xd, tau), (tau - 0.5 * xd - 0.1 * x) / 10.0, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(e.forward_dynamics(x, xd, tau), (tau - 0.5 * xd - 0.1 * x) / 10.0,
+                               rtol=1e-12, atol=1e-14)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
 def test_scara_gravity_loads_only_the_quill(engine, rng):
     robot = dynval.load("scara")
     p, e = robot.params, getattr(robot, engine)

@@ -11,8 +11,7 @@ import pytest
 import dynval
 from dynval.catalogue import example_robot_data as erd
 from dynval.validate import validate
-
-from conftest import CATALOGUE
+from references import CATALOGUE, ZOO_FIXED
 
 COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
 PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 qd^T M qd",
@@ -20,15 +19,15 @@ PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 q
 ROWS = [(q, "both") for q in COMPARED] + [(p, e) for e in ("pinocchio", "lagrangian") for p in PROPERTIES]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def report_for(name, samples=1000):
     return validate(name, samples=samples, seed=0)
 
 
-@pytest.mark.parametrize("quantity, engine", ROWS, ids=[q if e == "both" else f"{q}[{e}]" for q, e in ROWS])
+@pytest.mark.parametrize("quantity, checked_on", ROWS, ids=[q if e == "both" else f"{q}[{e}]" for q, e in ROWS])
 @pytest.mark.parametrize("name", CATALOGUE)
-def test_catalogue(name, quantity, engine):
-    check = report_for(name).check(quantity, engine)
+def test_catalogue(name, quantity, checked_on):
+    check = report_for(name).check(quantity, checked_on)
     assert check.passed, f"{name}: {check}"
 
 
@@ -36,28 +35,12 @@ def test_report_covers_every_row():
     assert {(c.quantity, c.engine) for c in report_for("pelican").checks} == set(ROWS)
 
 
-# Fixed-base example-robot-data models that cannot be checked, with the reason.
-# The test below fails if this list grows (or shrinks) silently.
-UNCHECKABLE = {}
-
-
-@pytest.mark.parametrize("name", [n for n, e in erd.ZOO.items() if e.fixed_base])
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ZOO_FIXED)
 def test_zoo(name):
-    if name in UNCHECKABLE:
-        pytest.skip(UNCHECKABLE[name])
+    """Every fixed-base example-robot-data model loads, builds in Pinocchio and validates."""
     report = report_for(name, samples=200)
     assert report.passed, str(report)
-
-
-def test_uncheckable_list_is_exact():
-    failing = {}
-    for name, e in erd.ZOO.items():
-        if e.fixed_base:
-            try:
-                dynval.load(name).pinocchio
-            except dynval.DynvalError as exc:
-                failing[name] = str(exc)
-    assert set(failing) == set(UNCHECKABLE), failing
 
 
 def test_floating_base_models_are_refused_with_a_reason():

@@ -7,7 +7,6 @@ import pytest
 
 import dynval
 from dynval.lagrange import LagrangianDynamics
-from dynval.robot import Robot
 from dynval.validate import validate
 
 
@@ -29,8 +28,7 @@ def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None, damp
     if damping is not None:
         joints[i] = dataclasses.replace(joints[i], damping=damping)
     model = dataclasses.replace(m, joints=tuple(joints), bodies=tuple(bodies))
-    copy = Robot(robot.name, robot.urdf_path, model, robot.gravity, robot.stiffness, robot.input_gain, robot.poses)
-    return LagrangianDynamics(copy)
+    return LagrangianDynamics(model, robot.gravity, robot.stiffness)
 
 
 def failing(report):
@@ -39,13 +37,13 @@ def failing(report):
 
 def test_correct_engine_passes():
     robot = dynval.load("pelican")
-    assert validate(robot, samples=100, candidate=faulty_engine(robot, "q1")).passed
+    assert validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "q1")).passed
 
 
 def test_one_inertia_entry():
     """Iyy of link 1 (the in-plane moment) off by 1 %: M, tau, qdd, T fail at q1; g, V do not."""
     robot = dynval.load("pelican")
-    report = validate(robot, samples=100, candidate=faulty_engine(robot, "q1", inertia=((1, 1), 0.01 * 0.1213)))
+    report = validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "q1", inertia=((1, 1), 0.01 * 0.1213)))
     assert not report.passed
     assert {"M", "tau", "qdd", "T"} <= failing(report)
     assert not {"g", "V", "C qd"} & failing(report)
@@ -56,7 +54,7 @@ def test_one_inertia_entry():
 def test_one_com_offset():
     """Link 1's CoM 1 mm further out: M and g fail, and name q1."""
     robot = dynval.load("pelican")
-    report = validate(robot, samples=100, candidate=faulty_engine(robot, "q1", com=(0.0, 0.0, -1e-3)))
+    report = validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "q1", com=(0.0, 0.0, -1e-3)))
     assert {"M", "g", "V", "tau"} <= failing(report)
     assert report.check("g").worst_entry == "q1"
     assert report.check("M").worst_entry == "q1, q1"
@@ -66,7 +64,7 @@ def test_one_joint_axis_sign():
     """Flipping the vertical base axis of the elbow arm leaves g and V alone but breaks M's
     coupling to joint1 (M does not depend on q1, its off-diagonal row 1 changes sign)."""
     robot = dynval.load("anthropomorphic3")
-    report = validate(robot, samples=100, candidate=faulty_engine(robot, "joint1", axis_sign=True))
+    report = validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "joint1", axis_sign=True))
     assert {"M", "tau", "qdd"} <= failing(report)
     assert not {"g", "V"} & failing(report)
     assert "joint1" in report.check("M").worst_entry.split(", ")
@@ -77,7 +75,7 @@ def test_tiny_fault_is_still_caught():
     changes g by ~3e-6 N m, far above the 1e-9 relative tolerance. (Along the axis, z of
     the link frame, g would rightly not change.)"""
     robot = dynval.load("puma560")
-    report = validate(robot, samples=100, candidate=faulty_engine(robot, "joint3", com=(7e-8, 0.0, 0.0)))
+    report = validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "joint3", com=(7e-8, 0.0, 0.0)))
     assert {"g", "M", "V"} <= failing(report)
 
 
@@ -85,27 +83,30 @@ def test_tiny_fault_is_still_caught():
 def test_fault_on_one_branch_names_that_branch(fault):
     robot = dynval.load("branching_tree")
     kw = {"inertia": ((0, 0), 0.002)} if fault == "inertia" else {"com": (0.01, 0.0, 0.0)}
-    report = validate(robot, samples=100, candidate=faulty_engine(robot, "right_elbow", **kw))
+    report = validate(robot, samples=100, seed=0, candidate=faulty_engine(robot, "right_elbow", **kw))
     assert "M" in failing(report)
     named = set(report.check("M").worst_entry.split(", "))
     assert named <= {"torso_yaw", "right_shoulder", "right_elbow"}
 
 
 def test_wrong_christoffel_partials_fail_the_lagrangian_properties(monkeypatch):
-    """dM/dq off by 50 %: C disagrees with Pinocchio, and on the Lagrangian side alone the
-    skew check and h = C qd + g fail too, because Mdot and h come by another route."""
+    """dM/dq off by 50 % where only the Christoffel C sees it: C disagrees with Pinocchio, and
+    on the Lagrangian side alone the skew check and h = C qd + g fail too, because Mdot and
+    h come by another route (Jacobian rates; Lagrange's equation with the right dM/dq)."""
     import dynval.lagrange.coriolis as coriolis
 
-    original = coriolis.mass_matrix_partials
-    monkeypatch.setattr(coriolis, "mass_matrix_partials", lambda m, q: (lambda M, dM: (M, 1.5 * dM))(*original(m, q)))
-    report = validate("anthropomorphic3", samples=50)
+    original = coriolis.christoffel
+    monkeypatch.setattr(coriolis, "christoffel", lambda dM: original(1.5 * dM))
+    report = validate("anthropomorphic3", samples=50, seed=0)
     bad = {(c.quantity, c.engine) for c in report.failures()}
-    assert {("C", "both"), ("Mdot - 2C skew", "lagrangian"), ("h = C qd + g", "lagrangian")} <= bad
+    assert {("C", "both"), ("C qd", "both"), ("Mdot - 2C skew", "lagrangian"), ("h = C qd + g", "lagrangian")} <= bad
     assert not {c for c in bad if c[1] == "pinocchio"}
+    # the fault reached C only: the quantities of the other routes still agree with Pinocchio
+    assert report.check("Mdot").passed and report.check("h").passed and report.check("tau").passed
 
 
 def test_damping_read_differently_is_caught():
     robot = dynval.load("branching_tree")
-    report = validate(robot, samples=50, candidate=faulty_engine(robot, "torso_yaw", damping=0.25))
+    report = validate(robot, samples=50, seed=0, candidate=faulty_engine(robot, "torso_yaw", damping=0.25))
     assert {"B qd + K q", "tau", "qdd"} <= failing(report)
     assert report.check("B qd + K q").worst_entry == "torso_yaw"

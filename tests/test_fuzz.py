@@ -2,6 +2,7 @@
 
 CI runs 500 random trees (derandomized, so reproducible). Set DYNVAL_FUZZ_EXAMPLES=5000
 (or more) for a long run: ``DYNVAL_FUZZ_EXAMPLES=5000 python -m pytest tests/test_fuzz.py``.
+Both tests are marked slow: ``python -m pytest -m "not slow"`` leaves them out.
 """
 
 import math
@@ -9,6 +10,7 @@ import os
 import signal
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -40,7 +42,11 @@ class Deadline:
         signal.signal(signal.SIGALRM, self.old)
 
 
-log_uniform = lambda lo, hi: st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0 ** e)
+def log_uniform(lo, hi):
+    """Floats spread evenly in log scale between lo and hi."""
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0 ** e)
+
+
 angle = st.floats(-math.pi, math.pi)
 unit = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
     lambda v: np.linalg.norm(v) > 0.1).map(lambda v: tuple(np.array(v) / np.linalg.norm(v)))
@@ -79,6 +85,7 @@ def trees(draw):
     return uw.render(uw.RobotSpec("fuzz", tuple(links), tuple(joints)))
 
 
+@pytest.mark.slow
 @FUZZ
 @given(text=trees())
 def test_random_trees_validate(text, tmp_path_factory):
@@ -126,6 +133,7 @@ def mutated(draw):
     return etree.tostring(root).decode()
 
 
+@pytest.mark.slow
 @settings(max_examples=max(300, EXAMPLES // 2), deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(text=mutated())

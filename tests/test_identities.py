@@ -1,61 +1,156 @@
-"""Each engine against itself: special routines equal the general one (Pinocchio's test style).
+"""Each engine against itself: every quantity against a second route to it inside the same engine.
 
-M columns = ID(q, 0, e_i) - g; h = ID(q, qd, 0); g = ID(q, 0, 0); FD(ID(qdd)) = qdd;
-batched calls equal single calls; analytic dM/dq equals a central difference.
+The route of each test is said in its docstring. An identity that holds only because of how
+an engine is written is no test: the Lagrangian engine's inverse dynamics is literally
+M qdd + h + B qd + K q from the terms it shares, so "M columns = ID(q, 0, e_i) - g",
+"h = ID(q, qd, 0) - passive" and "FD(ID(qdd)) = qdd" are run on Pinocchio only (crba, rnea,
+nonLinearEffects, computeGeneralizedGravity and aba are separate algorithms there). Both
+engines are checked against their own energies instead: M is the Hessian of T in qd, and
+h, tau and qdd satisfy Lagrange's equation evaluated by finite differences of T and V
+(T comes from body velocities, V from CoM positions; neither from M, dM/dq, Mdot or g).
 """
 
 import numpy as np
 import pytest
 
-from conftest import random_states
+from references import random_states
 
-ENGINES = ["pinocchio", "lagrangian"]
-
-
-def _engine(robot, name):
-    return getattr(robot, name)
-
-
-def _zero_passive(robot, q, qd):
-    return _engine(robot, "lagrangian").passive_forces(q, qd)
+#: step of the 5-point central differences, in rad, m, or s (joint speeds here are <= 2 rad/s):
+#: truncation ~ STEP^4 / 30 |f^(5)| ~ 3e-14 |f|, rounding ~ 1.5 eps |f| / STEP ~ 3e-13 |f|
+STEP = 1e-3
+#: relative accuracy asked of those differences, against the robot's force (or inertia) scale;
+#: the catalogue robots reach 1e-13..1e-11 on both engines, so a broken line is far above it
+FD_RTOL = 1e-8
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_mass_matrix_columns_from_inverse_dynamics(robot, engine, rng):
-    e = _engine(robot, engine)
-    q, _, _ = random_states(robot, rng, N=3)
-    z = np.zeros_like(q)
-    M, g = e.mass_matrix(q), e.gravity(q)
+def _derivative(f, x, direction, step=STEP):
+    """d/ds f(x + s direction) at s = 0 by the 5-point central difference; x, direction (N, n)."""
+    def at(s):
+        return np.asarray(f(x + s * direction))
+
+    return (at(-2 * step) - 8 * at(-step) + 8 * at(step) - at(2 * step)) / (12 * step)
+
+
+def _unit(x, i):
+    e = np.zeros_like(x)
+    e[:, i] = 1.0
+    return e
+
+
+def _momentum(e, q, qd):
+    """p = dT/dqd by a central difference of T in qd, (N, n); exact for T quadratic in qd (any step)."""
+    return np.stack([(e.kinetic_energy(q, qd + _unit(qd, i)) - e.kinetic_energy(q, qd - _unit(qd, i))) / 2
+                     for i in range(q.shape[1])], axis=-1)
+
+
+def _lagrange(e, q, qd, qdd):
+    """d/dt dT/dqd - dT/dq + dV/dq along the motion through (q, qd) with acceleration qdd, (N, n),
+    from ``e.kinetic_energy`` and ``e.potential_energy`` only (lecture Eq 2.3): the joint force
+    tau - B qd - K q that produces qdd."""
+    n = q.shape[1]
+    motion = np.concatenate([qd, qdd], axis=1)  # d/dt (q, qd)
+    dp_dt = _derivative(lambda x: _momentum(e, x[:, :n], x[:, n:]), np.concatenate([q, qd], axis=1), motion)
+    dT_dq = np.stack([_derivative(lambda x: e.kinetic_energy(x, qd), q, _unit(q, i)) for i in range(n)], axis=-1)
+    dV_dq = np.stack([_derivative(e.potential_energy, q, _unit(q, i)) for i in range(n)], axis=-1)
+    return dp_dt - dT_dq + dV_dq
+
+
+def _passive(robot, q, qd):
+    """B qd + K q from dynval's parse of the URDF and the catalogue's springs (not from the engine)."""
+    return qd * robot.model.damping + q * robot.stiffness
+
+
+def _force_scale(e, q, qd, qdd):
+    return np.abs(e.inverse_dynamics(q, qd, qdd)).max() + np.abs(e.gravity(q)).max()
+
+
+# ------------------------------------------------------------------ both engines, from their energies
+
+
+def test_mass_matrix_is_the_hessian_of_kinetic_energy(robot, engine, rng):
+    """M_ij = d^2 T / dqd_i dqd_j by the 4-point mixed central difference of ``kinetic_energy``
+    (exact for T quadratic in qd, so step 1). Lagrangian: T from the body velocities of the
+    outward recursion, M from the CoM Jacobians (armature in both); Pinocchio:
+    computeKineticEnergy against crba."""
+    e = getattr(robot, engine)
+    q, qd, _ = random_states(robot, rng, N=4)
+    M = e.mass_matrix(q)
+
+    def T(dqd):
+        return e.kinetic_energy(q, qd + dqd)
+
+    hessian = np.empty_like(M)
     for i in range(robot.nq):
-        ei = np.zeros_like(q)
-        ei[:, i] = 1.0
-        col = e.inverse_dynamics(q, z, ei) - g - robot.stiffness * q
-        np.testing.assert_allclose(M[:, :, i], col, rtol=1e-10, atol=1e-10)
+        for j in range(robot.nq):
+            ei, ej = _unit(qd, i), _unit(qd, j)
+            hessian[:, i, j] = (T(ei + ej) - T(ei - ej) - T(ej - ei) + T(-ei - ej)) / 4
+    np.testing.assert_allclose(M, hessian, rtol=1e-10, atol=1e-12 * np.abs(M).max())
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_bias_and_gravity_from_inverse_dynamics(robot, engine, rng):
-    e = _engine(robot, engine)
-    q, qd, _ = random_states(robot, rng)
-    z = np.zeros_like(q)
-    passive = qd * robot.model.damping + q * robot.stiffness
-    np.testing.assert_allclose(e.nonlinear_effects(q, qd), e.inverse_dynamics(q, qd, z) - passive, rtol=1e-10, atol=1e-10)
-    np.testing.assert_allclose(e.gravity(q), e.inverse_dynamics(q, z, z) - q * robot.stiffness, rtol=1e-10, atol=1e-10)
-    C = e.coriolis_matrix(q, qd)
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", C, qd) + e.gravity(q), e.nonlinear_effects(q, qd), rtol=1e-10, atol=1e-10)
-
-
-@pytest.mark.parametrize("engine", ENGINES)
-def test_forward_dynamics_inverts_inverse_dynamics(robot, engine, rng):
-    e = _engine(robot, engine)
+def test_inverse_dynamics_and_bias_force_satisfy_lagranges_equation(robot, engine, rng):
+    """tau - B qd - K q = d/dt dT/dqd - dT/dq + dV/dq (finite differences of T and V along the
+    motion), and h the same at qdd = 0. Lagrangian: against M qdd + Mdot qd - dT/dq(dM) + g
+    from the Jacobians, their rates and dM/dq; Pinocchio: rnea and nonLinearEffects against
+    computeKineticEnergy and computePotentialEnergy."""
+    e = getattr(robot, engine)
     q, qd, qdd = random_states(robot, rng)
+    scale = _force_scale(e, q, qd, qdd)
     tau = e.inverse_dynamics(q, qd, qdd)
-    np.testing.assert_allclose(e.forward_dynamics(q, qd, tau), qdd, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(tau - _passive(robot, q, qd), _lagrange(e, q, qd, qdd), rtol=FD_RTOL,
+                               atol=FD_RTOL * scale)
+    np.testing.assert_allclose(e.nonlinear_effects(q, qd), _lagrange(e, q, qd, np.zeros_like(qd)), rtol=FD_RTOL,
+                               atol=FD_RTOL * scale)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
+def test_forward_dynamics_satisfies_lagranges_equation(robot, engine, rng):
+    """qdd = FD(q, qd, tau) for random tau makes Lagrange's equation (finite differences of T
+    and V) give back tau - B qd - K q. Lagrangian: the Cholesky solve against the energies;
+    Pinocchio: aba against them."""
+    e = getattr(robot, engine)
+    q, qd, qdd = random_states(robot, rng)
+    tau = rng.uniform(-1.0, 1.0, q.shape) * _force_scale(e, q, qd, qdd)
+    acc = e.forward_dynamics(q, qd, tau)
+    np.testing.assert_allclose(_lagrange(e, q, qd, acc), tau - _passive(robot, q, qd), rtol=FD_RTOL,
+                               atol=FD_RTOL * np.abs(tau).max())
+
+
+def test_coriolis_matrix_times_qd_is_bias_minus_gravity(robot, engine, rng):
+    """C qd + g = h. Lagrangian: C from the Christoffel symbols of dM/dq against h from
+    Lagrange's equation with Mdot from the Jacobian rates (g is on both sides: this checks
+    C qd = h - g); Pinocchio: computeCoriolisMatrix against nonLinearEffects."""
+    e = getattr(robot, engine)
+    q, qd, qdd = random_states(robot, rng)
+    C = e.coriolis_matrix(q, qd)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", C, qd) + e.gravity(q), e.nonlinear_effects(q, qd), rtol=1e-10,
+                               atol=1e-10 * _force_scale(e, q, qd, qdd))
+
+
+def test_mass_matrix_derivative_is_the_rate_of_mass_matrix(robot, engine, rng):
+    """Mdot = d/dt M(q + t qd) by the 5-point central difference of ``mass_matrix``.
+    Lagrangian: Mdot from the CoM Jacobians' time rates against M from the Jacobians;
+    Pinocchio: Mdot from RNEA derivatives against crba."""
+    e = getattr(robot, engine)
+    q, qd, _ = random_states(robot, rng, N=4)
+    Mdot = e.mass_matrix_derivative(q, qd)
+    np.testing.assert_allclose(Mdot, _derivative(e.mass_matrix, q, qd), rtol=FD_RTOL,
+                               atol=FD_RTOL * np.abs(e.mass_matrix(q)).max())
+
+
+def test_gravity_jacobian_is_the_derivative_of_gravity(robot, engine, rng):
+    """dg_j/dq_l by the 5-point central difference of ``gravity`` along q_l. Lagrangian: the
+    Jacobian-column partials against the Jacobian itself; Pinocchio:
+    computeGeneralizedGravityDerivatives against computeGeneralizedGravity."""
+    e = getattr(robot, engine)
+    q, qd, qdd = random_states(robot, rng, N=4)
+    dg = e.gravity_jacobian(q)
+    fd = np.stack([_derivative(e.gravity, q, _unit(q, l)) for l in range(robot.nq)], axis=-1)
+    np.testing.assert_allclose(dg, fd, rtol=FD_RTOL, atol=FD_RTOL * _force_scale(e, q, qd, qdd))
+
+
 def test_single_configuration_equals_batch_row(robot, engine, rng):
-    e = _engine(robot, engine)
+    """A call on one configuration returns the matching row of the batched call (same shapes,
+    a float for the energy): the one-state path against the batch path of each engine."""
+    e = getattr(robot, engine)
     q, qd, qdd = random_states(robot, rng, N=4)
     M = e.mass_matrix(q)
     tau = e.inverse_dynamics(q, qd, qdd)
@@ -67,7 +162,43 @@ def test_single_configuration_equals_batch_row(robot, engine, rng):
         assert isinstance(e.kinetic_energy(q[k], qd[k]), float)
 
 
-def test_lagrangian_dM_matches_central_difference(robot, rng):
+# ------------------------------------------------------------------ Pinocchio: separate algorithms
+
+
+def test_pinocchio_crba_columns_are_rnea(robot, rng):
+    """M columns = ID(q, 0, e_i) - g - K q: crba against rnea and computeGeneralizedGravity.
+    (On the Lagrangian engine ID is M qdd + h + passive from the same M: no test there.)"""
+    e = robot.pinocchio
+    q, _, _ = random_states(robot, rng, N=3)
+    z = np.zeros_like(q)
+    M, g = e.mass_matrix(q), e.gravity(q)
+    for i in range(robot.nq):
+        col = e.inverse_dynamics(q, z, _unit(q, i)) - g - robot.stiffness * q
+        np.testing.assert_allclose(M[:, :, i], col, rtol=1e-10, atol=1e-10)
+
+
+def test_pinocchio_nle_and_gravity_are_rnea(robot, rng):
+    """h = ID(q, qd, 0) - B qd - K q and g = ID(q, 0, 0) - K q: nonLinearEffects and
+    computeGeneralizedGravity against rnea."""
+    e = robot.pinocchio
+    q, qd, _ = random_states(robot, rng)
+    z = np.zeros_like(q)
+    np.testing.assert_allclose(e.nonlinear_effects(q, qd), e.inverse_dynamics(q, qd, z) - _passive(robot, q, qd),
+                               rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(e.gravity(q), e.inverse_dynamics(q, z, z) - robot.stiffness * q, rtol=1e-10, atol=1e-10)
+
+
+def test_pinocchio_aba_inverts_rnea(robot, rng):
+    """FD(ID(qdd)) = qdd: aba against rnea."""
+    e = robot.pinocchio
+    q, qd, qdd = random_states(robot, rng)
+    np.testing.assert_allclose(e.forward_dynamics(q, qd, e.inverse_dynamics(q, qd, qdd)), qdd, rtol=1e-8, atol=1e-8)
+
+
+# ------------------------------------------------------------------ Lagrangian: analytic dM/dq
+
+
+def _assert_dM_matches_central_difference(robot, rng):
     from dynval.lagrange.mass_matrix import mass_matrix, mass_matrix_partials
 
     q, _, _ = random_states(robot, rng, N=3)
@@ -81,5 +212,12 @@ def test_lagrangian_dM_matches_central_difference(robot, rng):
         np.testing.assert_allclose(dM[..., l], fd, rtol=1e-6, atol=1e-7 * scale)
 
 
+def test_lagrangian_dM_matches_central_difference(robot, rng):
+    """The analytic dM/dq (Jacobian-column partials, feeding C and dT/dq) against a central
+    difference of M (the Jacobians themselves)."""
+    _assert_dM_matches_central_difference(robot, rng)
+
+
+@pytest.mark.slow
 def test_zoo_dM_matches_central_difference(zoo_robot, rng):
-    test_lagrangian_dM_matches_central_difference(zoo_robot, rng)
+    _assert_dM_matches_central_difference(zoo_robot, rng)

@@ -29,6 +29,7 @@ def test_catalogue_inertias_match_pinocchio(robot):
     _assert_same_inertias(robot)
 
 
+@pytest.mark.slow
 def test_zoo_inertias_match_pinocchio(zoo_robot):
     _assert_same_inertias(zoo_robot)
 
@@ -90,8 +91,9 @@ def test_tree_order_and_parents_of_the_branching_tree():
     (b"<robt name='x'/>", "expected <robot>"),
     (b'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY e "x">]><robot name="x"><link name="a"/></robot>', "entity"),
     (b"<robot name='x'><link name='a'/><link name='b'/></robot>", "exactly one root link"),
-    (b"<robot name='x'><link name='a'><inertial><mass value='abc'/></inertial></link></robot>", "cannot be read|not a number"),
-])
+    (b"<robot name='x'><link name='a'><inertial><mass value='abc'/></inertial></link></robot>",
+     "cannot be read|not a number"),
+], ids=["truncated-xml", "not-a-robot", "entity", "two-root-links", "mass-not-a-number"])
 def test_bad_urdf_is_a_urdf_error(text, message):
     with pytest.raises(URDFError, match=message):
         load_model(text)

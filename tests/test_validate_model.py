@@ -1,7 +1,7 @@
 """dynval.validate_model: a hand-derived M, C, g, tau checked against Pinocchio.
 
 The correct model is Kelly, Santibanez & Loria's closed form of the Pelican (ch. 5),
-written out once in tests/test_closed_forms.py; the mistakes are the ones people make (pitfalls.md: a public
+written out once in tests/references.py; the mistakes are the ones people make (pitfalls.md: a public
 Pelican implementation has c21 using qd2 instead of qd1).
 """
 
@@ -13,9 +13,9 @@ import pytest
 import dynval
 from dynval import symbolic, tolerances
 from dynval.errors import DynvalError, ParameterError
-from dynval.validate import Report, validate
-
-from test_closed_forms import kelly_pelican
+from dynval.report import Report
+from dynval.validate import validate
+from references import kelly_pelican
 
 P = dynval.load("pelican").params
 m2, l1, lc2 = P["m2"], P["l1"], P["lc2"]
@@ -74,7 +74,8 @@ def test_c21_with_the_wrong_velocity_is_caught():
     assert report.check("M").passed and report.check("g").passed
     # with C alone, the skew test uses Pinocchio's Mdot
     alone = validate_model_pelican(C=C_c21_wrong_velocity)
-    assert not alone.check("Mdot - 2C skew", "model").passed and "from Pinocchio" in alone.check("Mdot - 2C skew", "model").note
+    skew = alone.check("Mdot - 2C skew", "model")
+    assert not skew.passed and "from Pinocchio" in skew.note
 
 
 def test_a_right_c_qd_from_a_wrong_c_fails_only_the_skew_test():
@@ -91,9 +92,10 @@ def test_a_different_but_valid_c_passes():
     engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
 
     def C_other(q, qd):
-        return engine.coriolis_matrix(q, qd) + 0.7 * np.array([[0.0, -qd[2], qd[1]], [qd[2], 0.0, -qd[0]], [-qd[1], qd[0], 0.0]])
+        cross = np.array([[0.0, -qd[2], qd[1]], [qd[2], 0.0, -qd[0]], [-qd[1], qd[0], 0.0]])
+        return engine.coriolis_matrix(q, qd) + 0.7 * cross
 
-    report = dynval.validate_model(robot, samples=200, M=engine.mass_matrix, C=C_other)
+    report = dynval.validate_model(robot, samples=200, seed=0, M=engine.mass_matrix, C=C_other)
     assert report.passed, str(report)
     assert report.check("C").max_abs > 0.1 and "both satisfy Mdot = C + C^T and agree on C qd" in report.check("C").note
 
@@ -105,10 +107,10 @@ def test_gravity_with_the_wrong_sign_is_caught_and_named():
 
 def test_tau_includes_damping_and_springs():
     """tau is the full inverse dynamics: m xdd + b xd + k x for the damper-spring-mass system."""
-    good = dynval.validate_model("spring_mass_damper", samples=100,
+    good = dynval.validate_model("spring_mass_damper", samples=100, seed=0,
                                  tau=lambda x, xd, xdd: 10.0 * xdd + 0.5 * xd + 0.1 * x, M=lambda x: np.array([[10.0]]))
     assert good.passed, str(good)
-    bad = dynval.validate_model("spring_mass_damper", samples=100, tau=lambda x, xd, xdd: 10.0 * xdd)
+    bad = dynval.validate_model("spring_mass_damper", samples=100, seed=0, tau=lambda x, xd, xdd: 10.0 * xdd)
     assert not bad.check("tau").passed
 
 
@@ -122,7 +124,7 @@ def test_the_symbolic_model_checks_out_as_a_user_model():
     """The derived closed form, lambdified by hand into per-configuration functions."""
     robot = dynval.load("anthropomorphic3")
     engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
-    report = dynval.validate_model(robot, samples=200, M=engine.mass_matrix, C=engine.coriolis_matrix,
+    report = dynval.validate_model(robot, samples=200, seed=0, M=engine.mass_matrix, C=engine.coriolis_matrix,
                                    g=engine.gravity, tau=engine.inverse_dynamics)
     assert report.passed, str(report)
 
@@ -136,8 +138,9 @@ def test_the_symbolic_model_checks_out_as_a_user_model():
     ({"tau": lambda q: q}, DynvalError, r"tau\(q, qd, qdd\) raised TypeError"),
     ({"g": lambda q: np.array([np.nan, 0.0])}, DynvalError, r"g\(q\) returned NaN or inf"),
     ({"M": lambda q: "heavy"}, DynvalError, r"M\(q\) returned str, not a numeric array"),
-])
+], ids=["no-function", "M-not-callable", "M-wrong-shape", "g-wrong-shape", "C-raises", "tau-wrong-arguments",
+        "g-returns-nan", "M-returns-str"])
 def test_bad_functions_give_one_line_errors_naming_them(kwargs, error, message):
     with pytest.raises(error, match=message) as info:
-        dynval.validate_model("pelican", samples=5, **kwargs)
+        dynval.validate_model("pelican", samples=5, seed=0, **kwargs)
     assert "\n" not in str(info.value)
