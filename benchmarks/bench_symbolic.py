@@ -45,12 +45,12 @@ def time_derivation(name, repeat):
         (list of the run times in s, the EquationsOfMotion of the last run), or
         (None, error text) for a model symbolic derivation refuses.
     """
+    from dynval import symbolic
     from dynval.errors import DynvalError
-    from dynval.lagrange import symbolic
 
     times, eom = [], None
     for _ in range(repeat):
-        symbolic._derive_catalogue.cache_clear()
+        symbolic.cache_clear()
         start = time.perf_counter()
         try:
             eom = symbolic.derive(name)
@@ -92,7 +92,8 @@ def print_table(records):
         if "refused" in r:
             print(f"{r['robot']:<18}  refused: {r['refused']}")
             continue
-        budget = "" if r["budget_s"] is None else ("< %gs ok" % r["budget_s"] if r["first_s"] < r["budget_s"] else "OVER")
+        budget = "" if r["budget_s"] is None else (
+            f"< {r['budget_s']:g}s ok" if r["first_s"] < r["budget_s"] else "OVER")
         print(f"{r['robot']:<18}{r['n']:>3}{r['first_s']:>11.3f}{r['best_s']:>10.3f}{budget:>10}{r['ops']:>11}"
               f"{'PASS' if r['passed'] else 'FAIL':>10}{r['worst_rel']:>15.1e}  ({r['worst_quantity']})")
 

@@ -8,9 +8,11 @@ Each case builds its input in a temporary directory and states the expected outc
 - ``accepted``: loads and validates.
 """
 
+import contextlib
 import os
+import signal
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 GOOD_LINK = ('<link name="{name}"><inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="{mass}"/>'
              '<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial></link>')
@@ -26,7 +28,10 @@ def urdf(links=None, joints=None, extra="", name='name="t"', head=""):
     return f'<?xml version="1.0"?>{head}<robot {name}>' + "".join(links) + "".join(joints) + extra + "</robot>"
 
 
-def joint(name, jtype, parent, child, xyz="0 0 0", axis="0 0 1", limit='<limit lower="-1" upper="1" effort="10" velocity="2"/>', extra=""):
+LIMIT = '<limit lower="-1" upper="1" effort="10" velocity="2"/>'
+
+
+def joint(name, jtype, parent, child, xyz="0 0 0", axis="0 0 1", limit=LIMIT, extra=""):
     return (f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
             f'<origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/>{limit}{extra}</joint>')
 
@@ -56,6 +61,41 @@ def write(text):
     return lambda tmp: text
 
 
+def with_link2(**attributes):
+    """The arm with its second link's mass or inertia replaced (see :func:`link`)."""
+    return lambda tmp: urdf(links=base_links(link(**attributes)))
+
+
+def with_joint2(jtype="revolute", parent="l1", child="l2", **options):
+    """The arm with its second joint replaced (see :func:`joint`)."""
+    return lambda tmp: urdf(joints=base_joints(joint("j2", jtype, parent, child, **options)))
+
+
+def target(case, tmp_path) -> str:
+    """The path of the case's input: its URDF text written to ``tmp_path``, or the path it made."""
+    made = case.make(tmp_path)
+    if isinstance(made, str):
+        path = tmp_path / f"{case.id}.urdf"
+        path.write_text(made)
+        return str(path)
+    return str(made)
+
+
+@contextlib.contextmanager
+def time_limit(seconds: int = 10):
+    """Fail instead of hanging: TimeoutError after ``seconds`` (SIGALRM)."""
+    def boom(*_):
+        raise TimeoutError(f"took longer than {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, boom)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def _fifo(tmp):
     path = tmp / "fifo"
     if not path.exists():
@@ -64,7 +104,8 @@ def _fifo(tmp):
 
 
 CASES = [
-    Case("missing-file", "a path that does not exist", "refused", "no such URDF file", lambda tmp: tmp / "missing.urdf"),
+    Case("missing-file", "a path that does not exist", "refused", "no such URDF file",
+         lambda tmp: tmp / "missing.urdf"),
     Case("directory", "a directory instead of a file", "refused", "not a regular file", lambda tmp: tmp),
     Case("empty-file", "an empty file", "refused", "malformed XML", write("")),
     Case("malformed-xml", "an unclosed tag", "refused", "malformed XML", write("<robot name='t'><link name='a'>")),
@@ -75,9 +116,12 @@ CASES = [
          write('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">'
                '<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">]><robot name="&c;"><link name="a"/></robot>')),
     Case("xxe-local-file", "an external entity reading /etc/passwd", "refused", "entity declarations are refused",
-         write('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]><robot name="&x;"><link name="a"/></robot>')),
-    Case("xxe-fifo", "an external entity on a FIFO (reading it would hang)", "refused", "entity declarations are refused",
-         lambda tmp: f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file://{_fifo(tmp)}">]><robot name="&x;"><link name="a"/></robot>'),
+         write('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+               '<robot name="&x;"><link name="a"/></robot>')),
+    Case("xxe-fifo", "an external entity on a FIFO (reading it would hang)", "refused",
+         "entity declarations are refused",
+         lambda tmp: f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file://{_fifo(tmp)}">]>'
+                     '<robot name="&x;"><link name="a"/></robot>'),
     Case("external-dtd", "an external DTD on a FIFO (never loaded)", "accepted", "",
          lambda tmp: urdf(head=f'<!DOCTYPE robot SYSTEM "file://{_fifo(tmp)}">')),
     Case("no-moving-joints", "a robot with one link and no joints", "blocked:no-moving-joints", "",
@@ -85,64 +129,78 @@ CASES = [
     Case("deep-nesting", "10 000 nested elements", "refused", "malformed XML",
          write('<robot name="t"><link name="a"/>' + "<x>" * 10000 + "</x>" * 10000 + "</robot>")),
     Case("no-links", "a robot without links", "refused", "has no <link>", write('<robot name="t"/>')),
-    Case("link-without-name", "a <link> without a name", "refused", "has no name", lambda tmp: urdf(links=base_links("<link/>"))),
+    Case("link-without-name", "a <link> without a name", "refused", "has no name",
+         lambda tmp: urdf(links=base_links("<link/>"))),
     Case("duplicate-link", "two links with one name", "refused", "defined twice",
          lambda tmp: urdf(links=base_links(link()) + [link("l2")])),
     Case("duplicate-joint", "two joints with one name", "refused", "defined twice",
-         lambda tmp: urdf(links=base_links(link()) + [link("l3")], joints=base_joints(joint("j2", "revolute", "l1", "l2")) + [joint("j2", "revolute", "l2", "l3")])),
-    Case("unknown-joint-type", "type='banana'", "refused", "not a URDF joint type", lambda tmp: urdf(joints=base_joints(joint("j2", "banana", "l1", "l2")))),
-    Case("floating-joint", "a floating joint", "refused", "not supported", lambda tmp: urdf(joints=base_joints(joint("j2", "floating", "l1", "l2", limit="")))),
-    Case("planar-joint", "a planar joint (Pinocchio: nq = 4)", "refused", "not supported", lambda tmp: urdf(joints=base_joints(joint("j2", "planar", "l1", "l2", limit="")))),
+         lambda tmp: urdf(links=base_links(link()) + [link("l3")],
+                          joints=base_joints(joint("j2", "revolute", "l1", "l2"))
+                          + [joint("j2", "revolute", "l2", "l3")])),
+    Case("unknown-joint-type", "type='banana'", "refused", "not a URDF joint type", with_joint2("banana")),
+    Case("floating-joint", "a floating joint", "refused", "not supported", with_joint2("floating", limit="")),
+    Case("planar-joint", "a planar joint (Pinocchio: nq = 4)", "refused", "not supported",
+         with_joint2("planar", limit="")),
     Case("missing-link-reference", "a joint naming a link that does not exist", "refused", "missing child link 'nope'",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "nope")))),
+         with_joint2(child="nope")),
     Case("missing-parent-element", "a joint without <parent>", "refused", "has no <parent",
          lambda tmp: urdf(joints=base_joints('<joint name="j2" type="fixed"><child link="l2"/></joint>'))),
-    Case("self-loop", "a joint whose parent is its child", "refused", "to itself", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l2", "l2")))),
+    Case("self-loop", "a joint whose parent is its child", "refused", "to itself",
+         with_joint2(parent="l2", child="l2")),
     Case("closed-loop", "a link with two parent joints", "refused", "two parent joints",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2")) + [joint("j3", "revolute", "base", "l2")])),
+         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2"))
+                          + [joint("j3", "revolute", "base", "l2")])),
     Case("two-roots", "a link attached to nothing", "refused", "exactly one root link",
          lambda tmp: urdf(links=base_links(link()) + [link("orphan")])),
     Case("cycle", "links joined in a ring", "refused", "exactly one root link",
-         lambda tmp: urdf(links=[link("a"), link("b")], joints=[joint("j1", "revolute", "a", "b"), joint("j2", "revolute", "b", "a")])),
-    Case("mass-not-a-number", 'mass value="abc"', "refused", "<mass value>='abc' is not a number", lambda tmp: urdf(links=base_links(link(mass="abc")))),
-    Case("mass-nan", 'mass value="nan"', "refused", "is not finite", lambda tmp: urdf(links=base_links(link(mass="nan")))),
-    Case("inertia-inf", 'ixx="inf"', "refused", "<inertia ixx>='inf' is not finite", lambda tmp: urdf(links=base_links(link(ixx="inf")))),
-    Case("inertia-missing-attribute", "<inertia> without izz (yourdfpy would use 1, urdfdom drops the inertial)", "refused", "<inertia izz> is missing",
+         lambda tmp: urdf(links=[link("a"), link("b")],
+                          joints=[joint("j1", "revolute", "a", "b"), joint("j2", "revolute", "b", "a")])),
+    Case("mass-not-a-number", 'mass value="abc"', "refused", "<mass value>='abc' is not a number",
+         with_link2(mass="abc")),
+    Case("mass-nan", 'mass value="nan"', "refused", "is not finite", with_link2(mass="nan")),
+    Case("inertia-inf", 'ixx="inf"', "refused", "<inertia ixx>='inf' is not finite", with_link2(ixx="inf")),
+    Case("inertia-missing-attribute", "<inertia> without izz (yourdfpy would use 1, urdfdom drops the inertial)",
+         "refused", "<inertia izz> is missing",
          lambda tmp: urdf(links=base_links(link().replace(' izz="0.005"', "")))),
     Case("inertial-without-mass", "<inertial> without <mass>", "refused", "has no <mass>",
          lambda tmp: urdf(links=base_links(link().replace('<mass value="0.5"/>', "")))),
-    Case("origin-wrong-count", 'origin xyz="0 0"', "refused", "needs 3 number(s)", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", xyz="0 0")))),
-    Case("axis-not-a-number", 'axis xyz="0 0 z"', "refused", "is not a number", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 z")))),
-    Case("zero-axis", 'axis xyz="0 0 0"', "refused", "is zero", lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 0")))),
+    Case("origin-wrong-count", 'origin xyz="0 0"', "refused", "needs 3 number(s)", with_joint2(xyz="0 0")),
+    Case("axis-not-a-number", 'axis xyz="0 0 z"', "refused", "is not a number", with_joint2(axis="0 0 z")),
+    Case("zero-axis", 'axis xyz="0 0 0"', "refused", "is zero", with_joint2(axis="0 0 0")),
     Case("reversed-limits", "lower > upper", "refused", "lower limit 1 > upper limit -1",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit='<limit lower="1" upper="-1" effort="1" velocity="1"/>')))),
+         with_joint2(limit='<limit lower="1" upper="-1" effort="1" velocity="1"/>')),
     Case("revolute-without-limit", "a revolute joint without <limit>", "refused", "needs a <limit>",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit="")))),
+         with_joint2(limit="")),
     Case("limit-without-effort", "<limit> without effort (urdfdom refuses)", "refused", "<limit effort> is missing",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", limit='<limit lower="-1" upper="1" velocity="1"/>')))),
+         with_joint2(limit='<limit lower="-1" upper="1" velocity="1"/>')),
     Case("negative-damping", '<dynamics damping="-1">', "refused", "would add energy",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<dynamics damping="-1"/>')))),
+         with_joint2(extra='<dynamics damping="-1"/>')),
     Case("mimic-missing-joint", "a mimic of a joint that does not exist", "refused", "mimics a missing joint",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<mimic joint="nope"/>')))),
+         with_joint2(extra='<mimic joint="nope"/>')),
     Case("rotor-inertia-nan", "a transmission with drake:rotor_inertia='nan'", "refused", "is not finite",
-         lambda tmp: urdf(extra='<transmission name="t1"><joint name="j1"/><actuator name="m"><drake:rotor_inertia value="nan"/></actuator></transmission>',
+         lambda tmp: urdf(extra='<transmission name="t1"><joint name="j1"/><actuator name="m">'
+                                '<drake:rotor_inertia value="nan"/></actuator></transmission>',
                           name='name="t" xmlns:drake="http://drake.mit.edu"')),
-    Case("negative-mass", "mass -1 kg (Pinocchio gives M = -4e60)", "blocked:negative-mass", "", lambda tmp: urdf(links=base_links(link(mass=-1)))),
-    Case("indefinite-inertia", "an inertia with a negative principal moment", "blocked:inertia-not-psd", "", lambda tmp: urdf(links=base_links(link(izz=-0.005)))),
+    Case("negative-mass", "mass -1 kg (Pinocchio gives M = -4e60)", "blocked:negative-mass", "", with_link2(mass=-1)),
+    Case("indefinite-inertia", "an inertia with a negative principal moment", "blocked:inertia-not-psd", "",
+         with_link2(izz=-0.005)),
     Case("massless-subtree", "a joint moving nothing with mass (M singular)", "blocked:massless-subtree", "",
          lambda tmp: urdf(links=base_links('<link name="l2"/>'))),
-    Case("triangle-inequality", "principal moments 0.001 + 0.001 < 0.005", "lint:triangle-inequality", "", lambda tmp: urdf(links=base_links(link(ixx=0.001, iyy=0.001)))),
+    Case("triangle-inequality", "principal moments 0.001 + 0.001 < 0.005", "lint:triangle-inequality", "",
+         with_link2(ixx=0.001, iyy=0.001)),
     Case("inertia-typo-100x", "an inertia 100x too large for the mass and size", "lint:implausible-inertia", "",
          lambda tmp: urdf(links=base_links(link(mass=0.5, ixx=0.5, iyy=0.5, izz=0.5).replace(
              "</link>", '<collision><geometry><box size="0.2 0.05 0.05"/></geometry></collision></link>')))),
     Case("com-far-outside", "a CoM 5 m from a 0.2 m link", "lint:com-far", "",
          lambda tmp: urdf(links=['<link name="base"/>', link("l1").replace('xyz="0.1 0 0"', 'xyz="5 0 0"'), link()])),
-    Case("massless-link-with-inertia", "mass 0 with a non-zero inertia", "lint:massless-with-inertia", "", lambda tmp: urdf(links=base_links(link(mass=0)))),
-    Case("point-mass", "zero inertia tensor (fine for CRBA)", "lint:point-mass", "", lambda tmp: urdf(links=base_links(link(ixx=0, iyy=0, izz=0)))),
+    Case("massless-link-with-inertia", "mass 0 with a non-zero inertia", "lint:massless-with-inertia", "",
+         with_link2(mass=0)),
+    Case("point-mass", "zero inertia tensor (fine for CRBA)", "lint:point-mass", "", with_link2(ixx=0, iyy=0, izz=0)),
     Case("non-unit-axis", 'axis xyz="0 0 2" (normalised, as Pinocchio does)', "lint:non-unit-axis", "",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", axis="0 0 2")))),
+         with_joint2(axis="0 0 2")),
     Case("mimic-joint", "a mimic joint (treated as independent, as Pinocchio does)", "lint:mimic", "",
-         lambda tmp: urdf(joints=base_joints(joint("j2", "revolute", "l1", "l2", extra='<mimic joint="j1"/>')))),
+         with_joint2(extra='<mimic joint="j1"/>')),
     Case("mesh-on-fifo", "a mesh file that is a FIFO (meshes are never opened)", "accepted", "",
-         lambda tmp: urdf(links=base_links(link().replace("</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),
+         lambda tmp: urdf(links=base_links(link().replace(
+             "</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),
 ]

@@ -47,13 +47,16 @@ def test_check_passes_and_writes_json_and_markdown(tmp_path):
 
 
 def test_check_exit_1_on_disagreement(monkeypatch, capsys):
-    """A fault on the Lagrangian side gives exit code 1."""
-    import dynval.lagrange as lagrange
+    """A fault on the Lagrangian side gives exit code 1. It is injected where validate sees it: the
+    engine computes every quantity through terms(), which calls the module function gravity.gravity."""
+    from dynval.lagrange import gravity
 
-    original = lagrange.LagrangianDynamics.gravity
-    monkeypatch.setattr(lagrange.LagrangianDynamics, "gravity", lambda self, q: 1.001 * original(self, q))
+    original = gravity.gravity
+    monkeypatch.setattr(gravity, "gravity", lambda *args, **kwargs: 1.001 * original(*args, **kwargs))
     assert main(["check", "pelican", "--samples", "20"]) == 1
-    assert "FAIL" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "FAIL" in out and "0/1 robots passed" in out
+    assert "g [both]" in out.splitlines()[0]  # the summary line names the gravity row
 
 
 @pytest.mark.parametrize("args, message", [
@@ -66,9 +69,29 @@ def test_check_exit_1_on_disagreement(monkeypatch, capsys):
     (["urdf", "pelican", "--set", "m1"], "expects NAME=VALUE"),
     (["show", "nosuch"], "unknown robot"),
     (["frobnicate"], "invalid choice"),
+    (["step", "spring_mass_dumper"], "unknown robot 'spring_mass_dumper'"),
+    (["simulate", "pelican", "--q0", "0.1", "0.2", "0.3"], "--q0 expects 2 values for pelican (q1, q2), got 3"),
+    (["simulate", "pelican", "--q0", "0.1,abc"], "--q0: 'abc' is not a number"),
+    (["simulate", "pendulum", "--tau", "nan"], "--tau: 'nan' is not a finite number"),
+    (["simulate", "pendulum", "--qd0", "1e999"], "--qd0: '1e999' is not a finite number"),
+    (["simulate", "pendulum", "--t-end", "0"], "--t-end must be a positive, finite number of seconds"),
+    (["step", "spring_mass_damper", "--t-end", "-5"], "--t-end must be a positive, finite number of seconds"),
+    (["step", "spring_mass_damper", "--t-end", "soon"], "argument --t-end: invalid float value: 'soon'"),
+    (["step", "spring_mass_damper", "--amplitude", "inf"], "amplitude must be finite, got inf"),
+    (["step", "spring_mass_damper", "--plot", "/no/such/dir/f.png"], "--plot /no/such/dir/f.png: no such directory"),
+    (["simulate", "pendulum", "--csv", "/no/such/dir/f.csv"], "--csv /no/such/dir/f.csv: no such directory"),
+    (["step", "spring_mass_damper", "--plot", "figure.txt"], "--plot figure.txt: unsupported file type '.txt'"),
+    (["step", "spring_mass_damper", "--set", "m=abc"], "parameter 'm' of 'spring_mass_damper' must be a number"),
+    (["simulate", "pendulum", "--set", "l=nan"], "parameter 'l' of 'pendulum' must be finite, got 'nan'"),
 ])
-def test_bad_input_is_one_line_and_exit_2(args, message):
-    code, out, err = run(*args)
+def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
+    """Every refusal of the command line: exit 2, one line on stderr, no traceback (in-process;
+    test_bad_input_from_a_shell in test_cli_step.py and the tests above run it as a user does)."""
+    try:
+        code = main(args)
+    except SystemExit as e:  # argparse's usage errors
+        code = e.code
+    err = capsys.readouterr().err
     assert code == 2
     assert message in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
@@ -81,7 +104,7 @@ def test_malformed_urdf_is_exit_2(tmp_path):
     assert code == 2 and "malformed XML" in err and len(err.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("cmd", [[], ["list"], ["show"], ["urdf"], ["check"]])
+@pytest.mark.parametrize("cmd", [[], ["list"], ["show"], ["urdf"], ["check"], ["step"], ["simulate"]])
 def test_help_everywhere(cmd):
     code, out, _ = run(*cmd, "--help")
     assert code == 0 and "usage: dynval" in out
@@ -101,3 +124,13 @@ def test_lint_exit_codes_and_json(tmp_path, capsys):
 def test_check_notes_nonblocking_lint_errors(capsys):
     assert main(["check", "puma560", "--samples", "20", "-q"]) == 0
     assert "triangle" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("cmd", ["show", "urdf", "check", "step", "simulate", "equations", "check-model"])
+def test_set_is_declared_once_for_every_command(cmd):
+    """--set K=V, repeatable, on every command that loads a catalogue robot."""
+    from dynval.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices[cmd]
+    option = next(a for a in sub._actions if "--set" in a.option_strings)
+    assert option.metavar == "K=V" and option.default is None and type(option).__name__ == "_AppendAction"

@@ -1,9 +1,8 @@
-"""State space (lecture section 2.0.2): f(x, u), linearize, step response, simulate, and the
-`dynval step` / `dynval simulate` commands. References are closed forms written out here."""
+"""State space (lecture section 2.0.2): f(x, u), linearize (dynval.statespace), step response
+(dynval.step_response) and simulation (dynval.simulation). References are closed forms written
+out here. The `dynval step` / `dynval simulate` commands are tested in test_cli_step.py."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,15 +11,17 @@ from scipy.optimize import brentq
 import dynval
 from dynval import statespace as ss
 from dynval import tolerances as tol
-from dynval.cli import main
 from dynval.errors import DynvalError, InputError, ParameterError
+from dynval.simulation import simulate
+from dynval.step_response import default_horizon, step_info, step_response
 
 ENGINES = list(ss.ENGINES)
 
 
 # --------------------------------------------------------------------------- f(x, u) and linearize
 @pytest.mark.parametrize("engine", ENGINES)
-@pytest.mark.parametrize("params", [{}, {"m": 3.0, "k": 0.7, "b": 0.2, "p": 2.0}, {"m": 0.3, "k": 2.9, "b": 1.7, "p": 3.3}])
+@pytest.mark.parametrize("params", [{}, {"m": 3.0, "k": 0.7, "b": 0.2, "p": 2.0},
+                                    {"m": 0.3, "k": 2.9, "b": 1.7, "p": 3.3}])
 def test_spring_mass_damper_is_algorithm_2_1(engine, params):
     """Eq 2.15-2.16 / Algorithm 2.1, entry for entry and bit for bit: M = m exactly, LAPACK divides."""
     robot = dynval.load("spring_mass_damper", **params)
@@ -78,31 +79,64 @@ def kelly_gravity_jacobian(p, q):
     return np.array([[a * c1 + c * c12, c * c12], [c * c12, c * c12]])
 
 
+def central_difference_of_g(dyn, q, h=tol.FD_STEP):
+    """dg/dq from the engine's own g: [j, l] = (g_j(q + h e_l) - g_j(q - h e_l)) / (2 h); error
+    ~ h^2/6 |d3g| + eps |g| / h, far inside FD_RTOL of (|dg/dq| + |g|)."""
+    n = len(q)
+    step = h * np.eye(n)
+    g = np.asarray(dyn.gravity(np.concatenate([q + step, q - step])))
+    return ((g[:n] - g[n:]) / (2.0 * h)).T
+
+
 @pytest.mark.parametrize("engine", ENGINES)
 def test_gravity_jacobian_closed_forms(engine, rng):
-    """The analytic side and the 5-point difference (step LINEARIZE_FD_STEP) against closed forms:
-    error <= LINEARIZE_FD_RTOL x (|dg/dq| + |g| per unit coordinate), the difference's error budget."""
+    """Each engine's analytic dg/dq (Lagrangian kinematics; Pinocchio's
+    computeGeneralizedGravityDerivatives) against closed forms: the pendulum's m g l cos q and
+    Kelly's Pelican, to RTOL with the absolute floor ATOL_FACTOR x the force scale."""
     pend = dynval.load("pendulum")
     pel = dynval.load("pelican")
     mgl = pend.params["m"] * pend.params["g"] * pend.params["l"]
     for q in rng.uniform(-math.pi, math.pi, 5):
         G = ss.gravity_jacobian(pend, [q], engine)
-        np.testing.assert_allclose(G, [[mgl * math.cos(q)]], rtol=0.0, atol=tol.LINEARIZE_FD_RTOL * 2 * mgl)
+        np.testing.assert_allclose(G, [[mgl * math.cos(q)]], rtol=tol.RTOL, atol=tol.ATOL_FACTOR * mgl)
     for q in rng.uniform(-math.pi, math.pi, (5, 2)):
         ref = kelly_gravity_jacobian(pel.params, q)
         scale = np.max(np.abs(ref)) + np.max(np.abs(pel.pinocchio.gravity(q)))
-        np.testing.assert_allclose(ss.gravity_jacobian(pel, q, engine), ref, rtol=0.0, atol=tol.LINEARIZE_FD_RTOL * scale)
+        np.testing.assert_allclose(ss.gravity_jacobian(pel, q, engine), ref, rtol=tol.RTOL,
+                                   atol=tol.ATOL_FACTOR * scale)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_gravity_jacobian_is_the_derivative_of_the_engines_g(robot, engine, rng):
+    """On every catalogue robot, each engine's analytic dg/dq against a central difference of that
+    engine's own g(q) (step FD_STEP, tolerance FD_RTOL of |dg/dq| + |g|)."""
+    dyn = getattr(robot, engine)
+    for q in rng.uniform(-1.5, 1.5, (3, robot.nv)):
+        G = ss.gravity_jacobian(robot, q, engine)
+        scale = np.max(np.abs(G)) + np.max(np.abs(dyn.gravity(q)))
+        np.testing.assert_allclose(G, central_difference_of_g(dyn, q), rtol=tol.FD_RTOL, atol=tol.FD_RTOL * scale)
 
 
 def test_gravity_jacobian_engines_agree_and_symmetric(robot, rng):
-    """Analytic (Lagrangian) against the difference of Pinocchio's g on every catalogue robot;
-    dg/dq is the Hessian of V, so symmetric."""
+    """The two analytic dg/dq agree on every catalogue robot (RTOL, ATOL_FACTOR x scale); dg/dq is
+    the Hessian of V, so symmetric."""
     for q in rng.uniform(-1.5, 1.5, (4, robot.nv)):
         Ga = ss.gravity_jacobian(robot, q, "lagrangian")
         Gp = ss.gravity_jacobian(robot, q, "pinocchio")
-        scale = np.max(np.abs(Ga)) + np.max(np.abs(robot.pinocchio.gravity(q)))
-        np.testing.assert_allclose(Gp, Ga, rtol=0.0, atol=tol.LINEARIZE_FD_RTOL * scale)
-        np.testing.assert_allclose(Ga, Ga.T, rtol=0.0, atol=1e-12 * max(scale, 1.0))
+        scale = max(np.max(np.abs(Ga)) + np.max(np.abs(robot.pinocchio.gravity(q))), 1.0)
+        np.testing.assert_allclose(Gp, Ga, rtol=tol.RTOL, atol=tol.ATOL_FACTOR * scale)
+        for G in (Ga, Gp):
+            np.testing.assert_allclose(G, G.T, rtol=0.0, atol=tol.ATOL_FACTOR * scale)
+
+
+def test_passive_terms_of_the_engines_are_the_robots(robot):
+    """linearize, f(x, u) and the energy take B and K from the engine interface (``damping``,
+    ``stiffness``): on every catalogue robot both engines hold the URDF damping and the springs."""
+    assert robot.model.damping.shape == robot.stiffness.shape == (robot.nv,)
+    for engine in ENGINES:
+        dyn = getattr(robot, engine)
+        np.testing.assert_array_equal(np.asarray(dyn.damping, dtype=float), robot.model.damping)
+        np.testing.assert_array_equal(np.asarray(dyn.stiffness, dtype=float), robot.stiffness)
 
 
 @pytest.mark.parametrize("name, q0", [("pelican", [0.4, -0.9]), ("branching_tree", [0.3, -0.2, 0.5, 0.1, -0.4]),
@@ -138,8 +172,12 @@ def test_linearize_refuses_bad_points_and_inputs():
         ss.linearize(pend, [0.0, 0.0, 0.0])
     with pytest.raises(InputError, match="x0 contains NaN"):
         ss.linearize(pend, [math.nan, 0.0])
-    with pytest.raises(ParameterError, match="engine must be one of"):
+    with pytest.raises(ParameterError, match="engine must be one of 'pinocchio', 'lagrangian', got 'mujoco'"):
         ss.linearize(pend, engine="mujoco")
+    for call in (ss.gravity_jacobian, ss.equilibrium_input):
+        with pytest.raises(ParameterError, match="engine must be one of") as info:
+            call(pend, [0.0], "symbolic")
+        assert "\n" not in str(info.value)
     with pytest.raises(InputError, match="x .* and u .*"):
         ss.state_derivative(pend, [0.0, 0.0], [[0.0], [1.0]])
 
@@ -147,7 +185,7 @@ def test_linearize_refuses_bad_points_and_inputs():
 # --------------------------------------------------------------------------- step response
 @pytest.fixture(scope="module")
 def smd_step():
-    return ss.step_response(dynval.load("spring_mass_damper"))
+    return step_response(dynval.load("spring_mass_damper"))
 
 
 def closed_form_step(params):
@@ -219,7 +257,7 @@ def test_step_response_double_integrator():
     robot = dynval.load("lecture_example1")
     p = robot.params
     inertia = p["m2"] * p["l2"] ** 2 * math.cos(p["phi"]) ** 2
-    r = ss.step_response(robot, 4.0, amplitude=0.5, points=101, engines=("pinocchio",))
+    r = step_response(robot, 4.0, amplitude=0.5, points=101, engines=("pinocchio",))
     t = r.t
     ref = np.column_stack([0.5 * t**2 / (2 * inertia), 0.5 * t / inertia])
     np.testing.assert_allclose(r.linear[:, :, 0], ref, rtol=1e-12, atol=1e-14)
@@ -231,14 +269,14 @@ def test_step_response_double_integrator():
 
 def test_step_info_and_default_horizon():
     t = np.linspace(0.0, 10.0, 1001)
-    info = ss.step_info(t, 1.0 - np.exp(-t), 1.0)  # first order: settles at -ln(0.02) s
+    info = step_info(t, 1.0 - np.exp(-t), 1.0)  # first order: settles at -ln(0.02) s
     assert info.settling_time == pytest.approx(-math.log(tol.SETTLING_FRACTION), abs=1e-4)
     assert info.peak_time == 10.0 and info.final_value == 1.0
-    assert math.isnan(ss.step_info(t, 1.0 - np.exp(-0.1 * t), 1.0).settling_time)  # not settled by t_end
-    assert ss.default_horizon([[0.0, 1.0], [-0.01, -0.05]]) == 250.0  # 6 / 0.025 = 240 -> Fig 2.3's 250 s
-    assert ss.default_horizon([[0.0, 1.0], [-4.0, 0.0]]) == 20.0  # 5 periods of 2 pi / 2 s = 15.7 s
-    assert ss.default_horizon([[0.0, 1.0], [0.0, 0.0]]) == 10.0
-    assert ss.default_horizon([[0.0, 1.0], [4.0, 0.0]]) == 2.5  # 5 / 2 1/s
+    assert math.isnan(step_info(t, 1.0 - np.exp(-0.1 * t), 1.0).settling_time)  # not settled by t_end
+    assert default_horizon([[0.0, 1.0], [-0.01, -0.05]]) == 250.0  # 6 / 0.025 = 240 -> Fig 2.3's 250 s
+    assert default_horizon([[0.0, 1.0], [-4.0, 0.0]]) == 20.0  # 5 periods of 2 pi / 2 s = 15.7 s
+    assert default_horizon([[0.0, 1.0], [0.0, 0.0]]) == 10.0
+    assert default_horizon([[0.0, 1.0], [4.0, 0.0]]) == 2.5  # 5 / 2 1/s
 
 
 # --------------------------------------------------------------------------- simulation physics
@@ -254,7 +292,7 @@ def test_energy_is_conserved_to_integrator_tolerance(name, q0, t_end, engines):
     assert not np.any(robot.model.damping)
     drifts = {}
     for rtol in (1e-6, 1e-9):
-        sim = ss.simulate(robot, q0=q0, t_end=t_end, engines=engines, points=201, rtol=rtol, atol=1e-2 * rtol)
+        sim = simulate(robot, q0=q0, t_end=t_end, engines=engines, points=201, rtol=rtol, atol=1e-2 * rtol)
         for e, tr in sim.trajectories.items():
             T_max = float(np.max(getattr(robot, e).kinetic_energy(tr.q, tr.qd)))
             assert T_max > 0.1  # the motion is real: energy moves between T and V
@@ -279,7 +317,7 @@ def test_damping_dissipates_qd_B_qd(name, q0, qd0, tau, t_end, engine):
     B = robot.model.damping
     assert np.any(B > 0)
     rtol = 1e-9
-    sim = ss.simulate(robot, q0, qd0, tau, t_end, engines=(engine,), points=401, rtol=rtol, atol=1e-2 * rtol)
+    sim = simulate(robot, q0, qd0, tau, t_end, engines=(engine,), points=401, rtol=rtol, atol=1e-2 * rtol)
     tr = sim.trajectories[engine]
     assert tr.dissipated[-1] > 0.05 * abs(tr.energy[0] - tr.energy.min()) > 0  # damping took a visible share
     scale = float(np.max(tr.energy) - np.min(tr.energy)) + float(tr.dissipated[-1])
@@ -294,12 +332,12 @@ def test_damping_dissipates_qd_B_qd(name, q0, qd0, tau, t_end, engine):
 @pytest.fixture(scope="module")
 def pelican_regular():
     """Pelican from q0 = (0.6, -0.4) rad at rest, 3 s: quasi-periodic, not chaotic (see below)."""
-    return ss.simulate(dynval.load("pelican"), q0=[0.6, -0.4], t_end=3.0, points=301, rtol=1e-9, atol=1e-11)
+    return simulate(dynval.load("pelican"), q0=[0.6, -0.4], t_end=3.0, points=301, rtol=1e-9, atol=1e-11)
 
 
 def _amplification(robot, q0, t_end, delta=1e-8):
     """max_t |x(t; q0 + delta) - x(t; q0)| / delta: finite-time growth of a perturbation (Pinocchio)."""
-    a, b = (ss.simulate(robot, q0=np.asarray(q0) + d, t_end=t_end, engines=("pinocchio",), points=301,
+    a, b = (simulate(robot, q0=np.asarray(q0) + d, t_end=t_end, engines=("pinocchio",), points=301,
                         rtol=1e-11, atol=1e-13).trajectories["pinocchio"] for d in (0.0, delta))
     return float(np.max(np.abs(np.hstack([a.q - b.q, a.qd - b.qd])))) / delta
 
@@ -322,132 +360,47 @@ def test_engines_trajectories_agree(pelican_regular):
     assert scale > 1.0
     d = sim.difference()
     assert max(d["q"][0], d["qd"][0]) <= tol.ENGINE_AGREEMENT_FACTOR * sim.rtol * scale
-    np.testing.assert_allclose(b.energy, a.energy, rtol=0.0, atol=tol.ENGINE_AGREEMENT_FACTOR * sim.rtol * abs(a.energy[0]))
+    np.testing.assert_allclose(b.energy, a.energy, rtol=0.0,
+                               atol=tol.ENGINE_AGREEMENT_FACTOR * sim.rtol * abs(a.energy[0]))
 
 
 def test_simulate_refuses_bad_input():
     pend = dynval.load("pendulum")
     for t_end in (0.0, -1.0, math.inf, math.nan, "abc"):
         with pytest.raises(ParameterError, match="t_end must be a positive"):
-            ss.simulate(pend, t_end=t_end)
+            simulate(pend, t_end=t_end)
     with pytest.raises(InputError, match=r"q0 must have shape \(1,\) for 'pendulum', got shape \(2,\)"):
-        ss.simulate(pend, q0=[0.1, 0.2])
+        simulate(pend, q0=[0.1, 0.2])
     with pytest.raises(InputError, match="tau must be 1 number, got"):
-        ss.simulate(pend, tau=["x"])
+        simulate(pend, tau=["x"])
     with pytest.raises(ParameterError, match="engine must be one of"):
-        ss.simulate(pend, engines=("pinocchio", "drake"))
+        simulate(pend, engines=("pinocchio", "drake"))
     with pytest.raises(ParameterError, match="points must be an integer"):
-        ss.simulate(pend, points=1)
+        simulate(pend, points=1)
     with pytest.raises(ParameterError, match="rtol must be a positive"):
-        ss.simulate(pend, rtol=0.0)
+        simulate(pend, rtol=0.0)
     assert issubclass(InputError, DynvalError) and issubclass(ParameterError, DynvalError)
 
 
-# --------------------------------------------------------------------------- the commands
-def _png_is_a_real_figure(path, min_width=500):
-    """Written, a PNG, big enough, and drawn on: many non-white pixels, the line colours present."""
-    import matplotlib.image
-
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
-    img = matplotlib.image.imread(path)[..., :3]
-    assert img.shape[1] >= min_width and img.shape[0] >= 400
-    ink = np.mean(np.any(img < 0.9, axis=-1))
-    assert 0.02 < ink < 0.6
-    colours = {"blue": (31, 119, 180), "orange": (255, 127, 14), "green": (44, 160, 44)}  # matplotlib C0, C1, C2
-    return {k: int(np.all(np.abs(img - np.array(c) / 255) < 0.08, axis=-1).sum()) for k, c in colours.items()}
-
-
-@pytest.fixture(scope="module")
-def step_cli(tmp_path_factory):
-    out = tmp_path_factory.mktemp("step")
-    png, csv = out / "fig2_3.png", out / "step.csv"
-    import contextlib
-    import io
-
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        code = main(["step", "spring_mass_damper", "--plot", str(png), "--csv", str(csv)])
-    return code, buf.getvalue(), png, csv
+def test_step_response_refuses_bad_input():
+    smd = dynval.load("spring_mass_damper")
+    for amplitude, message in (("big", "amplitude must be a number, got 'big'"),
+                               (math.inf, "amplitude must be finite")):
+        with pytest.raises(ParameterError, match=message):
+            step_response(smd, amplitude=amplitude)
+    with pytest.raises(ParameterError, match="engine must be one of"):
+        step_response(smd, engine="mujoco")
+    with pytest.raises(ParameterError, match="engines must be a sequence"):
+        step_response(smd, engines="pinocchio")
+    with pytest.raises(ParameterError, match="t_end must be a positive, finite number of seconds"):
+        step_response(smd, -1.0, engines=())
+    with pytest.raises(ParameterError, match="settling_fraction must lie in"):
+        step_response(smd, settling_fraction=1.5)
 
 
-def test_step_command_reproduces_fig_2_3(step_cli):
-    code, out, png, csv = step_cli
-    assert code == 0
-    assert "A = [[0, 1], [-0.01, -0.05]]" in out and "B = [[0], [0.1]]" in out
-    assert "horizon 0-250 s" in out and "2 %" in out
-    line = next(s for s in out.splitlines() if s.strip().startswith("x1 = x position (m)"))
-    assert line.split()[5:] == ["10", "14.4434", "32.4463", "s", "141.169", "s"]
-    pixels = _png_is_a_real_figure(png)
-    assert min(pixels.values()) > 200, pixels  # linear (blue), Pinocchio (orange) and Lagrangian (green) curves
-
-
-def test_step_command_csv(step_cli):
-    _, _, _, csv = step_cli
-    lines = csv.read_text().splitlines()
-    assert lines[0] == "t,x1,x2,x1_pinocchio,x2_pinocchio,x1_lagrangian,x2_lagrangian"
-    data = np.loadtxt(csv, delimiter=",", skiprows=1)
-    assert data.shape == (2001, 7) and data[0, 0] == 0.0 and data[-1, 0] == 250.0
-    x, xd, *_ = closed_form_step(dynval.load("spring_mass_damper").params)
-    np.testing.assert_allclose(data[:, 1], x(data[:, 0]), rtol=0.0, atol=1e-9)  # printed with 12 digits
-    np.testing.assert_allclose(data[:, 2], xd(data[:, 0]), rtol=0.0, atol=1e-9)
-    np.testing.assert_allclose(data[:, 3:5], data[:, 1:3], rtol=0.0, atol=1e-8)
-    np.testing.assert_allclose(data[:, 5:7], data[:, 1:3], rtol=0.0, atol=1e-8)
-
-
-def test_simulate_command(tmp_path, capsys):
-    png, csv = tmp_path / "sim.png", tmp_path / "sim.csv"
-    assert main(["simulate", "pendulum", "--q0", "1.0", "--t-end", "2", "--plot", str(png), "--csv", str(csv)]) == 0
-    out = capsys.readouterr().out
-    assert "largest trajectory difference pinocchio vs lagrangian: |dq| = " in out
-    dq = float(out.split("|dq| = ")[1].split()[0])
-    assert dq <= tol.ENGINE_AGREEMENT_FACTOR * tol.SIM_RTOL
-    assert out.count("max |E - E(0) - W_in + W_diss|") == 2
-    _png_is_a_real_figure(png)
-    header = csv.read_text().splitlines()[0]
-    assert header == "t,q_hinge_pinocchio,qd_hinge_pinocchio,E_pinocchio,q_hinge_lagrangian,qd_hinge_lagrangian,E_lagrangian"
-    data = np.loadtxt(csv, delimiter=",", skiprows=1)
-    assert data.shape == (1001, 7) and data[0, 1] == 1.0
-    np.testing.assert_allclose(data[:, 3], data[0, 3], rtol=1e-9, atol=0.0)  # energy, 12 printed digits
-
-
-@pytest.mark.parametrize("args, message", [
-    (["step", "spring_mass_dumper"], "unknown robot 'spring_mass_dumper'"),
-    (["simulate", "pelican", "--q0", "0.1", "0.2", "0.3"], "--q0 expects 2 values for pelican (q1, q2), got 3"),
-    (["simulate", "pelican", "--q0", "0.1,abc"], "--q0: 'abc' is not a number"),
-    (["simulate", "pendulum", "--tau", "nan"], "--tau: 'nan' is not a finite number"),
-    (["simulate", "pendulum", "--t-end", "0"], "--t-end must be a positive, finite number of seconds"),
-    (["step", "spring_mass_damper", "--t-end", "-5"], "--t-end must be a positive, finite number of seconds"),
-    (["step", "spring_mass_damper", "--t-end", "soon"], "argument --t-end: invalid float value: 'soon'"),
-    (["step", "spring_mass_damper", "--plot", "/no/such/dir/f.png"], "--plot /no/such/dir/f.png: no such directory"),
-    (["simulate", "pendulum", "--csv", "/no/such/dir/f.csv"], "--csv /no/such/dir/f.csv: no such directory"),
-    (["step", "spring_mass_damper", "--plot", "figure.txt"], "--plot figure.txt: unsupported file type '.txt'"),
-    (["step", "spring_mass_damper", "--set", "m=abc"], "must be a number"),
-])
-def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
-    try:
-        code = main(args)
-    except SystemExit as e:  # argparse's usage errors
-        code = e.code
-    err = capsys.readouterr().err
-    assert code == 2
-    assert message in err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-
-
-def test_bad_input_from_a_shell(tmp_path):
-    """As a user sees it: exit 2, one line on stderr, no traceback, nothing written."""
-    target = tmp_path / "missing" / "x.png"
-    p = subprocess.run([sys.executable, "-m", "dynval", "simulate", "pelican", "--q0", "1", "--plot", str(target)],
-                       capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
-    assert "--plot" in p.stderr and not target.exists()
-
-
+# --------------------------------------------------------------------------- failures
 def test_failed_integration_is_a_one_line_error():
     """A torque of 1e300 makes the integrator give up at once: a DynvalError, not an IndexError."""
-    from dynval.errors import DynvalError
-
     robot = dynval.load("pelican")
     with pytest.raises(DynvalError, match="integration with the .* engine failed"):
-        ss.simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)
+        simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)

@@ -6,10 +6,10 @@ Eq 2.4-2.9 and Eq 2.10-2.15; Kelly, Santibanez & Loria ch. 5 for the Pelican) wi
 dynval.validate against Pinocchio. Each robot is derived once (derive caches).
 """
 
-import ast
 import math
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +17,12 @@ import pytest
 import sympy as sp
 
 import dynval
+import test_architecture as architecture
 from dynval import catalogue, symbolic
-from dynval.errors import DynvalError, ParameterError, UnsupportedModelError
+from dynval.engine import QUANTITIES, Dynamics
+from dynval.errors import DynvalError, ParameterError, UnknownRobotError, UnsupportedModelError, URDFError
 from dynval.validate import validate
 
-SRC = Path(__file__).resolve().parents[1] / "src" / "dynval"
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 DERIVABLE = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3", "anthropomorphic3", "scara"]
 
@@ -48,7 +49,8 @@ def test_example1_follows_eq_2_4_to_2_9():
     assert zero(eom.T - inertia * qd**2 / 2)                                   # Eq 2.4
     V = m1 * l1 * g + m2 * (l1 + l2 * sp.sin(phi)) * g                          # Eq 2.5
     assert zero(eom.V - V) and not eom.V.has(q)                               # constant
-    assert zero(eom.L - (m2 / 2 * l2**2 * sp.cos(phi) ** 2 * qd**2 - m1 * l1 * g - m2 * (l1 + l2 * sp.sin(phi)) * g))  # Eq 2.6
+    L = m2 / 2 * l2**2 * sp.cos(phi) ** 2 * qd**2 - m1 * l1 * g - m2 * (l1 + l2 * sp.sin(phi)) * g
+    assert zero(eom.L - L)                                                     # Eq 2.6
     assert zero(eom.dL_dqd[0] - inertia * qd)                                 # Eq 2.7
     assert zero(eom.ddt_dL_dqd[0] - inertia * qdd)
     assert eom.dL_dq[0] == 0
@@ -98,12 +100,14 @@ def kelly_pelican_symbolic():
     m1, m2, l1, lc1, lc2, I1, I2, g = sp.symbols("m1 m2 l1 lc1 lc2 I1 I2 g")
     q1, q2, qd1, qd2 = sp.symbols("q1 q2 qd1 qd2")
     M = sp.Matrix([
-        [m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * sp.cos(q2)) + I1 + I2, m2 * (lc2**2 + l1 * lc2 * sp.cos(q2)) + I2],
+        [m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * sp.cos(q2)) + I1 + I2,
+         m2 * (lc2**2 + l1 * lc2 * sp.cos(q2)) + I2],
         [m2 * (lc2**2 + l1 * lc2 * sp.cos(q2)) + I2, m2 * lc2**2 + I2],
     ])
     h = m2 * l1 * lc2 * sp.sin(q2)
     C = sp.Matrix([[-h * qd2, -h * (qd1 + qd2)], [h * qd1, 0]])
-    G = sp.Matrix([(m1 * lc1 + m2 * l1) * g * sp.sin(q1) + m2 * lc2 * g * sp.sin(q1 + q2), m2 * lc2 * g * sp.sin(q1 + q2)])
+    G = sp.Matrix([(m1 * lc1 + m2 * l1) * g * sp.sin(q1) + m2 * lc2 * g * sp.sin(q1 + q2),
+                   m2 * lc2 * g * sp.sin(q1 + q2)])
     V = -(m1 * lc1 + m2 * l1) * g * sp.cos(q1) - m2 * lc2 * g * sp.cos(q1 + q2)
     return M, C, G, V
 
@@ -182,7 +186,8 @@ def test_engine_semantics_gravity_apart_from_springs_and_damping():
     np.testing.assert_allclose(engine.gravity(x), 0.0, rtol=0.0, atol=0.0)
     np.testing.assert_allclose(engine.potential_energy(x), 0.0, rtol=0.0, atol=0.0)
     np.testing.assert_allclose(engine.passive_forces(x, xd), 0.5 * xd + 0.1 * x, rtol=1e-15, atol=0.0)
-    np.testing.assert_allclose(engine.inverse_dynamics(x, xd, xdd), 10.0 * xdd + 0.5 * xd + 0.1 * x, rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(engine.inverse_dynamics(x, xd, xdd), 10.0 * xdd + 0.5 * xd + 0.1 * x,
+                               rtol=1e-15, atol=0.0)
     np.testing.assert_allclose(engine.nonlinear_effects(x, xd), 0.0, rtol=0.0, atol=1e-15)
     assert engine.kinetic_energy([0.0], [2.0]) == pytest.approx(20.0, rel=1e-15, abs=0.0)
 
@@ -203,6 +208,143 @@ def test_example_robot_data_double_pendulum():
     robot = dynval.load("double_pendulum")
     report = validate(robot, samples=200, seed=0, candidate=symbolic.SymbolicDynamics(symbolic.derive(robot)))
     assert report.passed, str(report)
+
+
+# ------------------------------------------------------------------ the engine interface (dynval.engine.Dynamics)
+
+
+def test_symbolic_engine_implements_the_interface():
+    robot = dynval.load("pelican")
+    engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
+    assert isinstance(engine, Dynamics)
+    assert engine.name == "symbolic" and engine.nq == engine.nv == 2 and engine.joint_names == robot.joint_names
+    rng = np.random.default_rng(5)
+    q, qd, qdd, tau = rng.normal(size=(4, 6, 2))
+    t = engine.terms(q, qd, qdd, tau)
+    assert list(t) == list(QUANTITIES)
+    Cqd = np.einsum("nij,nj->ni", engine.coriolis_matrix(q, qd), qd)
+    np.testing.assert_allclose(t["C qd"], Cqd, rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(t["qdd"], engine.forward_dynamics(q, qd, tau), rtol=0.0, atol=0.0)
+    np.testing.assert_allclose(t["tau"], robot.pinocchio.inverse_dynamics(q, qd, qdd), rtol=1e-12, atol=1e-12)
+    assert set(engine.terms(q, qd, qdd, tau, ("g", "T"))) == {"g", "T"}
+
+
+def test_validate_labels_the_symbolic_engines_rows_symbolic():
+    report = validate("pelican", samples=20, seed=2, candidate=symbolic.SymbolicDynamics("pelican"))
+    assert {c.engine for c in report.checks} == {"both", "pinocchio", "symbolic"}
+    assert report.check("Mdot - 2C skew", "symbolic").passed
+    assert report.check("g = dV/dq (finite diff.)", "symbolic").passed
+
+
+@pytest.mark.parametrize("name", ["pelican", "scara"])
+def test_gravity_jacobian_is_dg_dq(name):
+    """The lambdified symbolic Jacobian of g against a central difference of the engine's own g
+    and against Pinocchio's analytic computeGeneralizedGravityDerivatives."""
+    robot = dynval.load(name)
+    engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
+    n = robot.nq
+    q = np.random.default_rng(17).uniform(-math.pi, math.pi, size=(25, n))
+    J = engine.gravity_jacobian(q)
+    assert J.shape == (25, n, n)
+    h = 1e-5
+    fd = np.empty_like(J)
+    for l in range(n):
+        e = np.zeros(n)
+        e[l] = h
+        fd[:, :, l] = (engine.gravity(q + e) - engine.gravity(q - e)) / (2 * h)
+    np.testing.assert_allclose(J, fd, rtol=1e-7, atol=1e-7)
+    np.testing.assert_allclose(J, robot.pinocchio.gravity_jacobian(q), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(engine.gravity_jacobian(q[3]), J[3], rtol=0.0, atol=0.0)
+    if name == "pelican":  # not vacuous: g depends on q (scara's g is constant, J = 0 exactly)
+        assert np.abs(J).max() > 1.0
+    else:
+        np.testing.assert_allclose(J, 0.0, rtol=0.0, atol=0.0)
+
+
+@pytest.mark.parametrize("name", ["pelican", "cartesian3"])
+def test_empty_batch_shapes(name):
+    """(0, n) in, (0, n, n), (0, n) or (0,) out, also where an expression is a constant (cartesian3)."""
+    engine = symbolic.SymbolicDynamics(name)
+    n = engine.n
+    z = np.zeros((0, n))
+    for f in (engine.mass_matrix, engine.gravity_jacobian):
+        assert f(z).shape == (0, n, n)
+    for f in (engine.coriolis_matrix, engine.mass_matrix_derivative):
+        assert f(z, z).shape == (0, n, n)
+    assert engine.gravity(z).shape == (0, n)
+    for f in (engine.nonlinear_effects, engine.passive_forces):
+        assert f(z, z).shape == (0, n)
+    assert engine.inverse_dynamics(z, z, z).shape == engine.forward_dynamics(z, z, z).shape == (0, n)
+    assert engine.kinetic_energy(z, z).shape == engine.potential_energy(z).shape == (0,)
+    t = engine.terms(z, z, z, z)
+    assert all(v.shape[0] == 0 and v.ndim == (1 if k in ("T", "V") else 3 if k in ("M", "C", "Mdot") else 2)
+               for k, v in t.items()), {k: v.shape for k, v in t.items()}
+
+
+def _pendulum_with_a_spring():
+    robot = dynval.load(str(URDF_DIR / "pendulum.urdf"))
+    robot.stiffness = np.array([2.0])
+    return robot
+
+
+@pytest.mark.parametrize("make", [
+    lambda: dynval.load("spring_mass_damper"),
+    lambda: dynval.load("spring_mass_damper", b=0.7, k=3.25),   # catalogue route, values put in
+    lambda: dynval.load("double_pendulum"),                      # URDF route, <dynamics damping="0.05">
+    _pendulum_with_a_spring,                                    # URDF route, a spring set on the robot
+], ids=["spring_mass_damper", "spring_mass_damper-b-k", "double_pendulum", "pendulum-spring"])
+def test_damping_and_stiffness_are_the_robots(make):
+    """B and K read off eom.B_qd and eom.K_q equal the robot's (branching_tree, the catalogue's
+    other damped robot, has 5 DOF: too large, see test_larger_models_are_refused)."""
+    robot = make()
+    engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
+    assert engine.damping.shape == engine.stiffness.shape == (robot.nv,) and engine.damping.dtype == float
+    np.testing.assert_allclose(engine.damping, robot.model.damping, rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(engine.stiffness, robot.stiffness, rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(engine.damping, robot.pinocchio.damping, rtol=1e-15, atol=0.0)
+    assert np.any(engine.damping != 0) or np.any(engine.stiffness != 0)
+
+
+# ------------------------------------------------------------------ derive's inputs (without dynval.robot)
+
+
+def _robot_like(robot):
+    keys = ("name", "urdf_path", "model", "stiffness", "gravity", "params", "joint_names")
+    return types.SimpleNamespace(**{k: getattr(robot, k) for k in keys})
+
+
+def test_derive_takes_names_paths_and_robot_like_objects_alike():
+    """An example-robot-data name, a path, a dynval.Robot and any object with its attributes
+    reach the same cached derivation (same name, URDF content, springs and gravity)."""
+    robot = dynval.load("double_pendulum")
+    eom = symbolic.derive("double_pendulum")
+    assert symbolic.derive(robot) is eom and symbolic.derive(_robot_like(robot)) is eom
+    assert eom.name == "double_pendulum" and eom.values == {"g": 9.81}
+    path = URDF_DIR / "pelican.urdf"
+    by_path = symbolic.derive(path)
+    assert symbolic.derive(str(path)) is by_path and symbolic.derive(dynval.load(str(path))) is by_path
+    assert by_path.name == dynval.load(str(path)).name and by_path.source == str(path.resolve())
+    like = _robot_like(dynval.load("pelican", m2=3.0))
+    assert symbolic.derive(like).values["m2"] == 3.0 and symbolic.derive(like).M is symbolic.derive("pelican").M
+    spring = _robot_like(_pendulum_with_a_spring())
+    assert symbolic.derive(spring).V_spring == sp.Symbol("q1") ** 2
+
+
+@pytest.mark.parametrize("args, params, error, message", [
+    (("double_pendulum",), {"m2": 1.0}, ParameterError,
+     r"^parameters \(m2\) apply to catalogue robots only, not to 'double_pendulum'$"),
+    ((str(URDF_DIR / "pelican.urdf"),), {"m2": 1.0, "l1": 2.0}, ParameterError,
+     r"^parameters \(m2, l1\) apply to catalogue robots only, not to '.*pelican.urdf'$"),
+    (("a1",), {}, UnsupportedModelError,
+     r"^example-robot-data robot 'a1' has a floating base, which dynval does not support yet$"),
+    (("pelikan",), {}, UnknownRobotError, r"^unknown robot 'pelikan'; did you mean 'pelican'"),
+    (("/nonexistent/robot.urdf",), {}, URDFError, "no such URDF file"),
+])
+def test_derive_refuses_what_dynval_load_refuses_with_its_message(args, params, error, message):
+    with pytest.raises(error, match=message):
+        dynval.load(*args, **params)
+    with pytest.raises(error, match=message):
+        symbolic.derive(*args, **params)
 
 
 # ------------------------------------------------------------------ limits, errors, caching, rendering
@@ -227,10 +369,14 @@ def test_bad_input_is_one_line_dynval_error():
 
 def test_derivations_are_cached():
     symbolic.derive("pelican")
-    hits = symbolic._derive_catalogue.cache_info().hits
+    hits = symbolic.cache_info()["catalogue"].hits
     a, b = symbolic.derive("pelican"), symbolic.derive("pelican", m2=3.0)
-    assert symbolic._derive_catalogue.cache_info().hits == hits + 2
+    assert symbolic.cache_info()["catalogue"].hits == hits + 2
     assert a.M is b.M and b.values["m2"] == 3.0 and a.values["m2"] == 2.0458
+    symbolic.cache_clear()
+    assert symbolic.cache_info()["catalogue"].currsize == symbolic.cache_info()["urdf"].currsize == 0
+    c = symbolic.derive("pelican")
+    assert c.M is not a.M and c.M == a.M and symbolic.cache_info()["catalogue"].currsize == 1
 
 
 def test_render_prints_the_lecture_steps():
@@ -254,24 +400,20 @@ def test_import_dynval_does_not_import_sympy():
     assert out.strip() == "False"
 
 
-def _imports(path: Path) -> set:
-    names = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            names |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            base = "." * node.level + (node.module or "")
-            names |= {base} | {f"{base}.{a.name}" if node.module else f"{base}{a.name}" for a in node.names}
-    return names
-
-
-def test_only_the_backend_imports_pinocchio_and_symbolic_is_independent():
-    for path in SRC.rglob("*.py"):
-        if path.name != "pinocchio_backend.py":
-            assert not any(n.split(".")[0] == "pinocchio" for n in _imports(path)), path
-    used = _imports(SRC / "lagrange" / "symbolic.py")
-    numeric = {".coriolis", ".dynamics", ".energy", ".gravity", ".kinematics", ".mass_matrix"}
-    assert not any(n in numeric or n.startswith(tuple(numeric)) or "LagrangianDynamics" in n for n in used), used
+def test_symbolic_is_an_engine_on_the_lower_layers_only():
+    """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
+    lint, report or cli, not even inside a function (read with tests/test_architecture.py's import reader)."""
+    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "catalogue", "schema", "model", "engine", "symbolic"}
+    package = architecture.SRC / "symbolic"
+    modules = sorted(package.glob("*.py"))
+    assert len(modules) >= 7 and not (architecture.SRC / "lagrange" / "symbolic.py").exists()
+    for path in modules:
+        bad = {t for t, _, _ in architecture.imports(path) if architecture.component(t) not in (None, *lower)}
+        assert not bad, (path.name, bad)
+        assert len(path.read_text().splitlines()) <= 300, path.name
+    probe = "def f():\n    from ..robot import load\n    from .. import lagrange\n"
+    found = {t for t, _, _ in architecture.imports(package / "probe.py", probe)}  # never written
+    assert found == {"dynval.robot", "dynval.lagrange"} and not found <= {f"dynval.{c}" for c in lower}
 
 
 def test_catalogue_builds_are_backend_agnostic():

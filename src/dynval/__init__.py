@@ -21,7 +21,7 @@ __version__ = "0.1.0"
 # Imported on first use, so that ``import dynval`` stays cheap (SymPy is only loaded
 # by ``dynval.symbolic``): name -> (module, attribute or None for the module itself).
 _LAZY = {
-    "symbolic": (".lagrange.symbolic", None),
+    "symbolic": (".symbolic", None),
 }
 
 

@@ -49,7 +49,7 @@ def cmd_list(args) -> int:
     for r in rows:
         print(f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]}")
     if args.zoo:
-        print("\nexample-robot-data (models directory: %s):" % erd.models_dir())
+        print(f"\nexample-robot-data (models directory: {erd.models_dir()}):")
         for name, e in erd.ZOO.items():
             print(f"  {name:<28} {'fixed base' if e.fixed_base else 'floating base (not supported yet)':<34} {e.path}")
     else:
@@ -84,7 +84,8 @@ def _write(path, text: str) -> None:
 def cmd_urdf(args) -> int:
     if args.all:
         if not args.output or args.name or args.set:
-            raise ParameterError("--all renders every catalogue robot with its defaults into the directory given by -o DIR")
+            raise ParameterError("--all renders every catalogue robot with its defaults into the directory "
+                                 "given by -o DIR")
         out = Path(args.output)
         if not out.is_dir():
             raise ParameterError(f"-o {args.output}: not a directory")
@@ -164,28 +165,17 @@ def _floats(values, option: str, robot):
     """``--q0 0.1 0.2`` or ``--q0 0.1,0.2`` as an (n,) array, or a one-line ParameterError."""
     import numpy as np
 
+    from .inputs import finite_float
+
     if values is None:
         return None
-    items = [s for v in values for s in v.replace(",", " ").split()]
-    nums = []
-    for s in items:
-        try:
-            x = float(s)
-        except ValueError:
-            raise ParameterError(f"{option}: {s!r} is not a number") from None
-        if x != x or x in (float("inf"), float("-inf")):
-            raise ParameterError(f"{option}: {s!r} is not a finite number")
-        nums.append(x)
+    nums = [finite_float(s, option, not_a_number="{name}: {value!r} is not a number",
+                         not_finite="{name}: {value!r} is not a finite number")
+            for v in values for s in v.replace(",", " ").split()]
     if len(nums) != robot.nv:
         raise ParameterError(f"{option} expects {robot.nv} value{'s' if robot.nv != 1 else ''} for {robot.name} "
                              f"({', '.join(robot.joint_names)}), got {len(nums)}")
     return np.array(nums)
-
-
-def _t_end(value):
-    from .statespace import check_horizon
-
-    return None if value is None else check_horizon(value, "--t-end")
 
 
 def _check_output(path, option: str, plot: bool = False) -> None:
@@ -205,101 +195,54 @@ def _check_output(path, option: str, plot: bool = False) -> None:
 
         kinds = FigureCanvasAgg.get_supported_filetypes()
         if p.suffix.lower().lstrip(".") not in kinds:
-            raise ParameterError(f"{option} {path}: unsupported file type {p.suffix or '(none)'!r}; use .png, .pdf or .svg")
+            raise ParameterError(f"{option} {path}: unsupported file type {p.suffix or '(none)'!r}; "
+                                 "use .png, .pdf or .svg")
 
 
-def _write_output(path, text: str, option: str) -> None:
-    try:
-        _write(path, text)
-    except ParameterError as e:
-        raise ParameterError(f"{option}: {e}") from None
-
-
-def _fmt(x: float, unit: str = "") -> str:
-    if x != x:
-        return "-"
-    return f"{x:.6g}{' ' + unit if unit else ''}"
-
-
-def cmd_step(args) -> int:
-    import numpy as np
-
-    from . import statespace as ss
-    from . import tolerances as tol
+def _experiment(args, *vectors):
+    """The preamble of 'step' and 'simulate', before any integration: check --t-end and the
+    --plot / --csv paths, load the robot with --set, read the joint vectors named by ``vectors``
+    (e.g. "--q0"). Returns (robot, t_end or None, [vector or None, ...])."""
+    from .inputs import check_horizon
     from .robot import load
 
-    t_end = _t_end(args.t_end)
+    t_end = None if args.t_end is None else check_horizon(args.t_end, "--t-end")
     _check_output(args.plot, "--plot", plot=True)
     _check_output(args.csv, "--csv")
     robot = load(args.name, **_parse_sets(args.set))
-    q0 = _floats(args.q0, "--q0", robot)
-    r = ss.step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine)
-    A, B, C, D = r.model
-    n = robot.nv
-    vec = lambda x: "[" + ", ".join(f"{v:.6g}" for v in x) + "]"  # noqa: E731
-    print(f"{robot.name}: step response, step of {r.amplitude:g} on each input (tau = p u, p = {vec(robot.input_gain)}) "
-          f"about q0 = {vec(r.x0[:n])}, u0 = {vec(r.u0)}")
-    how = ("analytic" if r.engine == "lagrangian" else "5-point difference of Pinocchio's g, step "
-           f"{tol.LINEARIZE_FD_STEP:g}")
-    print(f"linear model (Eq 2.15-2.16) from {r.engine}, x = (q, qd), y = x; M, B, K, p exact, dg/dq {how}:")
-    if n <= 2:
-        for label, X in (("A", A), ("B", B)):
-            print(f"  {label} = [" + ", ".join("[" + ", ".join(f"{v + 0.0:.6g}" for v in row) + "]" for row in X) + "]")
-        print(f"  C = I ({2 * n}x{2 * n}), D = 0 ({2 * n}x{n})")
-    lam = np.linalg.eigvals(A)
-    tiny = tol.EIGENVALUE_RTOL * max(1.0, float(np.max(np.abs(lam))))
-    lam = np.where(np.abs(lam.real) <= tiny, 0.0, lam.real) + 1j * np.where(np.abs(lam.imag) <= tiny, 0.0, lam.imag)
-    print(f"  eigenvalues of A: {', '.join(f'{z.real + 0.0:.6g}{z.imag + 0.0:+.6g}j' for z in lam)} "
-          f"({'asymptotically stable' if r.stable else 'not asymptotically stable: no final value or settling time'})")
-    print(f"horizon 0-{r.t[-1]:g} s, {len(r.t)} samples; peak: largest |y| on the horizon; settling time: "
-          f"|y - y_final| stays within {100 * r.settling_fraction:g} % of max|y - y_final| (MATLAB stepinfo)")
-    w = max(len(s) for s in r.output_labels) + 5
-    for j, inp in enumerate(r.input_labels):
-        if B.shape[1] > 1:
-            print(f"input {inp}:")
-        print(f"  {'output':<{w}} {'final value':>12} {'peak value':>12} {'peak time':>12} {'settling time':>14}")
-        for i, out in enumerate(r.output_labels):
-            info = r.info[i][j]
-            print(f"  {f'x{i + 1} = {out}':<{w}} {_fmt(info.final_value):>12} {_fmt(info.peak_value):>12} "
-                  f"{_fmt(info.peak_time, 's'):>12} {_fmt(info.settling_time, 's'):>14}")
-    scale = float(np.max(np.abs(r.linear))) or 1.0
-    diffs = ", ".join(f"{e}: {r.max_difference(e):.3g} ({r.max_difference(e) / scale:.2g} of max|y|)" for e in r.nonlinear)
-    print(f"nonlinear model (solve_ivp {ss.METHOD}, rtol {r.rtol:g}, atol {r.atol:g}) vs linear, max |dy|: {diffs}")
-    if any(r.max_difference(e) > tol.LINEAR_AGREEMENT_FACTOR * r.rtol * scale for e in r.nonlinear):
-        print("  (the curves part: the plant is nonlinear at this step size; a smaller --amplitude stays closer "
-              "to the linear model)")
+    return robot, t_end, [_floats(getattr(args, o.lstrip("-").replace("-", "_")), o, robot) for o in vectors]
+
+
+def _write_outputs(args, csv, plot) -> None:
+    """Write --csv (``csv()`` gives the text) and --plot (``plot(path)`` draws it), when asked for."""
     if args.csv:
-        _write_output(args.csv, plots.step_csv(r), "--csv")
+        try:
+            _write(args.csv, csv())
+        except ParameterError as e:
+            raise ParameterError(f"--csv: {e}") from None
     if args.plot:
-        plots.plot_step(r, args.plot)
+        plot(args.plot)
+
+
+def cmd_step(args) -> int:
+    from . import report as rep
+    from .step_response import step_response
+
+    robot, t_end, (q0,) = _experiment(args, "--q0")
+    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine)
+    print(rep.step_text(r, robot))
+    _write_outputs(args, lambda: plots.step_csv(r), lambda path: plots.plot_step(r, path))
     return 0
 
 
 def cmd_simulate(args) -> int:
-    from . import statespace as ss
-    from .robot import load
+    from . import report as rep
+    from .simulation import simulate
 
-    t_end = _t_end(args.t_end)
-    _check_output(args.plot, "--plot", plot=True)
-    _check_output(args.csv, "--csv")
-    robot = load(args.name, **_parse_sets(args.set))
-    q0, qd0, tau = (_floats(v, o, robot) for v, o in ((args.q0, "--q0"), (args.qd0, "--qd0"), (args.tau, "--tau")))
-    sim = ss.simulate(robot, q0, qd0, tau, t_end)
-    units = dict(zip(robot.joint_names, ("rad" if rev else "m" for rev in robot.model.revolute)))
-    vec = lambda x: "[" + ", ".join(f"{v:.6g}" for v in x) + "]"  # noqa: E731
-    print(f"{robot.name}: simulated 0-{t_end:g} s from q0 = {vec(sim.q0)}, qd0 = {vec(sim.qd0)}, tau = {vec(sim.tau)} "
-          f"(solve_ivp {ss.METHOD}, rtol {sim.rtol:g}, atol {sim.atol:g}, {len(sim.t)} samples)")
-    for e, tr in sim.trajectories.items():
-        print(f"  {e:<10} {tr.nfev:>6} RHS evaluations; E(0) = {tr.energy[0]:.10g} J, E(t_end) = {tr.energy[-1]:.10g} J, "
-              f"max |E - E(0) - W_in + W_diss| = {tr.energy_balance_error:.3g} J")
-    d = sim.difference()
-    (dq, tq, jq), (dv, tv, jv) = d["q"], d["qd"]
-    print(f"largest trajectory difference pinocchio vs lagrangian: |dq| = {dq:.3g} {units[jq]} (joint {jq}, t = {tq:.4g} s), "
-          f"|dqd| = {dv:.3g} {units[jv]}/s (joint {jv}, t = {tv:.4g} s)")
-    if args.csv:
-        _write_output(args.csv, plots.simulation_csv(sim), "--csv")
-    if args.plot:
-        plots.plot_simulation(sim, robot, args.plot)
+    robot, t_end, (q0, qd0, tau) = _experiment(args, "--q0", "--qd0", "--tau")
+    sim = simulate(robot, q0, qd0, tau, t_end)
+    print(rep.simulation_text(sim, robot))
+    _write_outputs(args, lambda: plots.simulation_csv(sim), lambda path: plots.plot_simulation(sim, robot, path))
     return 0
 
 
@@ -307,7 +250,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_equations(args) -> int:
-    from .lagrange import symbolic
+    from . import symbolic
     from .robot import load
 
     values = _parse_sets(args.set)
@@ -346,7 +289,8 @@ def _load_model_functions(path: str) -> dict:
         loader.exec_module(module)
     except (Exception, SystemExit) as e:  # the user's code: anything it raises (or exits with) is one line
         text = " ".join(str(e).split())
-        raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}" + (f": {text}" if text else "")) from None
+        detail = f": {text}" if text else ""
+        raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}{detail}") from None
     finally:
         if folder in sys.path:
             sys.path.remove(folder)
@@ -358,7 +302,8 @@ def _load_model_functions(path: str) -> dict:
         if callable(value):
             functions[key] = value
         else:
-            print(f"dynval: note: {path}: {key} is a {type(value).__name__}, not a function; not checked", file=sys.stderr)
+            print(f"dynval: note: {path}: {key} is a {type(value).__name__}, not a function; not checked",
+                  file=sys.stderr)
     if not functions:
         raise ParameterError(f"model file {path} defines none of the functions "
                              + ", ".join(f"{k}({', '.join(a)})" for k, (a, _) in MODEL_FUNCTIONS.items()))
@@ -382,11 +327,16 @@ def cmd_check_model(args) -> int:
     return 0 if report.passed else 1
 
 
+def _set_option(s, help: str = "override a catalogue parameter (repeatable)") -> None:
+    """Add ``--set K=V`` (repeatable; read by :func:`_parse_sets`) to the subparser ``s``."""
+    s.add_argument("--set", action="append", metavar="K=V", help=help)
+
+
 def _report_options(s) -> None:
     """The options 'check' and 'check-model' share: sampling, parameters, report files."""
     s.add_argument("--samples", type=int, default=1000, help="random states per robot (default 1000)")
     s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (single robot)")
+    _set_option(s, "override a catalogue parameter (single robot)")
     s.add_argument("--json", metavar="FILE", help="also write the report(s) as JSON")
     s.add_argument("--markdown", metavar="FILE", help="also write the report(s) as Markdown")
     s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
@@ -395,14 +345,14 @@ def _report_options(s) -> None:
 def _add_model_commands(sub) -> None:
     """Add the ``equations`` and ``check-model`` subcommands to ``sub`` (build_parser's subparsers)."""
     s = sub.add_parser("equations", help="derive the equations of motion symbolically, step by step",
-                       description="Derive a robot's equations of motion in SymPy the lecture's way (ch. 2, Example 1, "
-                                   "Eq 2.4-2.9): kinetic energy, potential energy, the Lagrangian, Lagrange's equation, "
-                                   "then M, C, g and, for one DOF, the state-space form. Catalogue parameters stay "
-                                   "symbols (l1, m2, phi, ...). At most 4 DOF. Exit 0, or 2 on bad input.")
+                       description="Derive a robot's equations of motion in SymPy the lecture's way (ch. 2, "
+                                   "Example 1, Eq 2.4-2.9): kinetic energy, potential energy, the Lagrangian, "
+                                   "Lagrange's equation, then M, C, g and, for one DOF, the state-space form. "
+                                   "Catalogue parameters stay symbols (l1, m2, phi, ...). At most 4 DOF. Exit 0, "
+                                   "or 2 on bad input.")
     s.add_argument("name", metavar="NAME|URDF", help="catalogue name, example-robot-data name or URDF path")
     s.add_argument("--latex", action="store_true", help="write the expressions in LaTeX")
-    s.add_argument("--set", action="append", metavar="K=V",
-                   help="put the number V for parameter K into the equations, exactly (0.3 -> 3/10; repeatable)")
+    _set_option(s, "put the number V for parameter K into the equations, exactly (0.3 -> 3/10; repeatable)")
     s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
     s.set_defaults(func=cmd_equations)
 
@@ -418,24 +368,28 @@ def _add_model_commands(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="dynval", description="Rigid-body dynamics validator: Pinocchio vs. an independent Euler-Lagrange engine.")
+    p = _Parser(prog="dynval",
+                description="Rigid-body dynamics validator: Pinocchio vs. an independent Euler-Lagrange engine.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
 
-    s = sub.add_parser("list", help="list the catalogue robots", description="List the catalogue robots (name, DOF, joint types, source).")
+    s = sub.add_parser("list", help="list the catalogue robots",
+                       description="List the catalogue robots (name, DOF, joint types, source).")
     s.add_argument("--zoo", action="store_true", help="also list the example-robot-data models dynval can locate")
     s.set_defaults(func=cmd_list)
 
-    s = sub.add_parser("show", help="parameters of a catalogue robot", description="Show a catalogue robot's parameters (SI units) and URDF path.")
+    s = sub.add_parser("show", help="parameters of a catalogue robot",
+                       description="Show a catalogue robot's parameters (SI units) and URDF path.")
     s.add_argument("name")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a parameter (repeatable)")
+    _set_option(s)
     s.set_defaults(func=cmd_show)
 
     s = sub.add_parser("urdf", help="render a catalogue robot to URDF",
-                       description="Render a catalogue robot to URDF text (the files under urdf/ are 'dynval urdf --all -o urdf').")
+                       description="Render a catalogue robot to URDF text "
+                                   "(the files under urdf/ are 'dynval urdf --all -o urdf').")
     s.add_argument("name", nargs="?")
     s.add_argument("--all", action="store_true", help="render every catalogue robot (defaults) into -o DIR")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a parameter (repeatable)")
+    _set_option(s)
     s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout (a directory with --all)")
     s.set_defaults(func=cmd_urdf)
 
@@ -450,38 +404,44 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("check", help="cross-check Pinocchio and the Lagrangian engine",
                        description="Cross-check Pinocchio against the Euler-Lagrange engine, term by term. "
                                    "Exit 0 when everything passes, 1 on any disagreement, 2 on bad input.")
-    s.add_argument("targets", nargs="*", metavar="NAME|URDF", help="catalogue name, example-robot-data name or URDF path")
+    s.add_argument("targets", nargs="*", metavar="NAME|URDF",
+                   help="catalogue name, example-robot-data name or URDF path")
     s.add_argument("--all", action="store_true", help="check every catalogue robot")
     _report_options(s)
     s.set_defaults(func=cmd_check)
 
     s = sub.add_parser("step", help="step response: linear model and nonlinear model, both engines",
-                       description="Step response of a robot about q0 (lecture Algorithm 2.1, Fig 2.3): the linear model "
-                                   "(A, B, C = I, D = 0; Eq 2.15-2.16) by scipy.signal, and the nonlinear model integrated "
-                                   "with the forward dynamics of Pinocchio and of the Lagrangian engine. Prints final value, "
-                                   "peak value and time, settling time (2 %%). Outputs x1..xn = q (rad or m), "
-                                   "xn+1..x2n = qd (rad/s or m/s); input u with tau = p u.")
+                       description="Step response of a robot about q0 (lecture Algorithm 2.1, Fig 2.3): the linear "
+                                   "model (A, B, C = I, D = 0; Eq 2.15-2.16) by scipy.signal, and the nonlinear model "
+                                   "integrated with the forward dynamics of Pinocchio and of the Lagrangian engine. "
+                                   "Prints final value, peak value and time, settling time (2 %). Outputs "
+                                   "x1..xn = q (rad or m), xn+1..x2n = qd (rad/s or m/s); input u with tau = p u.")
     s.add_argument("name", metavar="NAME|URDF")
-    s.add_argument("--t-end", type=float, metavar="S", help="horizon in s (default: from the slowest mode; 250 s for spring_mass_damper)")
+    s.add_argument("--t-end", type=float, metavar="S",
+                   help="horizon in s (default: from the slowest mode; 250 s for spring_mass_damper)")
     s.add_argument("--q0", nargs="+", metavar="Q", help="operating point, one value per joint (rad or m; default 0)")
     s.add_argument("--amplitude", type=float, default=1.0, help="step size in input units (default 1)")
-    s.add_argument("--engine", choices=("pinocchio", "lagrangian"), default="pinocchio", help="engine of the linear model (default pinocchio)")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
+    s.add_argument("--engine", choices=("pinocchio", "lagrangian"), default="pinocchio",
+                   help="engine of the linear model (default pinocchio)")
+    _set_option(s)
     s.add_argument("--plot", metavar="FILE.png", help="write the figure (Fig 2.3 layout)")
     s.add_argument("--csv", metavar="FILE", help="write t, x1, x2, ... (linear model), then the nonlinear curves")
     s.set_defaults(func=cmd_step)
 
     s = sub.add_parser("simulate", help="integrate the equations of motion with both engines",
-                       description="Integrate M qdd + C qd + g + B qd + K q = tau (constant tau) with Pinocchio's ABA and "
-                                   "with the Lagrangian engine; print the energy balance and the largest difference "
-                                   "between the two trajectories.")
+                       description="Integrate M qdd + C qd + g + B qd + K q = tau (constant tau) with Pinocchio's "
+                                   "ABA and with the Lagrangian engine; print the energy balance and the largest "
+                                   "difference between the two trajectories.")
     s.add_argument("name", metavar="NAME|URDF")
-    s.add_argument("--tau", nargs="+", metavar="TAU", help="constant joint force, one value per joint (N m or N; default 0)")
+    s.add_argument("--tau", nargs="+", metavar="TAU",
+                   help="constant joint force, one value per joint (N m or N; default 0)")
     s.add_argument("--q0", nargs="+", metavar="Q", help="initial position, one value per joint (rad or m; default 0)")
-    s.add_argument("--qd0", nargs="+", metavar="QD", help="initial velocity, one value per joint (rad/s or m/s; default 0)")
+    s.add_argument("--qd0", nargs="+", metavar="QD",
+                   help="initial velocity, one value per joint (rad/s or m/s; default 0)")
     s.add_argument("--t-end", type=float, default=5.0, metavar="S", help="horizon in s (default 5)")
-    s.add_argument("--set", action="append", metavar="K=V", help="override a catalogue parameter (repeatable)")
-    s.add_argument("--plot", metavar="FILE.png", help="write joint trajectories of both engines, total energy, their difference")
+    _set_option(s)
+    s.add_argument("--plot", metavar="FILE.png",
+                   help="write joint trajectories of both engines, total energy, their difference")
     s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
     s.set_defaults(func=cmd_simulate)
     _add_model_commands(sub)

@@ -1,14 +1,20 @@
-"""Checking joint-space inputs: one configuration (n,) or a batch (N, n).
+"""Checking inputs: joint-space arrays, numbers given by a user, and solver arguments.
 
-Every engine method goes through :func:`batch`, so a wrong shape or a non-finite
-value gives the same one-line :class:`~dynval.errors.InputError` everywhere.
+Every engine method goes through :func:`batch` (one configuration (n,) or a batch (N, n)),
+so a wrong shape or a non-finite value gives the same one-line
+:class:`~dynval.errors.InputError` everywhere. :func:`finite_float` is the one parser of
+a number a user typed or passed (catalogue parameters, CLI vectors, horizons,
+amplitudes); :func:`finite_vector`, :func:`check_horizon`, :func:`check_tolerances` and
+:func:`check_points` check the arguments of the state-space experiments.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, ParameterError
 
 
 def batch(n: int, **arrays) -> tuple[list[np.ndarray], bool]:
@@ -46,3 +52,77 @@ def unbatch(x: np.ndarray, single: bool) -> np.ndarray | float:
         x = x[0]
         return float(x) if np.ndim(x) == 0 else x
     return x
+
+
+# --------------------------------------------------------------------------- numbers and arguments
+def finite_float(value, name: str, *, error: type = ParameterError,
+                 not_a_number: str = "{name} must be a number, got {value!r}",
+                 not_finite: str = "{name} must be finite, got {value!r}") -> float:
+    """``float(value)`` when it is a finite number, else a one-line ``error`` naming ``name``.
+
+    The messages are templates with ``{name}`` and ``{value!r}``; the defaults read
+    "NAME must be a number, got VALUE" and "NAME must be finite, got VALUE". This is
+    dynval's one parser of a number given by a user: catalogue parameters (``--set``),
+    the CLI's joint vectors (``--q0 0.1 0.2``), horizons and step amplitudes.
+
+    >>> finite_float("2.5", "amplitude")
+    2.5
+    >>> finite_float("inf", "--tau", not_finite="{name}: {value!r} is not a finite number")
+    Traceback (most recent call last):
+    ...
+    dynval.errors.ParameterError: --tau: 'inf' is not a finite number
+    """
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise error(not_a_number.format(name=name, value=value)) from None
+    if not math.isfinite(x):
+        raise error(not_finite.format(name=name, value=value))
+    return x
+
+
+def finite_vector(value, name: str, size: int, owner: str = "") -> np.ndarray:
+    """One finite vector of shape (size,), or a one-line InputError naming ``name`` (and the robot ``owner``)."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {size} number{'s' if size != 1 else ''}, got {value!r}") from None
+    if a.shape != (size,):
+        raise InputError(f"{name} must have shape ({size},){f' for {owner!r}' if owner else ''}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} contains NaN or inf")
+    return a
+
+
+#: longest horizon dynval integrates, s (a bound on run time for any input)
+MAX_T_END = 1e5
+
+
+def check_horizon(t_end, name: str = "t_end") -> float:
+    """A horizon in s: a finite number in (0, MAX_T_END], or a one-line ParameterError naming ``name``.
+
+    >>> check_horizon("2.5"), check_horizon(250)
+    (2.5, 250.0)
+    """
+    positive = "{name} must be a positive, finite number of seconds, got {value!r}"
+    t = finite_float(t_end, name, not_a_number="{name} must be a positive number of seconds, got {value!r}",
+                     not_finite=positive)
+    if not t > 0.0:
+        raise ParameterError(positive.format(name=name, value=t_end))
+    if t > MAX_T_END:
+        raise ParameterError(f"{name} = {t:g} s is longer than dynval integrates ({MAX_T_END:g} s)")
+    return t
+
+
+def check_tolerances(rtol, atol) -> None:
+    """Solver tolerances: each a positive, finite int or float, or a one-line ParameterError."""
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ParameterError(f"{name} must be a positive number, got {v!r}")
+
+
+def check_points(points) -> int:
+    """A number of samples: an integer >= 2 (not a bool), or a one-line ParameterError."""
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+        raise ParameterError(f"points must be an integer >= 2, got {points!r}")
+    return int(points)

@@ -39,11 +39,13 @@ def plot_step(r, path) -> None:
     n_out, n_in = r.linear.shape[1:]
     fig = new_figure(6.4 + 3.2 * (n_in - 1), 1.2 + 2.4 * n_out)
     axes = fig.subplots(n_out, n_in, sharex=True, squeeze=False)
-    styles = {"pinocchio": dict(ls="--", color="tab:orange", lw=1.2), "lagrangian": dict(ls=":", color="tab:green", lw=2.2)}
+    styles = {"pinocchio": dict(ls="--", color="tab:orange", lw=1.2),
+              "lagrangian": dict(ls=":", color="tab:green", lw=2.2)}
     for i in range(n_out):
         for j in range(n_in):
             ax = axes[i, j]
-            ax.plot(r.t, r.linear[:, i, j], color="tab:blue", lw=1.6, label=f"linear model ({r.engine}), scipy.signal.step")
+            ax.plot(r.t, r.linear[:, i, j], color="tab:blue", lw=1.6,
+                    label=f"linear model ({r.engine}), scipy.signal.step")
             for e, y in r.nonlinear.items():
                 ax.plot(r.t, y[:, i, j], label=f"nonlinear model, solve_ivp + {e}", **styles[e])
             info = r.info[i][j]

@@ -126,3 +126,86 @@ def to_markdown(reports) -> str:
 def to_json(reports) -> str:
     """JSON: ``{"passed": bool, "robots": [report.to_dict(), ...]}``."""
     return json.dumps({"passed": all(r.passed for r in reports), "robots": [r.to_dict() for r in reports]}, indent=2)
+
+
+# ---- step responses and simulations
+# Renderers of :class:`dynval.step_response.StepResponse` and :class:`dynval.simulation.Simulation`
+# (``dynval step`` and ``dynval simulate``); they receive the result objects and import neither module.
+
+
+def _vec(x) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in x) + "]"
+
+
+def _fmt(x: float, unit: str = "") -> str:
+    """``x`` to 6 digits with its unit, or "-" for nan (no final value, not settled)."""
+    if x != x:
+        return "-"
+    return f"{x:.6g}{' ' + unit if unit else ''}"
+
+
+def step_text(r, robot) -> str:
+    """``dynval step``'s report of a step response ``r`` of ``robot``: the linear model (A and B up to
+    2 DOF), its eigenvalues, a table of final value, peak and settling time per output and input,
+    and the largest difference of each engine's nonlinear curves from the linear ones."""
+    import numpy as np
+
+    from . import tolerances as tol
+
+    A, B, C, D = r.model
+    n = robot.nv
+    lines = [f"{robot.name}: step response, step of {r.amplitude:g} on each input "
+             f"(tau = p u, p = {_vec(robot.input_gain)}) about q0 = {_vec(r.x0[:n])}, u0 = {_vec(r.u0)}",
+             f"linear model (Eq 2.15-2.16) from {r.engine}, x = (q, qd), y = x; M, B, K, p exact, dg/dq analytic:"]
+    if n <= 2:
+        for label, X in (("A", A), ("B", B)):
+            rows = ("[" + ", ".join(f"{v + 0.0:.6g}" for v in row) + "]" for row in X)
+            lines.append(f"  {label} = [" + ", ".join(rows) + "]")
+        lines.append(f"  C = I ({2 * n}x{2 * n}), D = 0 ({2 * n}x{n})")
+    lam = np.linalg.eigvals(A)
+    tiny = tol.EIGENVALUE_RTOL * max(1.0, float(np.max(np.abs(lam))))
+    lam = np.where(np.abs(lam.real) <= tiny, 0.0, lam.real) + 1j * np.where(np.abs(lam.imag) <= tiny, 0.0, lam.imag)
+    stability = "asymptotically stable" if r.stable else "not asymptotically stable: no final value or settling time"
+    lines.append(f"  eigenvalues of A: {', '.join(f'{z.real + 0.0:.6g}{z.imag + 0.0:+.6g}j' for z in lam)} "
+                 f"({stability})")
+    lines.append(f"horizon 0-{r.t[-1]:g} s, {len(r.t)} samples; peak: largest |y| on the horizon; settling time: "
+                 f"|y - y_final| stays within {100 * r.settling_fraction:g} % of max|y - y_final| (MATLAB stepinfo)")
+    w = max(len(s) for s in r.output_labels) + 5
+    for j, inp in enumerate(r.input_labels):
+        if B.shape[1] > 1:
+            lines.append(f"input {inp}:")
+        lines.append(f"  {'output':<{w}} {'final value':>12} {'peak value':>12} {'peak time':>12} "
+                     f"{'settling time':>14}")
+        for i, out in enumerate(r.output_labels):
+            info = r.info[i][j]
+            lines.append(f"  {f'x{i + 1} = {out}':<{w}} {_fmt(info.final_value):>12} {_fmt(info.peak_value):>12} "
+                         f"{_fmt(info.peak_time, 's'):>12} {_fmt(info.settling_time, 's'):>14}")
+    scale = float(np.max(np.abs(r.linear))) or 1.0
+    diffs = ", ".join(f"{e}: {r.max_difference(e):.3g} ({r.max_difference(e) / scale:.2g} of max|y|)"
+                      for e in r.nonlinear)
+    lines.append(f"nonlinear model (solve_ivp {r.method}, rtol {r.rtol:g}, atol {r.atol:g}) vs linear, "
+                 f"max |dy|: {diffs}")
+    if any(r.max_difference(e) > tol.LINEAR_AGREEMENT_FACTOR * r.rtol * scale for e in r.nonlinear):
+        lines.append("  (the curves part: the plant is nonlinear at this step size; a smaller --amplitude stays closer "
+                     "to the linear model)")
+    return "\n".join(lines)
+
+
+def simulation_text(sim, robot) -> str:
+    """``dynval simulate``'s report of a simulation ``sim`` of ``robot``: the run, each engine's energy
+    balance, and the largest difference between the two engines' trajectories."""
+    units = dict(zip(robot.joint_names, ("rad" if rev else "m" for rev in robot.model.revolute)))
+    lines = [f"{robot.name}: simulated 0-{sim.t[-1]:g} s from q0 = {_vec(sim.q0)}, qd0 = {_vec(sim.qd0)}, "
+             f"tau = {_vec(sim.tau)} (solve_ivp {sim.method}, rtol {sim.rtol:g}, atol {sim.atol:g}, "
+             f"{len(sim.t)} samples)"]
+    for e, tr in sim.trajectories.items():
+        lines.append(f"  {e:<10} {tr.nfev:>6} RHS evaluations; E(0) = {tr.energy[0]:.10g} J, "
+                     f"E(t_end) = {tr.energy[-1]:.10g} J, "
+                     f"max |E - E(0) - W_in + W_diss| = {tr.energy_balance_error:.3g} J")
+    if len(sim.trajectories) == 2:
+        a, b = sim.trajectories
+        (dq, tq, jq), (dv, tv, jv) = (sim.difference(a, b)[key] for key in ("q", "qd"))
+        lines.append(f"largest trajectory difference {a} vs {b}: "
+                     f"|dq| = {dq:.3g} {units[jq]} (joint {jq}, t = {tq:.4g} s), "
+                     f"|dqd| = {dv:.3g} {units[jv]}/s (joint {jv}, t = {tv:.4g} s)")
+    return "\n".join(lines)

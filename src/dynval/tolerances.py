@@ -38,7 +38,7 @@ FAMILY = {
 }
 
 # ---------------------------------------------------------------- state space and simulation
-#: solve_ivp tolerances of dynval.statespace.simulate and step_response (DOP853);
+#: solve_ivp tolerances of dynval.simulation.simulate and dynval.step_response.step_response (DOP853);
 #: state units are rad, m, rad/s, m/s (and J for the dissipated-energy state)
 SIM_RTOL = 1e-10
 SIM_ATOL = 1e-12
@@ -48,11 +48,6 @@ ENERGY_DRIFT_FACTOR = 100.0
 #: the two engines' trajectories may differ by ENGINE_AGREEMENT_FACTOR * rtol * (state scale)
 #: over a non-chaotic horizon (both see the same integrator and the same tolerances)
 ENGINE_AGREEMENT_FACTOR = 100.0
-#: step h (rad or m) of the 5-point central difference of Pinocchio's g(q) in linearize:
-#: truncation ~ h^4/30 |g^(5)|, rounding ~ 1.5 eps |g| / h, so ~1e-13 relative for h = 1e-3
-LINEARIZE_FD_STEP = 1e-3
-#: relative accuracy claimed (and tested against closed forms) for that difference quotient
-LINEARIZE_FD_RTOL = 1e-10
 #: an input u0 holds x0 = (q0, 0) at rest when |p u0 - g(q0) - K q0| <= EQUILIBRIUM_RTOL * (force scale)
 EQUILIBRIUM_RTOL = 1e-9
 #: an eigenvalue of A with |Re| <= EIGENVALUE_RTOL * max|eig| counts as on the imaginary axis

@@ -12,11 +12,11 @@ catalogue data, read by both dynamics engines through :class:`dynval.Robot`.
 from __future__ import annotations
 
 import difflib
-import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
 
 from ..errors import ParameterError, UnknownRobotError
+from ..inputs import finite_float
 from . import urdf_writer
 
 #: the gravity magnitude (m/s^2) of a robot whose catalogue entry does not set ``g``, and of URDF files
@@ -64,13 +64,7 @@ class RobotDefinition:
                     f"robot {self.name!r} has no parameter {key!r}{near}; "
                     f"parameters: {', '.join(values)}"
                 )
-            try:
-                value = float(raw)
-            except (TypeError, ValueError):
-                raise ParameterError(f"parameter {key!r} of {self.name!r} must be a number, got {raw!r}") from None
-            if not math.isfinite(value):
-                raise ParameterError(f"parameter {key!r} of {self.name!r} must be finite, got {raw!r}")
-            values[key] = value
+            values[key] = finite_float(raw, f"parameter {key!r} of {self.name!r}")
         return values
 
     def render(self, overrides: Mapping[str, object] | None = None) -> str:

@@ -12,7 +12,7 @@ therefore rotated by ``alpha_i``. For modified DH the URDF link frame is DH fram
 A fixed joint adds a massless ``tool`` link at the last DH frame.
 
 The table may hold SymPy symbols for the lengths ``a``, ``d``, the CoM, the mass, the
-inertia and the rotor data (used by :mod:`dynval.lagrange.symbolic`); the angles
+inertia and the rotor data (used by :mod:`dynval.symbolic`); the angles
 ``alpha``, ``theta`` and ``inertia_rpy`` must be numbers, so every rotation stays
 numeric. Transforms with a symbolic translation are numpy object arrays; with plain
 numbers the computation is exactly the float one.

@@ -3,7 +3,7 @@
 The catalogue builds (``RobotDefinition.build(p)``) are written once and used two
 ways: with floats, to render the URDF (:mod:`dynval.catalogue.urdf_writer`), and with
 SymPy symbols, to derive closed-form equations of motion
-(:mod:`dynval.lagrange.symbolic`). These helpers dispatch on the argument: a float
+(:mod:`dynval.symbolic`). These helpers dispatch on the argument: a float
 goes to :mod:`math` (so the numeric output is bit for bit what ``math.cos`` etc. give),
 a SymPy expression goes to SymPy. SymPy is imported only when a symbolic value is
 actually seen, so ``import dynval`` never pays for it.

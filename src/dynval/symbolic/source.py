@@ -1,0 +1,88 @@
+"""What a derivation reads, when it is not a catalogue build: a URDF file, by name or path.
+
+:func:`dynval.symbolic.derive` takes a catalogue name (derived from the catalogue's
+build with symbolic parameters), a loaded robot, or anything :func:`dynval.load` would
+read as a URDF: an example-robot-data name (:mod:`dynval.catalogue.example_robot_data`)
+or a path. This module finds that URDF (:mod:`dynval.catalogue.resolve`) and reads it with
+:func:`dynval.model.load_model`, with the lower layers only (not :mod:`dynval.robot`):
+the same rules, names and error messages as :func:`dynval.load`, whose robot then has
+the standard gravity (0, 0, -:data:`dynval.catalogue.STANDARD_GRAVITY`) and no springs.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import catalogue
+from ..catalogue import example_robot_data as erd
+from ..catalogue.resolve import resolve_urdf
+from ..errors import ParameterError, UnsupportedModelError
+from ..model import Model, load_model
+
+
+@dataclass(frozen=True)
+class URDFSource:
+    """A URDF model to derive, with what URDF cannot hold.
+
+    Attributes
+    ----------
+    name : str
+        The robot's name (the zoo name, or the URDF's ``<robot name>`` for a path).
+    path : pathlib.Path
+        The URDF file.
+    model : dynval.model.Model
+        Its numbers, read through yourdfpy.
+    stiffness : tuple of float
+        Joint spring stiffness (n,), N m/rad or N/m, rest position q = 0.
+    gravity : tuple of float
+        Gravitational acceleration (3,) in the world frame, m/s^2.
+    """
+
+    name: str
+    path: Path
+    model: Model
+    stiffness: tuple
+    gravity: tuple
+
+
+def is_robot(x) -> bool:
+    """Whether ``x`` is a loaded robot (duck-typed like :class:`dynval.Robot`: ``.model``, ``.urdf_path``, ...)."""
+    return hasattr(x, "urdf_path") and hasattr(x, "model")
+
+
+def from_robot(robot) -> URDFSource:
+    """The URDF of a loaded robot, with its springs and gravity."""
+    return URDFSource(robot.name, Path(robot.urdf_path), robot.model, tuple(float(k) for k in robot.stiffness),
+                      tuple(float(x) for x in robot.gravity))
+
+
+def from_name(name_or_path, params: dict) -> URDFSource:
+    """The URDF of an example-robot-data name or a path, as :func:`dynval.load` reads it
+    (:func:`dynval.catalogue.resolve.resolve_urdf` finds the file).
+
+    Raises
+    ------
+    dynval.errors.ParameterError
+        ``params`` given (they apply to catalogue robots only).
+    dynval.errors.UnsupportedModelError
+        An example-robot-data robot with a floating base.
+    dynval.errors.UnknownRobotError
+        Neither a catalogue name nor a zoo name nor a path.
+    dynval.errors.URDFError
+        An unreadable URDF file.
+    """
+    name = os.fspath(name_or_path)
+    if params:
+        raise ParameterError(f"parameters ({', '.join(params)}) apply to catalogue robots only, not to {name!r}")
+    entry = erd.ZOO.get(name)
+    if entry is not None and not entry.fixed_base:
+        raise UnsupportedModelError(
+            f"example-robot-data robot {name!r} has a floating base, which dynval does not support yet")
+    name, path = resolve_urdf(name)
+    model = load_model(path)
+    if entry is None:  # a path: the robot is named by its URDF, as dynval.load names it
+        name = model.name
+    gravity = (0.0, 0.0, -float(catalogue.STANDARD_GRAVITY))
+    return URDFSource(name, path, model, (0.0,) * model.n, gravity)

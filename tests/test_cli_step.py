@@ -1,0 +1,141 @@
+"""`dynval step` and `dynval simulate`: the printed report, the figure and the CSV files.
+
+The experiments themselves (dynval.step_response, dynval.simulation) are tested against
+closed forms in test_statespace.py; their bad-input cases are in test_cli.py."""
+
+import contextlib
+import io
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import dynval
+from dynval import report
+from dynval import tolerances as tol
+from dynval.cli import main
+from dynval.simulation import simulate
+from dynval.step_response import step_response
+
+
+def _png_is_a_real_figure(path, min_width=500):
+    """Written, a PNG, big enough, and drawn on: many non-white pixels, the line colours present."""
+    import matplotlib.image
+
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    img = matplotlib.image.imread(path)[..., :3]
+    assert img.shape[1] >= min_width and img.shape[0] >= 400
+    ink = np.mean(np.any(img < 0.9, axis=-1))
+    assert 0.02 < ink < 0.6
+    colours = {"blue": (31, 119, 180), "orange": (255, 127, 14), "green": (44, 160, 44)}  # matplotlib C0, C1, C2
+    return {k: int(np.all(np.abs(img - np.array(c) / 255) < 0.08, axis=-1).sum()) for k, c in colours.items()}
+
+
+def smd_unit_step(params):
+    """x(t), xd(t) of m xdd + b xd + k x = p u under a unit step from rest (Ogata, underdamped)."""
+    m, k, b, p = (params[key] for key in ("m", "k", "b", "p"))
+    wn, zeta = math.sqrt(k / m), b / (2 * math.sqrt(k * m))
+    sigma, wd, xf = zeta * wn, wn * math.sqrt(1 - zeta**2), p / k
+    return (lambda t: xf * (1 - np.exp(-sigma * t) * (np.cos(wd * t) + sigma / wd * np.sin(wd * t))),
+            lambda t: xf * wn**2 / wd * np.exp(-sigma * t) * np.sin(wd * t))
+
+
+@pytest.fixture(scope="module")
+def step_cli(tmp_path_factory):
+    out = tmp_path_factory.mktemp("step")
+    png, csv = out / "fig2_3.png", out / "step.csv"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["step", "spring_mass_damper", "--plot", str(png), "--csv", str(csv)])
+    return code, buf.getvalue(), png, csv
+
+
+def test_step_command_reproduces_fig_2_3(step_cli):
+    code, out, png, csv = step_cli
+    assert code == 0
+    assert "A = [[0, 1], [-0.01, -0.05]]" in out and "B = [[0], [0.1]]" in out
+    assert "horizon 0-250 s" in out and "2 %" in out and "dg/dq analytic" in out
+    line = next(s for s in out.splitlines() if s.strip().startswith("x1 = x position (m)"))
+    assert line.split()[5:] == ["10", "14.4434", "32.4463", "s", "141.169", "s"]
+    pixels = _png_is_a_real_figure(png)
+    assert min(pixels.values()) > 200, pixels  # linear (blue), Pinocchio (orange) and Lagrangian (green) curves
+
+
+def test_step_command_prints_the_report_renderer(step_cli):
+    """cmd_step prints report.step_text of the same experiment, and nothing else."""
+    _, out, _, _ = step_cli
+    robot = dynval.load("spring_mass_damper")
+    assert out == report.step_text(step_response(robot), robot) + "\n"
+
+
+def test_step_command_csv(step_cli):
+    _, _, _, csv = step_cli
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "t,x1,x2,x1_pinocchio,x2_pinocchio,x1_lagrangian,x2_lagrangian"
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data.shape == (2001, 7) and data[0, 0] == 0.0 and data[-1, 0] == 250.0
+    x, xd = smd_unit_step(dynval.load("spring_mass_damper").params)
+    np.testing.assert_allclose(data[:, 1], x(data[:, 0]), rtol=0.0, atol=1e-9)  # printed with 12 digits
+    np.testing.assert_allclose(data[:, 2], xd(data[:, 0]), rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(data[:, 3:5], data[:, 1:3], rtol=0.0, atol=1e-8)
+    np.testing.assert_allclose(data[:, 5:7], data[:, 1:3], rtol=0.0, atol=1e-8)
+
+
+def test_step_text_of_multi_input_robots():
+    """One table per input; A and B printed up to 2 DOF only; the nonlinearity note at a large step."""
+    robot = dynval.load("pelican")
+    text = report.step_text(step_response(robot, 1.0, amplitude=2.0, points=101), robot)
+    assert "  A = [[0, 0, 1, 0], [0, 0, 0, 1], " in text and "input u1 (q1):" in text and "input u2 (q2):" in text
+    assert text.count("x4 = q2 velocity (rad/s)") == 2 and "the plant is nonlinear" in text
+    assert "solve_ivp DOP853, rtol 1e-10, atol 1e-12" in text
+    scara = dynval.load("scara")
+    text = report.step_text(step_response(scara, 0.1, amplitude=1e-3, points=11, engines=()), scara)
+    assert "A = [" not in text and text.count("input u") == 4
+
+
+def test_simulate_command(tmp_path, capsys):
+    png, csv = tmp_path / "sim.png", tmp_path / "sim.csv"
+    assert main(["simulate", "pendulum", "--q0", "1.0", "--t-end", "2", "--plot", str(png), "--csv", str(csv)]) == 0
+    out = capsys.readouterr().out
+    assert "largest trajectory difference pinocchio vs lagrangian: |dq| = " in out
+    dq = float(out.split("|dq| = ")[1].split()[0])
+    assert dq <= tol.ENGINE_AGREEMENT_FACTOR * tol.SIM_RTOL
+    assert out.count("max |E - E(0) - W_in + W_diss|") == 2
+    robot = dynval.load("pendulum")
+    assert out == report.simulation_text(simulate(robot, [1.0], None, None, 2.0), robot) + "\n"
+    _png_is_a_real_figure(png)
+    header = csv.read_text().splitlines()[0]
+    assert header == ("t,q_hinge_pinocchio,qd_hinge_pinocchio,E_pinocchio,"
+                      "q_hinge_lagrangian,qd_hinge_lagrangian,E_lagrangian")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data.shape == (1001, 7) and data[0, 1] == 1.0
+    np.testing.assert_allclose(data[:, 3], data[0, 3], rtol=1e-9, atol=0.0)  # energy, 12 printed digits
+
+
+def test_simulation_text_of_one_engine():
+    """The engines' difference line needs two engines; with one, the report stops after its energy line."""
+    robot = dynval.load("pendulum")
+    text = report.simulation_text(simulate(robot, [0.5], t_end=0.5, points=11, engines=("lagrangian",)), robot)
+    assert text.splitlines()[0].startswith("pendulum: simulated 0-0.5 s from q0 = [0.5], qd0 = [0], tau = [0]")
+    assert len(text.splitlines()) == 2 and "lagrangian" in text and "largest" not in text
+
+
+def test_simulate_with_set_and_the_help(capsys):
+    assert main(["simulate", "spring_mass_damper", "--set", "k=0.4", "--q0", "1", "--t-end", "1"]) == 0
+    assert "spring_mass_damper: simulated 0-1 s from q0 = [1]" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as info:
+        main(["step", "--help"])
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal width
+    assert info.value.code == 0 and "settling time (2 %)" in out and "%%" not in out
+
+
+def test_bad_input_from_a_shell(tmp_path):
+    """As a user sees it: exit 2, one line on stderr, no traceback, nothing written."""
+    target = tmp_path / "missing" / "x.png"
+    p = subprocess.run([sys.executable, "-m", "dynval", "simulate", "pelican", "--q0", "1", "--plot", str(target)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert "--plot" in p.stderr and not target.exists()
