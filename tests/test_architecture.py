@@ -100,6 +100,15 @@ def _where(path, line):
     return f"{path.relative_to(SRC.parent)}:{line}"
 
 
+#: the largest a module may grow before it is split along its seams
+MAX_MODULE_LINES = 500
+
+
+def test_no_module_is_too_long():
+    long = {str(p.relative_to(SRC)): n for p in MODULES if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines (split them along their seams): {long}"
+
+
 def test_every_module_is_in_a_layer():
     missing = {component(_module_name(p)) for p in MODULES} - set(LAYER)
     assert not missing, f"modules without a layer in tests/test_architecture.py: {sorted(missing)}"

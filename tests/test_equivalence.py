@@ -43,14 +43,6 @@ def test_zoo(name):
     assert report.passed, str(report)
 
 
-def test_floating_base_models_are_refused_with_a_reason():
-    floating = [n for n, e in erd.ZOO.items() if not e.fixed_base]
-    assert floating
-    for name in floating:
-        with pytest.raises(dynval.errors.UnsupportedModelError, match="floating base"):
-            dynval.load(name)
-
-
 def test_validation_is_reproducible():
     a, b = validate("anthropomorphic3", samples=50, seed=7), validate("anthropomorphic3", samples=50, seed=7)
     assert a.to_dict() == b.to_dict()

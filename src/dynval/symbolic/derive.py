@@ -199,6 +199,9 @@ def derive(name_or_robot, **params) -> EquationsOfMotion:
     defs = catalogue.definitions()
     if source.is_robot(name_or_robot):
         robot = name_or_robot
+        if getattr(robot, "floating_base", False):
+            raise UnsupportedModelError(f"{robot.name}: symbolic derivation handles fixed bases only "
+                                        "(load it with floating_base=False)")
         if params:
             raise ParameterError("derive(robot) takes no parameters: pass them to dynval.load")
         d = defs.get(robot.name)

@@ -274,6 +274,11 @@ class SymbolicDynamics:
         """
         return self._eval("V", q, scalar=True)
 
+    def integrate(self, q, v):
+        """q (+) v = q + v, (n,) or (N, n): joint coordinates form a vector space (fixed base only)."""
+        (q, v), single = batch(self.n, q=q, v=v)
+        return unbatch(q + v, single)
+
     def passive_forces(self, q, qd):
         """B qd + K q: joint damping and catalogue springs, ``eom.passive``.
 

@@ -67,7 +67,7 @@ def from_name(name_or_path, params: dict) -> URDFSource:
     dynval.errors.ParameterError
         ``params`` given (they apply to catalogue robots only).
     dynval.errors.UnsupportedModelError
-        An example-robot-data robot with a floating base.
+        An example-robot-data robot with a floating base (symbolic derivation is fixed-base only).
     dynval.errors.UnknownRobotError
         Neither a catalogue name nor a zoo name nor a path.
     dynval.errors.URDFError
@@ -78,8 +78,8 @@ def from_name(name_or_path, params: dict) -> URDFSource:
         raise ParameterError(f"parameters ({', '.join(params)}) apply to catalogue robots only, not to {name!r}")
     entry = erd.ZOO.get(name)
     if entry is not None and not entry.fixed_base:
-        raise UnsupportedModelError(
-            f"example-robot-data robot {name!r} has a floating base, which dynval does not support yet")
+        raise UnsupportedModelError(f"example-robot-data robot {name!r} has a floating base; symbolic derivation "
+                                    "handles fixed bases only (derive(dynval.load(name, floating_base=False)))")
     name, path = resolve_urdf(name)
     model = load_model(path)
     if entry is None:  # a path: the robot is named by its URDF, as dynval.load names it
