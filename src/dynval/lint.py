@@ -171,9 +171,10 @@ def _model_findings(model, rng, floating: bool = False) -> list[Finding]:
                                "everything it moves is massless: M is singular, forward dynamics undefined"))
     if out:
         return out
-    lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in model.joints])
-    hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in model.joints])
-    q = np.vstack([np.zeros(model.n), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, model.n))])
+    joints = [model.joints[i] for i in model.independent]  # mimic joints follow their sources
+    lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in joints])
+    hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in joints])
+    q = np.vstack([np.zeros(len(joints)), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, len(joints)))])
     engine = LagrangianDynamics(model, floating=floating)
     if floating:  # the base at the origin, unrotated (M does not depend on the base pose's position)
         q = np.hstack([np.zeros((len(q), 6)), np.ones((len(q), 1)), q])

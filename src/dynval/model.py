@@ -60,7 +60,10 @@ class Joint:
     damping: float = 0.0
     friction: float = 0.0
     armature: float = 0.0
+    #: a mimic joint follows ``q = mimic_multiplier * q[mimic] + mimic_offset`` (URDF <mimic>); None otherwise
     mimic: str | None = None
+    mimic_multiplier: float = 1.0
+    mimic_offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -161,6 +164,33 @@ class Model:
             if self.parent[k] >= 0 and mask[self.parent[k]]:
                 mask[k] = True
         return mask
+
+    @property
+    def independent(self) -> tuple[int, ...]:
+        """Indices of the joints that are coordinates (not mimic joints), in model order."""
+        return tuple(i for i, j in enumerate(self.joints) if j.mimic is None)
+
+    def mimic_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """(G (n, n_independent), b (n,)): every joint's coordinate from the independent ones,
+        ``q_all = G q + b`` (a mimic joint: multiplier x its source's, plus offset; chains resolved).
+        A mimic joint whose source is missing or which mimics itself through a chain is a URDFError."""
+        index = {j.name: i for i, j in enumerate(self.joints)}
+        column = {i: k for k, i in enumerate(self.independent)}
+        G, b = np.zeros((self.n, len(column))), np.zeros(self.n)
+        for i, joint in enumerate(self.joints):
+            gain, offset, seen, j = 1.0, 0.0, {i}, joint
+            while j.mimic is not None:
+                src = index.get(j.mimic)
+                if src is None or src in seen:
+                    raise URDFError(f"joint {joint.name!r}: mimic chain through {j.name!r} "
+                                    f"{'names a missing joint' if src is None else 'loops'}")
+                offset += gain * j.mimic_offset
+                gain *= j.mimic_multiplier
+                seen.add(src)
+                j = self.joints[src]
+            G[i, column[index[j.name]]] = gain
+            b[i] = offset
+        return G, b
 
     def ancestors(self) -> np.ndarray:
         """(n, n) boolean: ``[j, k]`` is True when joint j supports body k (j == k included)."""
@@ -293,6 +323,8 @@ def _joint(j, armature: dict[str, float]) -> Joint:
         origin=_frozen(origin), axis=_frozen(axis), lower=lower, upper=upper,
         effort=effort, velocity=velocity, damping=damping, friction=friction,
         armature=armature.get(j.name, 0.0), mimic=None if j.mimic is None else j.mimic.joint,
+        mimic_multiplier=1.0 if j.mimic is None else _number(j.mimic.multiplier, 1.0),
+        mimic_offset=0.0 if j.mimic is None else _number(j.mimic.offset, 0.0),
     )
 
 

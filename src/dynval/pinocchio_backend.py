@@ -23,27 +23,33 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 
-from .engine import QUANTITIES, terms_by_methods
 from . import tolerances as tol
+from .engine import QUANTITIES, terms_by_methods
 from .errors import InputError, UnsupportedModelError, URDFError
+from .model import BASE_VELOCITY_NAMES
 from .inputs import batch_state, unbatch
 from .xmlns import DRAKE_TAG
 
 
-def read_joint_extras(path) -> tuple[dict, dict]:
-    """(armature, damping), each {joint name: value}, read straight from the URDF file.
+def read_joint_extras(path) -> tuple[dict, dict, dict]:
+    """(armature, damping, mimic) read straight from the URDF file: {joint name: value} twice, and
+    {mimic joint: (source joint, multiplier, offset)}.
 
     Armature is Drake's convention, ``rotor_inertia * gear_ratio**2`` from a
     ``<transmission>``'s ``<actuator>`` (``drake:gear_ratio``, else ``mechanicalReduction``);
-    damping is ``<joint><dynamics damping=...>``. The file has already passed dynval's
-    hardened parse (dynval.model) when a Robot exists.
+    damping is ``<joint><dynamics damping=...>``; mimic is ``<joint><mimic joint= multiplier=>``.
+    The file has already passed dynval's hardened parse (dynval.model) when a Robot exists.
     """
     root = ET.parse(path).getroot()
-    damping = {}
+    damping, mimic = {}, {}
     for joint in root.findall("joint"):
         dyn = joint.find("dynamics")
         if dyn is not None and dyn.get("damping") is not None:
             damping[joint.get("name")] = float(dyn.get("damping"))
+        follows = joint.find("mimic")
+        if follows is not None:
+            mimic[joint.get("name")] = (follows.get("joint"), float(follows.get("multiplier", 1.0)),
+                                        float(follows.get("offset", 0.0)))
     armature = {}
     for trans in root.findall("transmission"):
         names = [j.get("name") for j in trans.findall("joint")]
@@ -59,7 +65,20 @@ def read_joint_extras(path) -> tuple[dict, dict]:
                 G = 1.0 if red is None else float(red.text)
             for name in names:
                 armature[name] = armature.get(name, 0.0) + float(rotor.get("value")) * G * G
-    return armature, damping
+    return armature, damping, mimic
+
+
+def _resolve(follows: dict) -> dict:
+    """{mimic joint: (independent source, gain, offset)} through chains of mimic joints."""
+    out = {}
+    for name, (source, gain, offset) in follows.items():
+        seen = {name}
+        while source in follows and source not in seen:
+            seen.add(source)
+            nxt, more, shift = follows[source]
+            source, gain, offset = nxt, gain * more, offset + gain * shift
+        out[name] = (source, gain, offset)
+    return out
 
 
 class PinocchioDynamics:
@@ -70,18 +89,23 @@ class PinocchioDynamics:
 
     name = "pinocchio"
 
-    def __init__(self, robot):
+    def __init__(self, robot, joints: tuple | None = None, mimic: bool = True):
+        """``joints`` names dynval's coordinates (default ``robot.joint_names``; "all": every joint of
+        Pinocchio's model, in its order); ``mimic`` builds mimic joints as such (pin's ``mimic=True``)."""
         self.floating = bool(getattr(robot, "floating_base", False))
         try:
-            if self.floating:  # the free-flyer comes first: q[:7] = (p, quaternion x y z w), v[:6] = body twist
-                self.model = pin.buildModelFromUrdf(str(robot.urdf_path), pin.JointModelFreeFlyer())
-            else:
-                self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
+            # mimic joints follow their sources (no coordinate of their own); a free-flyer comes first:
+            # q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
+            root = (pin.JointModelFreeFlyer(),) if self.floating else ()
+            self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
         self.data = self.model.createData()
-        names = tuple(robot.joint_names)
         base = 6 if self.floating else 0
+        if joints == "all":
+            skip = {"universe", "root_joint"} if self.floating else {"universe"}
+            joints = BASE_VELOCITY_NAMES[:base] + tuple(n for n in self.model.names if n not in skip)
+        names = tuple(robot.joint_names if joints is None else joints)
         if self.model.nv != len(names):
             raise UnsupportedModelError(
                 f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} coordinates")
@@ -101,12 +125,39 @@ class PinocchioDynamics:
         self.joint_names = names
         self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
         try:
-            armature, damping = read_joint_extras(robot.urdf_path)
+            armature, damping, follows = read_joint_extras(robot.urdf_path)
         except (ET.ParseError, ValueError, TypeError) as e:
             raise URDFError(f"{robot.urdf_path}: cannot read armature or damping: {e}") from None
+        self.unmimicked = None
+        if mimic and follows:
+            for name, (source, gain, _) in _resolve(follows).items():  # a mimic joint's rotor and damper act on
+                for extra in (armature, damping):                     # its source, times gain^2
+                    if name in extra:
+                        extra[source] = extra.get(source, 0.0) + gain * gain * extra.pop(name)
+            # pin 4.1 refuses mimic joints in ABA, the energies and the derivatives, and its computeCoriolisMatrix
+            # disagrees with its own nonLinearEffects there (C v != nle - g): those come from the same URDF built
+            # without mimic (every joint a coordinate), projected onto the independent ones (see _project)
+            self.unmimicked = PinocchioDynamics(robot, "all", mimic=False)
+            self.G, self.offset = self._mimic_map(follows)
         self.model.armature = self._to_v(np.array([armature.get(n, 0.0) for n in names]))
         self.damping = np.array([damping.get(n, 0.0) for n in names])
-        self.stiffness = np.concatenate([np.zeros(base), np.asarray(robot.stiffness, dtype=float)])
+        springs = robot.springs  # catalogue data by joint name (no URDF element)
+        self.stiffness = np.array([springs.get(n, 0.0) for n in names])
+
+    def _mimic_map(self, follows: dict) -> tuple[np.ndarray, np.ndarray]:
+        """(G, b): the unmimicked model's coordinates from these, x = G q + b, from this module's own reading
+        of the <mimic> elements (Featherstone 2008, sec. 10 explicit constraints)."""
+        full = self.unmimicked.joint_names
+        column = {name: k for k, name in enumerate(self.joint_names)}
+        G, b = np.zeros((len(full), self.nv)), np.zeros(len(full))
+        resolved = _resolve(follows)
+        for row, name in enumerate(full):
+            if name in column:
+                G[row, column[name]] = 1.0
+            else:
+                source, gain, offset = resolved[name][0], resolved[name][1], resolved[name][2]
+                G[row, column[source]], b[row] = gain, offset
+        return G, b
 
     # ------------------------------------------------------------ coordinates
     def _to_v(self, x: np.ndarray) -> np.ndarray:
@@ -184,15 +235,32 @@ class PinocchioDynamics:
 
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), by computeGeneralizedGravityDerivatives (analytic)."""
+        if self.unmimicked is not None:
+            return self._project("gravity_jacobian", q)
         return self._map(lambda q: self._from_vv(pin.computeGeneralizedGravityDerivatives(
             self.model, self.data, self._to_q(q))), q=q)
+
+    def _project(self, method: str, q, qd=None):
+        """``method`` of the unmimicked model at x = G q + b, xd = G qd, projected back: G^T X G for a matrix,
+        the value itself for an energy (the energies are the same function of the state)."""
+        (q,), single = batch_state(self.nq, self.nv, q=q)
+        nb = 6 if self.floating else 0  # a free-flyer's 7 / 6 coordinates are the same in both models
+        x = np.concatenate([q[:, :nb + nb // 6], q[:, nb + nb // 6:] @ self.G[nb:, nb:].T + self.offset[nb:]], axis=1)
+        args = (x,) if qd is None else (x, np.asarray(qd, dtype=float).reshape(len(q), -1) @ self.G.T)
+        value = getattr(self.unmimicked, method)(*args)
+        if np.ndim(value) == 3:
+            value = np.einsum("ai,nab,bj->nij", self.G, value, self.G)
+        return unbatch(value, single)
 
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
         """:meth:`dynval.engine.Dynamics.terms`, one Pinocchio call per method and sample."""
         return terms_by_methods(self, q, qd, qdd, tau, quantities)
 
     def coriolis_matrix(self, q, qd):
-        """Pinocchio's C(q, qd) (computeCoriolisMatrix), with Mdot = C + C^T."""
+        """Pinocchio's C(q, qd) (computeCoriolisMatrix), with Mdot = C + C^T; with mimic joints, G^T C G of the
+        unmimicked model (pin 4.1's C of a mimic model breaks C qd = nle - g; :meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("coriolis_matrix", q, qd)
         return self._map(lambda q, qd: self._from_vv(pin.computeCoriolisMatrix(
             self.model, self.data, self._to_q(q), self._to_v(qd))), q=q, qd=qd)
 
@@ -200,21 +268,35 @@ class PinocchioDynamics:
         """qdd = aba(q, qd, tau - B qd - K q)."""
         def f(q, qd, tau):
             u = tau - self.damping * qd - self.stiffness * self._joint_coordinates(q)
-            return self._from_v(pin.aba(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(u)))
+            qp, v = self._to_q(q), self._to_v(qd)
+            if self.unmimicked is not None:  # pin 4.1's ABA refuses mimic joints: M qdd = u - h, crba and nle
+                M = pin.crba(self.model, self.data, qp)
+                return self._from_v(np.linalg.solve(M, self._to_v(u) - pin.nonLinearEffects(self.model, self.data, qp, v)))
+            return self._from_v(pin.aba(self.model, self.data, qp, v, self._to_v(u)))
         return self._map(f, q=q, qd=qd, tau=tau)
 
     def kinetic_energy(self, q, qd):
-        """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2)."""
+        """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic
+        joints (which it refuses), of the unmimicked model at the same state (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("kinetic_energy", q, qd)
         return self._map(lambda q, qd: pin.computeKineticEnergy(
             self.model, self.data, self._to_q(q), self._to_v(qd)), q=q, qd=qd)
 
     def potential_energy(self, q):
-        """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included)."""
+        """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included); with mimic joints (which it
+        refuses), of the unmimicked model (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("potential_energy", q)
         return self._map(lambda q: pin.computePotentialEnergy(self.model, self.data, self._to_q(q)), q=q)
 
     def mass_matrix_derivative(self, q, qd):
         """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
-        column j is (d tau/dq at a = e_j  -  d tau/dq at a = 0) qd."""
+        column j is (d tau/dq at a = e_j  -  d tau/dq at a = 0) qd. With mimic joints (which pin 4.1's
+        derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("mass_matrix_derivative", q, qd)
+
         def f(q, qd):
             qp, zero = self._to_q(q), np.zeros(self.model.nv)
             base = pin.computeRNEADerivatives(self.model, self.data, qp, zero, zero)[0].copy()

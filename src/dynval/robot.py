@@ -64,24 +64,40 @@ class Robot:
         self.source = source
 
     @property
+    def coordinates(self) -> tuple:
+        """The joints that are coordinates (mimic joints follow their sources), in model order."""
+        return tuple(self.model.joints[i] for i in self.model.independent)
+
+    @property
+    def mimic_joints(self) -> dict[str, str]:
+        """{mimic joint: "multiplier x source + offset"} of the joints that follow another."""
+        return {j.name: f"{j.mimic_multiplier:g} x {j.mimic} + {j.mimic_offset:g}" for j in self.model.joints if j.mimic}
+
+    @property
+    def springs(self) -> dict[str, float]:
+        """{joint name: spring stiffness} of the joints with a spring (catalogue data; N m/rad or N/m)."""
+        return {name: float(k) for name, k in zip(self.model.joint_names, self.stiffness) if k != 0.0}
+
+    @property
     def nq(self) -> int:
-        """Configuration size: one coordinate per joint, plus 7 for a floating base (position, quaternion)."""
-        return self.model.n + (len(BASE_CONFIGURATION_NAMES) if self.floating_base else 0)
+        """Configuration size: one coordinate per independent joint, plus 7 for a floating base (position,
+        quaternion)."""
+        return len(self.coordinates) + (len(BASE_CONFIGURATION_NAMES) if self.floating_base else 0)
 
     @property
     def nv(self) -> int:
-        """Velocity size: one rate per joint, plus 6 for a floating base (its twist); nq - 1 when floating."""
-        return self.model.n + (len(BASE_VELOCITY_NAMES) if self.floating_base else 0)
+        """Velocity size: one rate per independent joint, plus 6 for a floating base (its twist)."""
+        return len(self.coordinates) + (len(BASE_VELOCITY_NAMES) if self.floating_base else 0)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
         """One name per velocity coordinate (the base's six first when floating), the order of qd, qdd, tau."""
-        return (BASE_VELOCITY_NAMES if self.floating_base else ()) + self.model.joint_names
+        return (BASE_VELOCITY_NAMES if self.floating_base else ()) + tuple(j.name for j in self.coordinates)
 
     @property
     def configuration_names(self) -> tuple[str, ...]:
         """One name per configuration coordinate, the order of q."""
-        return (BASE_CONFIGURATION_NAMES if self.floating_base else ()) + self.model.joint_names
+        return (BASE_CONFIGURATION_NAMES if self.floating_base else ()) + tuple(j.name for j in self.coordinates)
 
     @cached_property
     def pinocchio(self):

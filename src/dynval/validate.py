@@ -58,27 +58,30 @@ def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     """
     m = robot.model
     rng = np.random.default_rng(seed)
-    lo = np.array([j.lower for j in m.joints], dtype=float)
-    hi = np.array([j.upper for j in m.joints], dtype=float)
-    default = np.where(m.revolute, math.pi, 1.0)
+    joints = robot.coordinates  # mimic joints follow their sources
+    n = len(joints)
+    revolute = np.array([j.type != "prismatic" for j in joints], dtype=bool)
+    lo = np.array([j.lower for j in joints], dtype=float)
+    hi = np.array([j.upper for j in joints], dtype=float)
+    default = np.where(revolute, math.pi, 1.0)
     unlimited = ~(np.isfinite(lo) & np.isfinite(hi))
     lo, hi = np.where(unlimited, -default, lo), np.where(unlimited, default, hi)
-    vel = np.where(m.revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
-    vlim = np.array([j.velocity for j in m.joints], dtype=float)
+    vel = np.where(revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
+    vlim = np.array([j.velocity for j in joints], dtype=float)
     vel = np.where(np.isfinite(vlim) & (vlim > 0), np.minimum(vel, vlim), vel)
     reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1)) + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
     force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
     poses = list(robot.poses.items())
     N = samples + len(poses)
-    q = rng.uniform(lo, hi, size=(N, m.n))
+    q = rng.uniform(lo, hi, size=(N, n))
     for k, (_, pose) in enumerate(poses):
         q[samples + k] = pose
-    qd = rng.uniform(-1.0, 1.0, size=(N, m.n)) * vel
-    qdd = rng.uniform(-1.0, 1.0, size=(N, m.n)) * 2.0 * vel
-    tau = rng.uniform(-1.0, 1.0, size=(N, m.n)) * force
+    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * vel
+    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * vel
+    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * force
     labels = tuple(f"random {i}" for i in range(samples)) + tuple(f"pose {name!r}" for name, _ in poses)
     length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
-    fd_step = np.where(m.revolute, tol.FD_STEP, tol.FD_STEP * length)
+    fd_step = np.where(revolute, tol.FD_STEP, tol.FD_STEP * length)
     if robot.floating_base:
         q, qd, qdd, tau, fd_step = _floating_states(rng, q, qd, qdd, tau, fd_step, length, force)
     return States(q, qd, qdd, tau, labels, fd_step)

@@ -19,7 +19,7 @@ from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES
 from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, energy, floating, gravity, mass_matrix
+from . import coriolis, dynamics, energy, floating, gravity, mass_matrix, mimic
 from .floating import floating_model
 from .kinematics import State
 
@@ -59,57 +59,74 @@ class LagrangianDynamics:
         self.model = model
         self.floating = bool(floating)
         self.tree = floating_model(model) if self.floating else model  # the tree Lagrange's equations see
-        self.n = self.nv = self.tree.n
+        base = self.tree.n - model.n
+        G, self._mimic_offset = model.mimic_map()  # the joints from the independent ones, G q + b
+        self._mimic_gain = None if G.shape[1] == model.n else G
+        self.G = None if G.shape[1] == model.n else np.block([[np.eye(base), np.zeros((base, G.shape[1]))],
+                                                               [np.zeros((model.n, base)), G]])  # with the base
+        self.n = self.nv = base + G.shape[1]
         self.nq = self.nv + (1 if self.floating else 0)
-        self.joint_names = self.tree.joint_names
+        self.joint_names = self.tree.joint_names[:base] + tuple(model.joints[i].name for i in model.independent)
         self.gravity_vector = np.asarray(gravity, dtype=float)
-        self.damping = self.tree.damping
         k = np.zeros(model.n) if stiffness is None else np.asarray(stiffness, dtype=float)
-        self.stiffness = np.concatenate([np.zeros(self.nv - model.n), k])
+        self._damping_x, self._stiffness_x = self.tree.damping, np.concatenate([np.zeros(base), k])
+        # each row of G has one entry, so G^T diag(B) G is diagonal: B_q = sum over the rows of G^2 B
+        squares = np.eye(self.nv) if self.G is None else self.G**2
+        self.damping = self._damping_x @ squares
+        self.stiffness = self._stiffness_x @ squares
 
     # ------------------------------------------------------------ all quantities of a batch
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
-        """:meth:`dynval.engine.Dynamics.terms`: the quantities of one batch (N, n) of states,
+        """:meth:`dynval.engine.Dynamics.terms`: the quantities of one batch (N, nq) of states,
         with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
-        step = max(1, _CHUNK_ELEMENTS // max(1, self.n**3 * 3))
+        step = max(1, _CHUNK_ELEMENTS // max(1, self.tree.n**3 * 3))
         parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
                  for s in range(0, max(N, 1), step)]
         return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
-    def _tree_state(self, q, qd=None) -> tuple[np.ndarray, State]:
-        """The tree's coordinates (the chart's, delta = 0, for a floating base) and their State."""
+    def _tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, State]:
+        """The tree's coordinates x and rates xd (the chart's, delta = 0, for a floating base; mimic
+        joints filled in) and their State."""
+        joints = q[:, 7:] if self.floating else q
+        if self.G is not None:
+            joints = joints @ self._mimic_gain.T + self._mimic_offset
+            qd = None if qd is None else qd @ self.G.T
         if not self.floating:
-            return q, State(self.tree, q, qd)
-        x = floating.chart_coordinates(q)
-        return x, State(self.tree, x, qd, floating.base_pose(q))
+            return joints, qd, State(self.tree, joints, qd)
+        x = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
+        return x, qd, State(self.tree, x, qd, floating.base_pose(q))
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
-        m, g0 = self.tree, self.gravity_vector
-        q, s = self._tree_state(q, qd)
+        m, g0, G = self.tree, self.gravity_vector, self.G
+        x, xd, s = self._tree_state(q, qd)
         wanted = set(quantities)
-        out = {}
+        M = dM = None
         if wanted & _NEEDS_DM:
-            M, dM = mass_matrix.mass_matrix_partials(m, q, state=s)
+            M, dM = mass_matrix.mass_matrix_partials(m, x, state=s)
         elif wanted & {"M"}:
-            M, dM = mass_matrix.mass_matrix(m, q, state=s), None
-        Mdot = mass_matrix.mass_matrix_rate(m, q, qd, state=s) if wanted & _NEEDS_MDOT else None
-        g = gravity.gravity(m, q, g0, state=s) if wanted & {"g", "h", "tau", "qdd"} else None
-        h = dynamics.bias_force(qd, dM, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
-        passive = qd * self.damping + q * self.stiffness
-        C = coriolis.coriolis_matrix(dM, qd) if wanted & {"C", "C qd"} else None
+            M = mass_matrix.mass_matrix(m, x, state=s)
+        Mdot = mass_matrix.mass_matrix_rate(m, x, xd, state=s) if wanted & _NEEDS_MDOT else None
+        g = gravity.gravity(m, x, g0, state=s) if wanted & {"g", "h", "tau", "qdd"} else None
+        h = dynamics.bias_force(xd, dM, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
+        passive = xd * self._damping_x + x * self._stiffness_x
+        C = coriolis.coriolis_matrix(dM, xd) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
-            h = None if h is None else h + floating.bias_chart_term(M, qd)
-            C = None if C is None else floating.coriolis_to_twist_basis(C, M, qd)
+            h = None if h is None else h + floating.bias_chart_term(M, xd)
+            C = None if C is None else floating.coriolis_to_twist_basis(C, M, xd)
+        if G is not None:  # to the independent coordinates (see .mimic)
+            M, C, Mdot = (None if X is None else mimic.project_matrix(G, X) for X in (M, C, Mdot))
+            g, h, passive = (None if v is None else mimic.project_vector(G, v) for v in (g, h, passive))
+        out = {}
         for quantity in quantities:
             out[quantity] = {
                 "M": lambda: M, "C": lambda: C, "Mdot": lambda: Mdot, "g": lambda: g, "h": lambda: h,
                 "C qd": lambda: np.einsum("nij,nj->ni", C, qd),
                 "tau": lambda: dynamics.inverse_dynamics(M, h, qdd, passive),
                 "qdd": lambda: dynamics.forward_dynamics(M, h, tau, passive),
-                "T": lambda: energy.kinetic_energy(m, q, qd, state=s),
-                "V": lambda: energy.potential_energy(m, q, g0, state=s),
+                "T": lambda: energy.kinetic_energy(m, x, xd, state=s),
+                "V": lambda: energy.potential_energy(m, x, g0, state=s),
                 "B qd + K q": lambda: passive,
             }[quantity]()
         return out
@@ -146,11 +163,11 @@ class LagrangianDynamics:
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:func:`.gravity.gravity_jacobian`)."""
         (q,), single = batch_state(self.nq, self.nv, q=q)
-        x, s = self._tree_state(q)
-        G = gravity.gravity_jacobian(self.tree, x, self.gravity_vector, state=s)
+        x, _, s = self._tree_state(q)
+        H = gravity.gravity_jacobian(self.tree, x, self.gravity_vector, state=s)
         if self.floating:
-            G = floating.gravity_jacobian_to_twist_basis(G, gravity.gravity(self.tree, x, self.gravity_vector, state=s))
-        return unbatch(G, single)
+            H = floating.gravity_jacobian_to_twist_basis(H, gravity.gravity(self.tree, x, self.gravity_vector, state=s))
+        return unbatch(H if self.G is None else mimic.project_matrix(self.G, H), single)
 
     def integrate(self, q, v):
         """q (+) v, (nq,) or (N, nq): joints q + v; a floating base's pose times exp(v_base) (own SE(3) exp)."""
