@@ -31,6 +31,14 @@ def _parse_sets(pairs) -> dict:
     return params
 
 
+def _load(args, target, **extra):
+    """dynval.load with the command's --set and --floating-base / --fixed-base."""
+    from .robot import load
+
+    return load(target, floating_base=getattr(args, "floating_base", None), **_parse_sets(getattr(args, "set", None)),
+                **extra)
+
+
 def _joint_types(model) -> str:
     counts = {}
     for j in model.joints:
@@ -49,19 +57,27 @@ def cmd_list(args) -> int:
     for r in rows:
         print(f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]}")
     if args.zoo:
-        print(f"\nexample-robot-data (models directory: {erd.models_dir()}):")
+        print(f"\nexample-robot-data, every URDF it ships (models directory: {erd.models_dir()}):")
+        rows = [("name", "DOF", "joints", "base", "path")]
         for name, e in erd.ZOO.items():
-            print(f"  {name:<28} {'fixed base' if e.fixed_base else 'floating base (not supported yet)':<34} {e.path}")
+            try:
+                m = load_model(erd.urdf_path(name))
+                dof, kinds = str(len(m.independent) + (0 if e.fixed_base else 6)), _joint_types(m)
+            except DynvalError as err:
+                dof, kinds = "-", f"unreadable: {err}"[:60]
+            base = ("fixed" if e.fixed_base else "floating") + ("" if e.base_source == "loader" else f" ({e.base_source})")
+            rows.append((name, dof, kinds, base, e.path))
+        w = [max(len(r[i]) for r in rows) for i in range(4)]
+        for r in rows:
+            print(f"  {r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]:<{w[3]}}  {r[4]}")
     else:
         print(f"\nAlso loadable: {len(erd.ZOO)} example-robot-data models ('dynval list --zoo'), or any URDF path.")
     return 0
 
 
 def cmd_show(args) -> int:
-    from .robot import load
-
     d = catalogue.get(args.name)
-    robot = load(args.name, **_parse_sets(args.set))
+    robot = _load(args, args.name)
     print(f"{d.name}: {d.summary}")
     print(f"source: {d.source}")
     print(f"URDF: {robot.urdf_path}")
@@ -105,7 +121,7 @@ def cmd_urdf(args) -> int:
 def cmd_lint(args) -> int:
     from .lint import lint, to_json
 
-    reports = [lint(t) for t in args.targets]
+    reports = [lint(t, floating_base=args.floating_base) for t in args.targets]
     for r in reports:
         print(r.to_text())
     if args.json:
@@ -130,18 +146,21 @@ def _lint_notes(report) -> None:
 
 def cmd_check(args) -> int:
     from . import report as rep
-    from .robot import load
     from .validate import validate
 
     targets = list(args.targets)
     if args.all:
         targets += [n for n in catalogue.definitions() if n not in targets]
+    if args.zoo:
+        targets += [n for n in erd.ZOO if n not in targets]
     if not targets:
-        raise ParameterError("name at least one robot or URDF, or pass --all")
+        raise ParameterError("name at least one robot or URDF, or pass --all or --zoo")
     params = _parse_sets(args.set)
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
-    robots = [load(t, **params) for t in targets]  # refuse bad input before any work
+    if args.zoo or args.jobs is not None or args.executor:
+        return _check_sweep(args, targets)
+    robots = [_load(args, t) for t in targets]  # refuse bad input before any work
     reports = []
     for i, robot in enumerate(robots):
         _progress(i, len(robots), robot.name)
@@ -158,6 +177,63 @@ def cmd_check(args) -> int:
         if path:
             _write(path, render(reports))
     return 0 if ok == len(reports) else 1
+
+
+def _executor(args):
+    """(executor, closer): a process pool of --jobs workers, or a dask.distributed cluster's executor
+    for --executor dask://HOST:PORT (the optional extra dynval[dask])."""
+    from .sweep import default_executor
+
+    if not args.executor:
+        return default_executor(args.jobs), None
+    if not args.executor.startswith("dask://"):
+        raise ParameterError(f"--executor {args.executor!r}: expected dask://HOST:PORT")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise ParameterError("--executor dask://...: dask.distributed is not installed "
+                             "(pip install 'dynval[dask]')") from None
+    try:
+        client = Client("tcp://" + args.executor.removeprefix("dask://"), timeout=10)
+    except (OSError, TimeoutError) as e:
+        raise ParameterError(f"--executor {args.executor}: cannot reach the scheduler: {e}") from None
+    return client.get_executor(), client.close
+
+
+def _check_sweep(args, targets) -> int:
+    """'check' on a process pool or cluster: a progress line per robot, then the summary table."""
+    from . import report as rep
+    from .sweep import sweep
+
+    executor, close = _executor(args)
+
+    def progress(done, total, result):
+        verdict = {True: "pass", False: "FAIL", None: "not checked"}[result.passed]
+        print(f"[{done}/{total}] {result.robot}: {verdict} ({result.seconds:.1f} s)"
+              + (f": {result.reason}" if result.reason else ""), file=sys.stderr, flush=True)
+
+    try:
+        results = sweep(targets, executor, samples=args.samples, seed=args.seed, floating_base=args.floating_base,
+                        progress=progress)
+    finally:
+        if close is not None:
+            close()
+        else:
+            executor.shutdown(wait=True, cancel_futures=True)
+    for r in results:
+        if r.report is not None and not args.quiet and not args.zoo:
+            print(rep.to_text(r.report) + "\n")
+    print(rep.sweep_table(results))
+    checked = [r for r in results if r.passed is not None]
+    ok = sum(bool(r.passed) for r in results)
+    print(f"{ok}/{len(results)} robots passed, {len(checked) - ok} failed, {len(results) - len(checked)} not checked")
+    if args.json:
+        _write(args.json, rep.sweep_json(results))
+    if args.markdown:
+        _write(args.markdown, rep.to_markdown([r.report for r in results if r.report is not None]))
+    failed = ok < len(checked)
+    unchecked = len(checked) < len(results) and not args.zoo  # the zoo lists what cannot be checked, with why
+    return 1 if failed or unchecked else 0
 
 
 # ------------------------------------------------------------------ step and simulate
@@ -204,12 +280,11 @@ def _experiment(args, *vectors):
     --plot / --csv paths, load the robot with --set, read the joint vectors named by ``vectors``
     (e.g. "--q0"). Returns (robot, t_end or None, [vector or None, ...])."""
     from .inputs import check_horizon
-    from .robot import load
 
     t_end = None if args.t_end is None else check_horizon(args.t_end, "--t-end")
     _check_output(args.plot, "--plot", plot=True)
     _check_output(args.csv, "--csv")
-    robot = load(args.name, **_parse_sets(args.set))
+    robot = _load(args, args.name)
     return robot, t_end, [_floats(getattr(args, o.lstrip("-").replace("-", "_")), o, robot) for o in vectors]
 
 
@@ -315,7 +390,7 @@ def cmd_check_model(args) -> int:
     from .model_check import validate_model
     from .robot import load
 
-    robot = load(args.robot, **_parse_sets(args.set))
+    robot = _load(args, args.robot)
     functions = _load_model_functions(args.model)
     report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
     _lint_notes(report)
@@ -332,11 +407,22 @@ def _set_option(s, help: str = "override a catalogue parameter (repeatable)") ->
     s.add_argument("--set", action="append", metavar="K=V", help=help)
 
 
+def _base_options(s) -> None:
+    """Add --floating-base / --fixed-base (read by :func:`_load`) to the subparser ``s``."""
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--floating-base", dest="floating_base", action="store_const", const=True,
+                   help="put a free-flyer under the root link (default: example-robot-data's choice, else fixed)")
+    g.add_argument("--fixed-base", dest="floating_base", action="store_const", const=False,
+                   help="weld the root link to the world")
+    s.set_defaults(floating_base=None)
+
+
 def _report_options(s) -> None:
     """The options 'check' and 'check-model' share: sampling, parameters, report files."""
     s.add_argument("--samples", type=int, default=1000, help="random states per robot (default 1000)")
     s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
     _set_option(s, "override a catalogue parameter (single robot)")
+    _base_options(s)
     s.add_argument("--json", metavar="FILE", help="also write the report(s) as JSON")
     s.add_argument("--markdown", metavar="FILE", help="also write the report(s) as Markdown")
     s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
@@ -382,6 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Show a catalogue robot's parameters (SI units) and URDF path.")
     s.add_argument("name")
     _set_option(s)
+    _base_options(s)
     s.set_defaults(func=cmd_show)
 
     s = sub.add_parser("urdf", help="render a catalogue robot to URDF",
@@ -399,6 +486,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "Exit 0 clean (warnings allowed), 1 on any error finding, 2 when unreadable.")
     s.add_argument("targets", nargs="+", metavar="URDF|NAME", help="URDF path, catalogue or example-robot-data name")
     s.add_argument("--json", metavar="FILE", help="also write the findings as JSON")
+    _base_options(s)
     s.set_defaults(func=cmd_lint)
 
     s = sub.add_parser("check", help="cross-check Pinocchio and the Lagrangian engine",
@@ -407,6 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("targets", nargs="*", metavar="NAME|URDF",
                    help="catalogue name, example-robot-data name or URDF path")
     s.add_argument("--all", action="store_true", help="check every catalogue robot")
+    s.add_argument("--zoo", action="store_true", help="check every URDF example-robot-data ships, each in its own worker")
+    s.add_argument("--jobs", type=int, metavar="N", help="workers of the process pool (default: one per CPU)")
+    s.add_argument("--executor", metavar="dask://HOST:PORT", help="run the workers on a dask.distributed cluster")
     _report_options(s)
     s.set_defaults(func=cmd_check)
 
@@ -426,6 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
     _set_option(s)
     s.add_argument("--plot", metavar="FILE.png", help="write the figure (Fig 2.3 layout)")
     s.add_argument("--csv", metavar="FILE", help="write t, x1, x2, ... (linear model), then the nonlinear curves")
+    _base_options(s)
     s.set_defaults(func=cmd_step)
 
     s = sub.add_parser("simulate", help="integrate the equations of motion with both engines",
@@ -443,6 +535,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="FILE.png",
                    help="write joint trajectories of both engines, total energy, their difference")
     s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
+    _base_options(s)
     s.set_defaults(func=cmd_simulate)
     _add_model_commands(sub)
     return p

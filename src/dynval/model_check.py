@@ -149,7 +149,8 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
     elif "C" in given:
         U["Mdot"] = P["Mdot"]
         skew = dict(rtol=rtol, atol_factor=atol_factor, note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes)
+    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
+                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
     report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor)
     props = properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)
     if "C" in U:

@@ -44,7 +44,9 @@ class Report:
     """Result of :func:`dynval.validate`; ``passed`` is True when every check passed.
 
     ``lint`` holds one line per lint error of the robot that did not block the check
-    (e.g. a triangle-inequality violation), so that callers can show it.
+    (e.g. a triangle-inequality violation), so that callers can show it; ``notes`` what the
+    report should say about how the robot was loaded (a base welded on request, mimic joints).
+    ``nq``, ``nv`` and ``floating_base`` describe the coordinates (0 when unknown).
     """
 
     robot: str
@@ -54,6 +56,10 @@ class Report:
     samples: list = field(default_factory=list)
     checks: list = field(default_factory=list)
     lint: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    nq: int = 0
+    nv: int = 0
+    floating_base: bool = False
 
     @property
     def passed(self) -> bool:
@@ -71,9 +77,10 @@ class Report:
         raise ParameterError(f"report of {self.robot} has no row {quantity!r} [{engine}]; rows: {rows}")
 
     def to_dict(self) -> dict:
-        return {"robot": self.robot, "passed": self.passed, "joint_names": list(self.joint_names),
+        return {"robot": self.robot, "passed": self.passed, "nq": self.nq, "nv": self.nv,
+                "floating_base": self.floating_base, "joint_names": list(self.joint_names),
                 "n_samples": self.n_samples, "seed": self.seed, "samples": self.samples,
-                "checks": [asdict(c) for c in self.checks], "lint": list(self.lint)}
+                "checks": [asdict(c) for c in self.checks], "lint": list(self.lint), "notes": list(self.notes)}
 
     def __str__(self) -> str:
         return to_text(self)
@@ -101,7 +108,7 @@ def to_text(report) -> str:
     """A fixed-width table with a summary line on top."""
     rows = [_HEAD] + list(_rows(report))
     widths = [max(len(r[i]) for r in rows) for i in range(len(_HEAD) - 1)]
-    lines = [summary(report)]
+    lines = [summary(report)] + [f"  note: {note}" for note in report.notes]
     for k, r in enumerate(rows):
         lines.append("  " + "  ".join(r[i].ljust(widths[i]) for i in range(len(widths))) + "  " + r[-1])
         if k == 0:
@@ -114,7 +121,9 @@ def to_markdown(reports) -> str:
     out = []
     for report in reports:
         out.append(f"## {report.robot}: {'PASS' if report.passed else 'FAIL'}\n")
-        out.append(f"{report.n_samples} samples + {len(report.samples) - report.n_samples} named poses, seed {report.seed}.\n")
+        out.append(f"{report.n_samples} samples + {len(report.samples) - report.n_samples} named poses, "
+                   f"seed {report.seed}.\n")
+        out += [f"- {note}" for note in report.notes] + ([""] if report.notes else [])
         out.append("| " + " | ".join(_HEAD) + " |")
         out.append("|" + "---|" * len(_HEAD))
         for r in _rows(report):
@@ -209,3 +218,47 @@ def simulation_text(sim, robot) -> str:
                      f"|dq| = {dq:.3g} {units[jq]} (joint {jq}, t = {tq:.4g} s), "
                      f"|dqd| = {dv:.3g} {units[jv]}/s (joint {jv}, t = {tv:.4g} s)")
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- sweeps (dynval check --zoo)
+#: the comparisons a sweep table shows, one column each (the worst relative error over the samples)
+SWEEP_COLUMNS = ("M", "Mdot", "C qd", "g", "tau", "qdd", "T", "V")
+
+
+def sweep_table(results) -> str:
+    """One row per :class:`dynval.sweep.SweepResult`: robot, nq, nv, base, mimic joints, the worst relative
+    error per quantity, seconds, and pass / FAIL / the reason it was not checked."""
+    head = ("robot", "nq", "nv", "base", "mimic") + SWEEP_COLUMNS + ("s", "result")
+    rows = [head]
+    for r in results:
+        worst = r.worst()
+        verdict = {True: "pass", False: "FAIL"}.get(r.passed, f"not checked: {r.reason}")
+        rows.append((r.robot, str(r.nq or "-"), str(r.nv or "-"), "floating" if r.floating_base else "fixed",
+                     str(len(r.mimic_joints)), *(f"{worst[q]:.1e}" if q in worst else "-" for q in SWEEP_COLUMNS),
+                     f"{r.seconds:.1f}", verdict))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(head) - 1)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row[:-1], widths)) + "  " + row[-1] for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths) + "  ------")
+    return "\n".join(lines)
+
+
+def sweep_markdown(results) -> str:
+    """:func:`sweep_table` as a Markdown table."""
+    head = ("robot", "nq", "nv", "base", "mimic") + SWEEP_COLUMNS + ("s", "result")
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in results:
+        worst = r.worst()
+        verdict = {True: "pass", False: "FAIL"}.get(r.passed, f"not checked: {r.reason}")
+        cells = (r.robot, str(r.nq or "-"), str(r.nv or "-"), "floating" if r.floating_base else "fixed",
+                 str(len(r.mimic_joints)), *(f"{worst[q]:.1e}" if q in worst else "-" for q in SWEEP_COLUMNS),
+                 f"{r.seconds:.1f}", verdict)
+        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(out)
+
+
+def sweep_json(results) -> str:
+    """JSON: ``{"passed": ..., "robots": [one object per robot]}``; each has "robot", "nq", "nv",
+    "floating_base", "passed" (null when not checked), "reason" when not checked, and the report."""
+    checked = [r for r in results if r.passed is not None]
+    return json.dumps({"passed": all(r.passed for r in checked), "checked": len(checked), "total": len(results),
+                       "robots": [r.to_dict() for r in results]}, indent=2)

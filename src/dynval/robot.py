@@ -176,4 +176,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     notes = []
     if usual and not floating:
         notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")
-    return Robot(label or model.name, path, model, source=source, floating_base=floating, notes=notes)
+    robot = Robot(label or model.name, path, model, source=source, floating_base=floating, notes=notes)
+    if robot.mimic_joints:
+        robot.notes.append("mimic joints (no coordinate of their own): "
+                           + ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items()))
+    return robot

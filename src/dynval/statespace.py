@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import tolerances as tol
-from .errors import InputError, ParameterError
+from .errors import UnsupportedModelError, InputError, ParameterError
 from .inputs import batch, finite_vector, unbatch
 
 #: the engines, by the name of the Robot attribute that holds them
@@ -35,9 +35,13 @@ ENGINES = ("pinocchio", "lagrangian")
 
 
 def get_engine(robot, engine: str):
-    """``robot.pinocchio`` or ``robot.lagrangian`` by name, or a one-line ParameterError."""
+    """``robot.pinocchio`` or ``robot.lagrangian`` by name, or a one-line ParameterError; a floating base is
+    refused (x = (q, qd) needs qd = dq/dt, which a quaternion and a body twist are not)."""
     if engine not in ENGINES:
         raise ParameterError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
+    if getattr(robot, "floating_base", False):
+        raise UnsupportedModelError(f"{robot.name}: state space and simulation handle fixed bases only "
+                                    "(load it with floating_base=False, or --fixed-base)")
     return getattr(robot, engine)
 
 

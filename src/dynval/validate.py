@@ -312,7 +312,8 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     except DynvalError as e:
         raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
     scales = scales_of(P, s)
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes)
+    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
+                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
     report.checks += comparisons(L, P, names, scales, rtol, atol_factor)
     props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
     props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
