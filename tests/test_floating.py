@@ -185,3 +185,41 @@ def test_a_floating_model_can_be_welded_and_says_so():
     robot = dynval.load("solo12", floating_base=False)
     assert not robot.floating_base and robot.nq == robot.nv == 12
     assert any("floating base" in note for note in robot.notes)
+
+
+def test_a_urdf_floating_joint_is_a_free_flyer(tmp_path, floating_arm, rng):
+    """<joint type="floating"> from a world link (g1's commented-out floating_base_joint): the same free-flyer,
+    moving in the joint's origin frame. Against the robot without it, floating by request, at the pose
+    origin * T(q): the same M, g and tau (the twist is in the base frame, so velocities need no change)."""
+    origin_xyz, origin_rpy = np.array([0.1, -0.2, 0.3]), np.array([0.3, -0.2, 0.5])
+    text = TWO_LINK.replace('<link name="trunk">', '<link name="world"/>\n  <joint name="floating_base_joint" '
+                            'type="floating"><parent link="world"/><child link="trunk"/><origin xyz="0.1 -0.2 0.3" '
+                            'rpy="0.3 -0.2 0.5"/></joint>\n  <link name="trunk">')
+    path = tmp_path / "with_joint.urdf"
+    path.write_text(text)
+    robot = dynval.load(path)
+    assert robot.floating_base and (robot.nq, robot.nv) == (9, 8) and robot.model.floating_joint == "floating_base_joint"
+    q, qd, qdd = _states(rng, 5, 2)
+    X = spatial.transform(spatial.rpy_to_matrix(origin_rpy), origin_xyz)
+    R = spatial.quaternion_to_matrix(q[:, 3:7])
+    q_world = q.copy()
+    q_world[:, :3] = origin_xyz + q[:, :3] @ X[:3, :3].T
+    q_world[:, 3:7] = spatial.matrix_to_quaternion(X[:3, :3] @ R) * np.sign(
+        spatial.matrix_to_quaternion(X[:3, :3] @ R)[:, 3:])
+    for engine in ("pinocchio", "lagrangian"):
+        e, ref = getattr(robot, engine), getattr(floating_arm, engine)
+        np.testing.assert_allclose(e.mass_matrix(q), ref.mass_matrix(q_world), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(e.gravity(q), ref.gravity(q_world), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(e.inverse_dynamics(q, qd, qdd), ref.inverse_dynamics(q_world, qd, qdd),
+                                   rtol=1e-12, atol=1e-12)
+    assert dynval.validate(robot, samples=100, seed=1).passed
+    with pytest.raises(dynval.errors.UnsupportedModelError, match="cannot be welded"):
+        dynval.load(path, floating_base=False)
+
+
+def test_a_floating_joint_below_the_root_is_refused(tmp_path):
+    text = TWO_LINK.replace('name="elbow" type="continuous"', 'name="elbow" type="floating"')
+    path = tmp_path / "deep.urdf"
+    path.write_text(text)
+    with pytest.raises(dynval.errors.URDFError, match="root link's only joint"):
+        dynval.load(path)

@@ -212,6 +212,7 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
         report.findings.append(Finding("error", "unreadable", f"robot {name!r}", str(e)))
         report.readable = False
         return report
+    floating = floating or (floating_base is None and model.floating_joint is not None)
     if floating:
         report.findings.append(Finding("info", "floating-base", f"link {model.root!r}",
                                        "carries a free-flyer (nq = n + 7, nv = n + 6)"))

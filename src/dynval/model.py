@@ -102,6 +102,10 @@ class Model:
     root_body: Body
     fixed_joints: tuple[Joint, ...] = ()
     frames: dict = field(default_factory=dict)
+    #: the URDF's own floating joint (a free-flyer between the root link and the robot), its origin in the
+    #: root link's frame; the model then starts at that joint's child
+    floating_joint: str | None = None
+    floating_origin: np.ndarray | None = None
     #: number of leading coordinates that form a floating base's exponential chart (0 or 6); set only on
     #: the Lagrangian engine's extended model (:func:`dynval.lagrange.floating.floating_model`)
     chart: int = 0
@@ -372,6 +376,10 @@ def _build_model(root, urdf) -> Model:
     children: dict[str, list[Joint]] = {name: [] for name in links}
     for j in joints:
         children[j.parent].append(j)
+    start, flyer = roots[0], None
+    if len(children[start]) == 1 and children[start][0].type == "floating":  # the schema allows it only here
+        flyer = children[start][0]
+        start = flyer.child  # the world-side link cannot move: nothing on it enters the dynamics
 
     moving: list[Joint] = []
     fixed: list[Joint] = []
@@ -382,7 +390,7 @@ def _build_model(root, urdf) -> Model:
     members: dict[int, list[str]] = {-1: []}
     # depth-first walk in document order (explicit stack: no recursion limit);
     # each entry: (link, body of the parent link, parent link frame in that body, joint leading here)
-    todo = [(roots[0], -1, np.eye(4), None)]
+    todo = [(start, -1, np.eye(4), None)]
     while todo:
         link_name, body, T, via = todo.pop()
         if via is not None and via.type == "fixed":
@@ -407,8 +415,10 @@ def _build_model(root, urdf) -> Model:
         bodies.append(Body(j.child, m, _frozen(c), _frozen(I), tuple(members[i])))
     m, c, I = combine_inertias(parts[-1])
     return Model(
-        name=urdf.name, root=roots[0], joints=tuple(moving), bodies=tuple(bodies), parent=tuple(parent),
+        name=urdf.name, root=start, joints=tuple(moving), bodies=tuple(bodies), parent=tuple(parent),
         placement=_frozen(np.array(placement).reshape(len(moving), 4, 4)),
-        root_body=Body(roots[0], m, _frozen(c), _frozen(I), tuple(members[-1])),
+        root_body=Body(start, m, _frozen(c), _frozen(I), tuple(members[-1])),
         fixed_joints=tuple(fixed), frames={k: (b, _frozen(T)) for k, (b, T) in frames.items()},
+        floating_joint=None if flyer is None else flyer.name,
+        floating_origin=None if flyer is None else _frozen(flyer.origin),
     )

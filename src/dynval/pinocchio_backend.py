@@ -96,15 +96,15 @@ class PinocchioDynamics:
         try:
             # mimic joints follow their sources (no coordinate of their own); a free-flyer comes first:
             # q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
-            root = (pin.JointModelFreeFlyer(),) if self.floating else ()
+            own = ET.parse(robot.urdf_path).getroot().find("joint[@type='floating']") is not None
+            root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: a free-flyer
             self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
         self.data = self.model.createData()
         base = 6 if self.floating else 0
-        if joints == "all":
-            skip = {"universe", "root_joint"} if self.floating else {"universe"}
-            joints = BASE_VELOCITY_NAMES[:base] + tuple(n for n in self.model.names if n not in skip)
+        if joints == "all":  # after the universe (and the free-flyer)
+            joints = BASE_VELOCITY_NAMES[:base] + tuple(self.model.names)[1 + (1 if self.floating else 0):]
         names = tuple(robot.joint_names if joints is None else joints)
         if self.model.nv != len(names):
             raise UnsupportedModelError(

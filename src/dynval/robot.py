@@ -19,7 +19,7 @@ from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
 from .catalogue.resolve import default_floating_base, looks_like_path, write_urdf
-from .errors import ParameterError, UnknownRobotError
+from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
 
 
@@ -171,8 +171,11 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     else:
         raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
     model = load_model(path)
-    usual = default_floating_base(path)
+    usual = default_floating_base(path) or model.floating_joint is not None
     floating = usual if floating_base is None else bool(floating_base)
+    if model.floating_joint is not None and not floating:
+        raise UnsupportedModelError(f"{name}: its floating joint {model.floating_joint!r} cannot be welded (Pinocchio "
+                                    "builds it as a free-flyer); remove it from the URDF to check a fixed base")
     notes = []
     if usual and not floating:
         notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")

@@ -19,7 +19,7 @@ import numpy as np
 from .xmlns import DRAKE_TAG
 
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating")
 MAX_ELEMENTS = 100_000
 
 
@@ -131,8 +131,8 @@ def _check_joint(c: _Collector, joint, element, jtype):
     if mimic is not None:
         c.numbers(mimic, "multiplier", element, required=False)
         c.numbers(mimic, "offset", element, required=False)
-        c.add("warning", "mimic", element,
-              f"mimics joint {mimic.get('joint')!r}; dynval and Pinocchio treat it as an independent joint")
+        c.add("info", "mimic", element, f"follows joint {mimic.get('joint')!r} (q = multiplier q_source + offset; "
+              "no coordinate of its own, in both engines)")
 
 
 def _check_transmissions(c: _Collector, root, joint_names):
@@ -193,7 +193,7 @@ def check_document(root) -> list[Finding]:
             continue
         if jtype not in SUPPORTED_JOINT_TYPES:
             c.add("error", "unsupported-joint-type", element,
-                  f"type {jtype!r} is not supported (revolute, continuous, prismatic, fixed)", jtype)
+                  f"type {jtype!r} is not supported (revolute, continuous, prismatic, fixed, floating)", jtype)
         ends = {}
         for end in ("parent", "child"):
             el = joint.find(end)
@@ -212,6 +212,14 @@ def check_document(root) -> list[Finding]:
                 parent_of[ends["child"]] = name
         _check_joint(c, joint, element, jtype)
     roots = [n for n in links if n not in parent_of]
+    for name, joint in joints.items():  # a free-flyer: the only joint of the root link, as Pinocchio builds it
+        parent = joint.find("parent")
+        if joint.get("type") != "floating" or parent is None or len(roots) != 1:
+            continue
+        from_root = [j for j in joints.values() if j.find("parent") is not None and j.find("parent").get("link") == roots[0]]
+        if parent.get("link") != roots[0] or len(from_root) != 1:
+            c.add("error", "unsupported-joint-type", f"joint {name!r}",
+                  f"a floating joint is supported as the root link's only joint (a free-flyer), not below {roots[0]!r}")
     if links and len(roots) != 1:
         c.add("error", "root-count", f"robot {root.get('name')!r}",
               f"must have exactly one root link, found {len(roots)}: {roots[:5]}", len(roots))
@@ -230,9 +238,17 @@ def check_document(root) -> list[Finding]:
         lost = [n for n in links if n not in seen]
         if lost:
             c.add("error", "cycle", f"link {lost[0]!r}", f"is not reachable from the root {roots[0]!r} (a kinematic loop)")
-    for joint in joints.values():
-        mimic = joint.find("mimic")
-        if mimic is not None and mimic.get("joint") not in joints:
-            c.add("error", "missing-joint", f"joint {joint.get('name')!r}", f"mimics a missing joint {mimic.get('joint')!r}")
+    follows = {name: j.find("mimic").get("joint") for name, j in joints.items() if j.find("mimic") is not None}
+    for name, source in follows.items():
+        if source not in joints:
+            c.add("error", "missing-joint", f"joint {name!r}", f"mimics a missing joint {source!r}")
+            continue
+        chain = [name]
+        while source in follows and source not in chain:
+            chain.append(source)
+            source = follows[source]
+        if source in chain and source == name:
+            c.add("error", "mimic-loop", f"joint {name!r}",
+                  "mimics itself through " + " -> ".join(chain + [source]) + " (no joint drives the chain)")
     _check_transmissions(c, root, set(joints))
     return c.findings

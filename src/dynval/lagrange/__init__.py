@@ -96,7 +96,11 @@ class LagrangianDynamics:
         if not self.floating:
             return joints, qd, State(self.tree, joints, qd)
         x = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
-        return x, qd, State(self.tree, x, qd, floating.base_pose(q))
+        R, p = floating.base_pose(q)
+        X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
+        if X is not None:
+            R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
+        return x, qd, State(self.tree, x, qd, (R, p))
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         m, g0, G = self.tree, self.gravity_vector, self.G

@@ -1,0 +1,115 @@
+"""Mimic joints: independent coordinates in both engines, against a reduction written out by hand.
+
+Reference: a mimic joint q_m = a q_s + b adds no coordinate; by virtual work the reduced equations are
+G^T (the tree's) with x = G q + b (Featherstone 2008, sec. 10.1). Here the tree is the same URDF with the
+<mimic> element removed (every joint a coordinate), evaluated by the other engine.
+"""
+
+import re
+
+import numpy as np
+import pytest
+
+import dynval
+from dynval.errors import URDFError
+
+GRIPPER = """<?xml version="1.0"?>
+<robot name="gripper">
+  <link name="palm"><inertial><mass value="1.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+  </inertial></link>
+  <link name="wrist"><inertial><origin xyz="0 0 0.05"/><mass value="0.5"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial></link>
+  <link name="left"><inertial><origin xyz="0 0.01 0.03"/><mass value="0.1"/>
+    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="2e-5"/></inertial></link>
+  <link name="right"><inertial><origin xyz="0 -0.01 0.03" rpy="0.2 0 0"/><mass value="0.12"/>
+    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1.2e-4" iyz="0" izz="3e-5"/></inertial></link>
+  <joint name="wrist_roll" type="revolute"><parent link="palm"/><child link="wrist"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="5" velocity="3"/></joint>
+  <joint name="left_finger" type="prismatic"><parent link="wrist"/><child link="left"/>
+    <origin xyz="0 0.02 0.1"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+    <dynamics damping="0.3"/></joint>
+  <joint name="right_finger" type="prismatic"><parent link="wrist"/><child link="right"/>
+    <origin xyz="0 -0.02 0.1"/><axis xyz="0 1 0"/><limit lower="-0.04" upper="0" effort="20" velocity="0.2"/>
+    <dynamics damping="0.2"/><mimic joint="left_finger" multiplier="-1.5" offset="0.001"/></joint>
+</robot>
+"""
+GAIN, OFFSET = -1.5, 0.001
+
+
+@pytest.fixture(scope="module")
+def gripper(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("mimic")
+    (folder / "gripper.urdf").write_text(GRIPPER)
+    (folder / "gripper_free.urdf").write_text(re.sub(r"<mimic [^>]*/>", "", GRIPPER))
+    return dynval.load(folder / "gripper.urdf"), dynval.load(folder / "gripper_free.urdf")
+
+
+def test_mimic_joint_has_no_coordinate(gripper):
+    robot, free = gripper
+    assert robot.joint_names == ("wrist_roll", "left_finger") and free.nv == 3
+    assert robot.mimic_joints == {"right_finger": "-1.5 x left_finger + 0.001"}
+    assert robot.pinocchio.nv == robot.lagrangian.nv == 2
+    assert any("right_finger = -1.5 x left_finger + 0.001" in note for note in robot.notes)
+
+
+@pytest.mark.parametrize("engine", ["pinocchio", "lagrangian"])
+@pytest.mark.parametrize("other", ["pinocchio", "lagrangian"])
+def test_reduced_terms_are_the_projected_tree(gripper, engine, other, rng):
+    """Each engine's mimic model against the other engine's mimic-free tree, reduced by hand."""
+    robot, free = gripper
+    e, tree = getattr(robot, engine), getattr(free, other)
+    q, qd, qdd = rng.uniform(-0.03, 0.03, (5, 2)), rng.uniform(-1, 1, (5, 2)), rng.uniform(-2, 2, (5, 2))
+    G = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, GAIN]])
+    x, xd, xdd = q @ G.T + np.array([0.0, 0.0, OFFSET]), qd @ G.T, qdd @ G.T
+    kw = dict(rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(e.mass_matrix(q), np.einsum("ai,nab,bj->nij", G, tree.mass_matrix(x), G), **kw)
+    np.testing.assert_allclose(e.gravity(q), tree.gravity(x) @ G, **kw)
+    np.testing.assert_allclose(e.nonlinear_effects(q, qd), tree.nonlinear_effects(x, xd) @ G, **kw)
+    np.testing.assert_allclose(e.inverse_dynamics(q, qd, qdd), tree.inverse_dynamics(x, xd, xdd) @ G, **kw)
+    np.testing.assert_allclose(e.kinetic_energy(q, qd), tree.kinetic_energy(x, xd), **kw)
+    np.testing.assert_allclose(e.potential_energy(q), tree.potential_energy(x), **kw)
+    # damping of the mimic joint acts on its source times gain^2: 0.3 + 1.5^2 * 0.2
+    np.testing.assert_allclose(e.damping, [0.0, 0.3 + GAIN**2 * 0.2], rtol=1e-15, atol=0)
+    C = e.coriolis_matrix(q, qd)
+    np.testing.assert_allclose(C, np.einsum("ai,nab,bj->nij", G, tree.coriolis_matrix(x, xd), G), **kw)
+
+
+def test_gripper_passes_validate(gripper):
+    report = dynval.validate(gripper[0], samples=200, seed=4)
+    assert report.passed, str(report)
+
+
+@pytest.mark.parametrize("name", ["panda", "baxter"])
+def test_zoo_mimic_robots_pass(name):
+    robot = dynval.load(name)
+    assert robot.mimic_joints and robot.nv == len(robot.model.joints) - len(robot.mimic_joints)
+    report = dynval.validate(robot, samples=100, seed=0)
+    assert report.passed, str(report)
+
+
+def test_pinocchio_coriolis_of_a_mimic_model_breaks_its_own_identity():
+    """Why the adapter takes C of a mimic model from the unmimicked one: in pin 4.1, computeCoriolisMatrix
+    with mimic=True gives C v + g != nonLinearEffects (panda, 7e-3 N m), while the projection of the
+    unmimicked C satisfies it to rounding. When this test fails, Pinocchio has fixed it: use its C again."""
+    import pinocchio as pin
+
+    path = str(dynval.load("panda").urdf_path)
+    m = pin.buildModelFromUrdf(path, mimic=True)
+    d = m.createData()
+    rng = np.random.default_rng(0)
+    q, v = pin.randomConfiguration(m), rng.uniform(-1, 1, m.nv)
+    gap = pin.computeCoriolisMatrix(m, d, q, v) @ v + pin.computeGeneralizedGravity(m, d, q) - pin.nonLinearEffects(
+        m, d, q, v)
+    assert np.abs(gap).max() > 1e-4
+
+
+def test_mimic_loop_is_refused(tmp_path):
+    looped = GRIPPER.replace('<joint name="left_finger" type="prismatic"><parent link="wrist"/><child link="left"/>',
+                             '<joint name="left_finger" type="prismatic"><parent link="wrist"/><child link="left"/>'
+                             '<mimic joint="right_finger"/>')
+    path = tmp_path / "loop.urdf"
+    path.write_text(looped)
+    with pytest.raises(URDFError, match="mimics itself through left_finger -> right_finger -> left_finger"):
+        dynval.load(path)
+    report = dynval.lint.lint(path)
+    assert {f.code for f in report.errors} == {"mimic-loop"} and not report.passed
