@@ -36,8 +36,8 @@ BLOCKING = frozenset({
     "negative-mass", "inertia-not-psd", "massless-subtree", "singular-mass-matrix", "too-many-joints",
     "no-moving-joints",
 })
-#: the Lagrangian engine's Coriolis step is O(n^3) per sample: beyond this, dynval check refuses
-MAX_CHECK_JOINTS = 64
+#: the Lagrangian engine costs ~n^4 per sample (tiago_dual, 101 joints: 1.4 s per sample): beyond this, dynval check refuses
+MAX_CHECK_JOINTS = 128
 #: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes the inertia indefinite
 PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
 #: principal-moment tolerance of the triangle inequality, relative to the largest moment
@@ -70,7 +70,7 @@ class LintReport:
         """Findings that keep ``dynval check`` from running: any document error, or a code in BLOCKING."""
         if not self.readable:
             return self.errors
-        return [f for f in self.findings if f.code in BLOCKING]
+        return [f for f in self.findings if f.code in BLOCKING and f.severity == "error"]
 
     def to_dict(self) -> dict:
         return {"target": self.target, "urdf_path": self.urdf_path, "passed": self.passed,
@@ -150,6 +150,12 @@ def _link_findings(urdf) -> list[Finding]:
     return out
 
 
+def _welded(finding: Finding) -> Finding:
+    """An error on a link welded to the fixed root, as a warning: it has no effect on the dynamics."""
+    return Finding("warning", finding.code, finding.element,
+                   f"{finding.message} (welded to the fixed root link: no effect on M, C, g)", finding.value)
+
+
 def _model_findings(model, rng, floating: bool = False) -> list[Finding]:
     """Checkability of dynval's :class:`~dynval.model.Model`: size, massless subtrees, M(q) singular
     (M from the Lagrangian engine, :class:`~dynval.lagrange.LagrangianDynamics`, with a free-flyer under
@@ -213,6 +219,9 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
         report.readable = False
         return report
     floating = floating or (floating_base is None and model.floating_joint is not None)
+    if not floating:  # links welded to the fixed root never move: their inertia cannot change M, C or g
+        welded = {f"link {name!r}" for name in model.root_body.links}
+        report.findings = [_welded(f) if f.element in welded and f.severity == "error" else f for f in report.findings]
     if floating:
         report.findings.append(Finding("info", "floating-base", f"link {model.root!r}",
                                        "carries a free-flyer (nq = n + 7, nv = n + 6)"))
