@@ -79,9 +79,11 @@ def bench_robot(name, n_batch, n_single, repeat):
             for e in ENGINES:
                 method = getattr(getattr(robot, e), op)
                 if mode == "batch":
-                    fn = lambda: method(*args)  # noqa: E731
+                    fn = lambda method=method, args=args: method(*args)  # noqa: E731
                 else:
-                    fn = lambda: [method(*(a[i] for a in args)) for i in range(count)]  # noqa: E731
+                    fn = lambda method=method, args=args, count=count: [  # noqa: E731
+                        method(*(a[i] for a in args)) for i in range(count)
+                    ]
                 rec[e] = best_time(fn, repeat) / count * 1e6
             rec["ratio"] = rec["lagrangian"] / rec["pinocchio"]
             records.append(rec)

@@ -138,7 +138,8 @@ CASES = [
                           joints=base_joints(joint("j2", "revolute", "l1", "l2"))
                           + [joint("j2", "revolute", "l2", "l3")])),
     Case("unknown-joint-type", "type='banana'", "refused", "not a URDF joint type", with_joint2("banana")),
-    Case("floating-joint", "a floating joint", "refused", "not supported", with_joint2("floating", limit="")),
+    Case("floating-joint", "a floating joint below the root link (a free-flyer must be the root's only joint)",
+         "refused", "root link's only joint", with_joint2("floating", limit="")),
     Case("planar-joint", "a planar joint (Pinocchio: nq = 4)", "refused", "not supported",
          with_joint2("planar", limit="")),
     Case("missing-link-reference", "a joint naming a link that does not exist", "refused", "missing child link 'nope'",
@@ -198,8 +199,11 @@ CASES = [
     Case("point-mass", "zero inertia tensor (fine for CRBA)", "lint:point-mass", "", with_link2(ixx=0, iyy=0, izz=0)),
     Case("non-unit-axis", 'axis xyz="0 0 2" (normalised, as Pinocchio does)', "lint:non-unit-axis", "",
          with_joint2(axis="0 0 2")),
-    Case("mimic-joint", "a mimic joint (treated as independent, as Pinocchio does)", "lint:mimic", "",
+    Case("mimic-joint", "a mimic joint (follows its source: no coordinate of its own)", "lint:mimic", "",
          with_joint2(extra='<mimic joint="j1"/>')),
+    Case("mimic-loop", "two joints mimicking each other", "refused", "mimics itself through",
+         lambda tmp: urdf(joints=[joint("j1", "revolute", "base", "l1", extra='<mimic joint="j2"/>'),
+                                  joint("j2", "revolute", "l1", "l2", extra='<mimic joint="j1"/>')])),
     Case("mesh-on-fifo", "a mesh file that is a FIFO (meshes are never opened)", "accepted", "",
          lambda tmp: urdf(links=base_links(link().replace(
              "</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),

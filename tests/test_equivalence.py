@@ -8,8 +8,6 @@ import functools
 
 import pytest
 
-import dynval
-from dynval.catalogue import example_robot_data as erd
 from dynval.validate import validate
 from references import CATALOGUE, ZOO_FIXED
 

@@ -198,7 +198,8 @@ def test_a_urdf_floating_joint_is_a_free_flyer(tmp_path, floating_arm, rng):
     path = tmp_path / "with_joint.urdf"
     path.write_text(text)
     robot = dynval.load(path)
-    assert robot.floating_base and (robot.nq, robot.nv) == (9, 8) and robot.model.floating_joint == "floating_base_joint"
+    assert robot.floating_base and (robot.nq, robot.nv) == (9, 8)
+    assert robot.model.floating_joint == "floating_base_joint"
     q, qd, qdd = _states(rng, 5, 2)
     X = spatial.transform(spatial.rpy_to_matrix(origin_rpy), origin_xyz)
     R = spatial.quaternion_to_matrix(q[:, 3:7])

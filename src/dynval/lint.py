@@ -36,7 +36,8 @@ BLOCKING = frozenset({
     "negative-mass", "inertia-not-psd", "massless-subtree", "singular-mass-matrix", "too-many-joints",
     "no-moving-joints",
 })
-#: the Lagrangian engine costs ~n^4 per sample (tiago_dual, 101 joints: 1.4 s per sample): beyond this, dynval check refuses
+#: the Lagrangian engine costs ~n^4 per sample (tiago_dual, 101 joints: 1.4 s per sample):
+#: beyond this, dynval check refuses
 MAX_CHECK_JOINTS = 128
 #: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes the inertia indefinite
 PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
@@ -134,13 +135,15 @@ def _link_findings(urdf) -> list[Finding]:
             out.append(Finding("error", "triangle-inequality", el,
                                f"principal moments {lam[0]:.4g} + {lam[1]:.4g} < {lam[2]:.4g} kg m^2", tuple(lam)))
         if m == 0 and big > 0:
-            out.append(Finding("warning", "massless-with-inertia", el, f"mass 0 kg but inertia up to {big:.4g} kg m^2", big))
+            out.append(Finding("warning", "massless-with-inertia", el,
+                               f"mass 0 kg but inertia up to {big:.4g} kg m^2", big))
         elif m > 0 and big == 0:
             out.append(Finding("info", "point-mass", el, f"point mass {m:g} kg (zero inertia)", m))
         scale = _link_scale(link, offsets.get(link.name, []))
         com = 0.0 if ine.origin is None else float(np.linalg.norm(ine.origin[:3, 3]))
         if scale >= 0.01 and com > max(10 * scale, 0.05):
-            out.append(Finding("warning", "com-far", el, f"CoM {com:.4g} m from the link origin, link scale {scale:.4g} m", com))
+            out.append(Finding("warning", "com-far", el,
+                               f"CoM {com:.4g} m from the link origin, link scale {scale:.4g} m", com))
         if m >= 0.05 and big > 0:
             rg = math.sqrt(max(lam[2], 0.0) / m)
             if (scale >= 0.01 and rg > 5 * scale) or rg > 2.0:

@@ -60,7 +60,8 @@ def _call_model(name: str, fn, args: list, n: int) -> np.ndarray:
 
 
 def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: int = 1000, seed: int = 0,
-                   rtol: float = tol.RTOL, atol_factor: float = tol.ATOL_FACTOR, reference: Dynamics | None = None) -> Report:
+                   rtol: float = tol.RTOL, atol_factor: float = tol.ATOL_FACTOR,
+                   reference: Dynamics | None = None) -> Report:
     """Check a hand-derived closed-form model against Pinocchio.
 
     The same seeded samples (:func:`~dynval.validate.sample_states`), comparisons
@@ -148,13 +149,15 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
                     note=f"S + S^T = 0, S = Mdot - 2C, Mdot by central difference of M along qd (step {h:g} s)")
     elif "C" in given:
         U["Mdot"] = P["Mdot"]
-        skew = dict(rtol=rtol, atol_factor=atol_factor, note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
+        skew = dict(rtol=rtol, atol_factor=atol_factor,
+                    note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
     report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
                     nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
     report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor)
     props = properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)
     if "C" in U:
         skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
-        report.checks.append(coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
+        report.checks.append(coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales,
+                                          rtol, atol_factor))
     report.checks += props
     return report

@@ -26,8 +26,8 @@ import pinocchio as pin
 from . import tolerances as tol
 from .engine import QUANTITIES, terms_by_methods
 from .errors import InputError, UnsupportedModelError, URDFError
-from .model import BASE_VELOCITY_NAMES
 from .inputs import batch_state, unbatch
+from .model import BASE_VELOCITY_NAMES
 from .xmlns import DRAKE_TAG
 
 
@@ -271,7 +271,8 @@ class PinocchioDynamics:
             qp, v = self._to_q(q), self._to_v(qd)
             if self.unmimicked is not None:  # pin 4.1's ABA refuses mimic joints: M qdd = u - h, crba and nle
                 M = pin.crba(self.model, self.data, qp)
-                return self._from_v(np.linalg.solve(M, self._to_v(u) - pin.nonLinearEffects(self.model, self.data, qp, v)))
+                return self._from_v(np.linalg.solve(
+                    M, self._to_v(u) - pin.nonLinearEffects(self.model, self.data, qp, v)))
             return self._from_v(pin.aba(self.model, self.data, qp, v, self._to_v(u)))
         return self._map(f, q=q, qd=qd, tau=tau)
 

@@ -101,7 +101,8 @@ def summary(report) -> str:
     """One line: robot, verdict, counts."""
     bad = report.failures()
     verdict = "PASS" if not bad else "FAIL (" + ", ".join(f"{c.quantity} [{c.engine}]" for c in bad) + ")"
-    return f"{report.robot}: {verdict}  ({len(report.checks)} checks, {report.n_samples} samples + {len(report.samples) - report.n_samples} poses, seed {report.seed})"
+    return (f"{report.robot}: {verdict}  ({len(report.checks)} checks, {report.n_samples} samples"
+            f" + {len(report.samples) - report.n_samples} poses, seed {report.seed})")
 
 
 def to_text(report) -> str:

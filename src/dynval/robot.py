@@ -71,7 +71,8 @@ class Robot:
     @property
     def mimic_joints(self) -> dict[str, str]:
         """{mimic joint: "multiplier x source + offset"} of the joints that follow another."""
-        return {j.name: f"{j.mimic_multiplier:g} x {j.mimic} + {j.mimic_offset:g}" for j in self.model.joints if j.mimic}
+        return {j.name: f"{j.mimic_multiplier:g} x {j.mimic} + {j.mimic_offset:g}"
+                for j in self.model.joints if j.mimic}
 
     @property
     def springs(self) -> dict[str, float]:
@@ -157,7 +158,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
         robot = Robot(name, path, model, gravity=(0.0, 0.0, -p.get("g", STANDARD_GRAVITY)), params=p, source=d.source,
                       floating_base=bool(floating_base))
         robot.stiffness = robot.joint_vector(d.springs(p), "springs")
-        robot.input_gain = np.ones(model.n) + robot.joint_vector({k: v - 1.0 for k, v in d.input_gains(p).items()}, "input gains")
+        robot.input_gain = np.ones(model.n) + robot.joint_vector(
+            {k: v - 1.0 for k, v in d.input_gains(p).items()}, "input gains")
         if not robot.floating_base:  # a named pose fixes the joints only; with a floating base it has no base pose
             robot.poses = {k: robot.joint_vector(v, f"pose {k!r}") for k, v in d.poses(p).items()}
         return robot

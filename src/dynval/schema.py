@@ -56,7 +56,8 @@ class _Collector:
             return default
         parts = text.split()
         if len(parts) != count:
-            self.add("error", "wrong-count", element, f"{tag}={text!r} needs {count} number(s), found {len(parts)}", text)
+            self.add("error", "wrong-count", element,
+                     f"{tag}={text!r} needs {count} number(s), found {len(parts)}", text)
             return None
         try:
             values = [float(p) for p in parts]
@@ -149,12 +150,14 @@ def _check_transmissions(c: _Collector, root, joint_names):
                     if tag == "rotor_inertia" and v is not None and v < 0:
                         c.add("error", "negative-rotor-inertia", element, f"drake:rotor_inertia = {v:g} < 0", v)
             red = act.find("mechanicalReduction")
-            if red is not None and act.find(DRAKE_TAG + "gear_ratio") is None and act.find(DRAKE_TAG + "rotor_inertia") is not None:
+            if (red is not None and act.find(DRAKE_TAG + "gear_ratio") is None
+                    and act.find(DRAKE_TAG + "rotor_inertia") is not None):
                 try:
                     if not math.isfinite(float(red.text)):
                         raise ValueError
                 except (TypeError, ValueError):
-                    c.add("error", "not-a-number", element, f"<mechanicalReduction>{red.text!r} is not a finite number", red.text)
+                    c.add("error", "not-a-number", element,
+                          f"<mechanicalReduction>{red.text!r} is not a finite number", red.text)
 
 
 def check_document(root) -> list[Finding]:
@@ -162,7 +165,8 @@ def check_document(root) -> list[Finding]:
     c = _Collector()
     count = sum(1 for _ in root.iter())
     if count > MAX_ELEMENTS:
-        c.add("error", "too-large", f"robot {root.get('name')!r}", f"{count} XML elements, more than {MAX_ELEMENTS}", count)
+        c.add("error", "too-large", f"robot {root.get('name')!r}",
+              f"{count} XML elements, more than {MAX_ELEMENTS}", count)
         return c.findings
     links = {}
     for link in root.findall("link"):
@@ -216,7 +220,8 @@ def check_document(root) -> list[Finding]:
         parent = joint.find("parent")
         if joint.get("type") != "floating" or parent is None or len(roots) != 1:
             continue
-        from_root = [j for j in joints.values() if j.find("parent") is not None and j.find("parent").get("link") == roots[0]]
+        from_root = [j for j in joints.values()
+                     if j.find("parent") is not None and j.find("parent").get("link") == roots[0]]
         if parent.get("link") != roots[0] or len(from_root) != 1:
             c.add("error", "unsupported-joint-type", f"joint {name!r}",
                   f"a floating joint is supported as the root link's only joint (a free-flyer), not below {roots[0]!r}")
@@ -225,7 +230,7 @@ def check_document(root) -> list[Finding]:
               f"must have exactly one root link, found {len(roots)}: {roots[:5]}", len(roots))
     elif links:  # everything reachable from the root? (a cycle leaves links unreachable)
         children = {}
-        for jname, joint in joints.items():
+        for _, joint in joints.items():
             p, ch = joint.find("parent"), joint.find("child")
             if p is not None and ch is not None:
                 children.setdefault(p.get("link"), []).append(ch.get("link"))
@@ -237,7 +242,8 @@ def check_document(root) -> list[Finding]:
                 todo.extend(children.get(n, []))
         lost = [n for n in links if n not in seen]
         if lost:
-            c.add("error", "cycle", f"link {lost[0]!r}", f"is not reachable from the root {roots[0]!r} (a kinematic loop)")
+            c.add("error", "cycle", f"link {lost[0]!r}",
+                  f"is not reachable from the root {roots[0]!r} (a kinematic loop)")
     follows = {name: j.find("mimic").get("joint") for name, j in joints.items() if j.find("mimic") is not None}
     for name, source in follows.items():
         if source not in joints:

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import tolerances as tol
-from .errors import UnsupportedModelError, InputError, ParameterError
+from .errors import InputError, ParameterError, UnsupportedModelError
 from .inputs import batch, finite_vector, unbatch
 
 #: the engines, by the name of the Robot attribute that holds them

@@ -117,7 +117,7 @@ def sweep(targets: Sequence[str], executor: cf.Executor | None = None, *, sample
     >>> import concurrent.futures as cf
     >>> with cf.ThreadPoolExecutor(1) as pool:
     ...     results = sweep(["pendulum", "no_such_robot"], pool, samples=10)
-    >>> [(r.robot, r.passed) for r in results], results[1].reason[:28]
+    >>> [(r.robot, r.passed) for r in results], results[1].reason[:29]
     ([('pendulum', True), ('no_such_robot', None)], "unknown robot 'no_such_robot'")
     """
     targets = [str(t) for t in targets]

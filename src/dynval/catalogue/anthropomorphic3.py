@@ -28,7 +28,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="anthropomorphic3",
     summary="3-DOF spatial RRR elbow arm with offset CoMs and rotated inertial frames",
-    source="Siciliano et al., Robotics: Modelling, Planning and Control (2009), sec. 2.9.3 (DH table); inertial data dynval's own",
+    source=("Siciliano et al., Robotics: Modelling, Planning and Control (2009), sec. 2.9.3 (DH table); "
+            "inertial data dynval's own"),
     parameters=(
         Parameter("d1", 0.4, "m", "height of the shoulder above the base"),
         Parameter("a2", 0.5, "m", "upper-arm length"),

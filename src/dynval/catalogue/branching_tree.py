@@ -15,12 +15,15 @@ from . import urdf_writer as uw
 def _arm(side, sign, p):
     s = sign
     links = (
-        uw.Link(f"{side}_bracket", uw.Inertial(0.4, (0.0, s * 0.03, 0.0), uw.box_inertia(0.4, 0.08, 0.06, 0.05), (0.2, 0.0, 0.1))),
+        uw.Link(f"{side}_bracket", uw.Inertial(0.4, (0.0, s * 0.03, 0.0), uw.box_inertia(0.4, 0.08, 0.06, 0.05),
+                                               (0.2, 0.0, 0.1))),
         uw.Link(f"{side}_upper_arm", uw.Inertial(p["m_upper"], (0.0, 0.01 * s, -p["l_upper"] / 2),
-                                                 (0.02, 0.001, -0.002, 0.021, 0.0015 * s, 0.004), (0.1, -0.05, 0.3 * s))),
+                                                 (0.02, 0.001, -0.002, 0.021, 0.0015 * s, 0.004),
+                                                 (0.1, -0.05, 0.3 * s))),
         uw.Link(f"{side}_forearm", uw.Inertial(p["m_fore"], (0.02, 0.0, -p["l_fore"] / 2),
                                                (0.012, -0.0005, 0.001, 0.011, 0.0, 0.002), (-0.2, 0.1, 0.0))),
-        uw.Link(f"{side}_hand", uw.Inertial(p["m_hand"], (0.0, 0.0, -0.04), uw.box_inertia(p["m_hand"], 0.08, 0.03, 0.1), (0.0, 0.3, 0.0))),
+        uw.Link(f"{side}_hand", uw.Inertial(p["m_hand"], (0.0, 0.0, -0.04),
+                                            uw.box_inertia(p["m_hand"], 0.08, 0.03, 0.1), (0.0, 0.3, 0.0))),
     )
     elbow_axis = (0.0, 0.6, 0.8) if s > 0 else (1.0, 0.0, 0.0)
     joints = (
@@ -39,7 +42,8 @@ def _arm(side, sign, p):
 def build(p):
     left_links, left_joints = _arm("left", 1.0, p)
     right_links, right_joints = _arm("right", -1.0, p)
-    torso = uw.Link("torso", uw.Inertial(p["m_torso"], (0.02, 0.0, 0.15), (0.30, 0.01, -0.02, 0.25, 0.005, 0.12), (0.0, 0.1, 0.2)))
+    torso = uw.Link("torso", uw.Inertial(p["m_torso"], (0.02, 0.0, 0.15), (0.30, 0.01, -0.02, 0.25, 0.005, 0.12),
+                                         (0.0, 0.1, 0.2)))
     return uw.RobotSpec(
         "branching_tree",
         links=(uw.Link("base_link"), torso) + left_links + right_links,
@@ -53,7 +57,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="branching_tree",
     summary="Torso joint carrying two 2-DOF arms (a tree), fixed joints, rotated inertial frames",
-    source="dynval's own test model, after the branched-tree examples of Featherstone, Rigid Body Dynamics Algorithms (2008), ch. 4",
+    source=("dynval's own test model, after the branched-tree examples of Featherstone, "
+            "Rigid Body Dynamics Algorithms (2008), ch. 4"),
     parameters=(
         Parameter("shoulder_width", 0.4, "m", "distance between the shoulder brackets"),
         Parameter("l_upper", 0.3, "m", "upper-arm length"),

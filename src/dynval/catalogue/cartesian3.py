@@ -14,13 +14,18 @@ def build(p):
         links=(
             uw.Link("base_link"),
             uw.Link("carriage_z", uw.Inertial(p["m1"], (0.05, 0.0, 0.1), uw.box_inertia(p["m1"], 0.3, 0.3, 0.2))),
-            uw.Link("carriage_x", uw.Inertial(p["m2"], (0.2, 0.02, 0.0), uw.box_inertia(p["m2"], 0.6, 0.1, 0.1), (0.0, 0.0, 0.2))),
-            uw.Link("carriage_y", uw.Inertial(p["m3"], (0.0, 0.1, -0.05), uw.box_inertia(p["m3"], 0.1, 0.3, 0.1), (0.3, 0.0, 0.0))),
+            uw.Link("carriage_x", uw.Inertial(p["m2"], (0.2, 0.02, 0.0), uw.box_inertia(p["m2"], 0.6, 0.1, 0.1),
+                                              (0.0, 0.0, 0.2))),
+            uw.Link("carriage_y", uw.Inertial(p["m3"], (0.0, 0.1, -0.05), uw.box_inertia(p["m3"], 0.1, 0.3, 0.1),
+                                              (0.3, 0.0, 0.0))),
         ),
         joints=(
-            uw.Joint("z", "prismatic", "base_link", "carriage_z", xyz=(0.0, 0.0, 0.2), axis=(0.0, 0.0, 1.0), lower=0.0, upper=1.0),
-            uw.Joint("x", "prismatic", "carriage_z", "carriage_x", xyz=(0.1, 0.0, 0.1), axis=(1.0, 0.0, 0.0), lower=0.0, upper=0.8),
-            uw.Joint("y", "prismatic", "carriage_x", "carriage_y", xyz=(0.4, 0.0, 0.0), axis=(0.0, 1.0, 0.0), lower=-0.4, upper=0.4),
+            uw.Joint("z", "prismatic", "base_link", "carriage_z", xyz=(0.0, 0.0, 0.2), axis=(0.0, 0.0, 1.0),
+                     lower=0.0, upper=1.0),
+            uw.Joint("x", "prismatic", "carriage_z", "carriage_x", xyz=(0.1, 0.0, 0.1), axis=(1.0, 0.0, 0.0),
+                     lower=0.0, upper=0.8),
+            uw.Joint("y", "prismatic", "carriage_x", "carriage_y", xyz=(0.4, 0.0, 0.0), axis=(0.0, 1.0, 0.0),
+                     lower=-0.4, upper=0.4),
         ),
         comments=("dynval catalogue: cartesian3 (PPP Cartesian robot)",),
     )
@@ -29,7 +34,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="cartesian3",
     summary="Cartesian PPP robot (vertical z stage, then x, then y)",
-    source="Siciliano, Sciavicco, Villani & Oriolo, Robotics: Modelling, Planning and Control (2009), sec. 2.9.1 and 7.3",
+    source=("Siciliano, Sciavicco, Villani & Oriolo, Robotics: Modelling, Planning and Control (2009), "
+            "sec. 2.9.1 and 7.3"),
     parameters=(
         Parameter("m1", 5.0, "kg", "mass of the z carriage"),
         Parameter("m2", 3.0, "kg", "mass of the x carriage"),

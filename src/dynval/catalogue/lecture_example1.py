@@ -31,7 +31,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="lecture_example1",
     summary="Lecture Example 1: rotation about the vertical, point masses m1, m2",
-    source="Perez-Cisneros, Dynamics for Robotic Manipulators (2005), Example 1, Fig 2.1; after Kelly & Santibanez (2003)",
+    source=("Perez-Cisneros, Dynamics for Robotic Manipulators (2005), Example 1, Fig 2.1; "
+            "after Kelly & Santibanez (2003)"),
     parameters=(
         Parameter("l1", 0.5, "m", "length of the vertical section"),
         Parameter("l2", 0.4, "m", "length of the inclined section"),

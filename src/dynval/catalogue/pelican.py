@@ -31,7 +31,8 @@ def build(p):
             uw.Joint("q2", "revolute", "link1", "link2", xyz=(0.0, 0.0, -p["l1"]), axis=(0.0, 1.0, 0.0),
                      lower=-math.pi, upper=math.pi, effort=15.0, velocity=10.0),
         ),
-        comments=("dynval catalogue: pelican (Kelly, Santibanez & Loria, Control of Robot Manipulators in Joint Space, ch. 5)",),
+        comments=("dynval catalogue: pelican (Kelly, Santibanez & Loria, "
+                  "Control of Robot Manipulators in Joint Space, ch. 5)",),
     )
 
 

@@ -40,14 +40,16 @@ def build(p):
     ]
     return dh_to_spec("puma560", rows, "standard", comments=(
         "dynval catalogue: puma560 (standard DH, Corke & Armstrong-Helouvry ICRA 1994 parameters)",
-        "Armature = rotor inertia * gear ratio^2, carried by the transmissions (drake:rotor_inertia, drake:gear_ratio).",
+        "Armature = rotor inertia * gear ratio^2, carried by the transmissions "
+        "(drake:rotor_inertia, drake:gear_ratio).",
     ))
 
 
 DEFINITION = RobotDefinition(
     name="puma560",
     summary="PUMA 560, standard DH, Armstrong/Corke parameters with rotor inertia as armature",
-    source="Corke & Armstrong-Helouvry, ICRA 1994, 'A search for consensus among model parameters reported for the PUMA 560 robot'",
+    source=("Corke & Armstrong-Helouvry, ICRA 1994, "
+            "'A search for consensus among model parameters reported for the PUMA 560 robot'"),
     parameters=(
         Parameter("a2", 0.4318, "m", "DH a2 (upper-arm length)"),
         Parameter("a3", 0.0203, "m", "DH a3"),
@@ -64,7 +66,9 @@ DEFINITION = RobotDefinition(
     build=build,
     poses=lambda p: {
         "zero": {f"joint{i}": 0.0 for i in range(1, 7)},
-        "ready": {"joint1": 0.0, "joint2": math.pi / 2, "joint3": -math.pi / 2, "joint4": 0.0, "joint5": 0.0, "joint6": 0.0},
-        "nominal": {"joint1": 0.0, "joint2": math.pi / 4, "joint3": -math.pi, "joint4": 0.0, "joint5": math.pi / 4, "joint6": 0.0},
+        "ready": {"joint1": 0.0, "joint2": math.pi / 2, "joint3": -math.pi / 2,
+                  "joint4": 0.0, "joint5": 0.0, "joint6": 0.0},
+        "nominal": {"joint1": 0.0, "joint2": math.pi / 4, "joint3": -math.pi,
+                    "joint4": 0.0, "joint5": math.pi / 4, "joint6": 0.0},
     },
 )

@@ -28,7 +28,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="scara",
     summary="SCARA RRPR arm (standard DH)",
-    source="Spong, Hutchinson & Vidyasagar, Robot Modeling and Control (2006), Table 3.3 (DH table); inertial data dynval's own",
+    source=("Spong, Hutchinson & Vidyasagar, Robot Modeling and Control (2006), Table 3.3 (DH table); "
+            "inertial data dynval's own"),
     parameters=(
         Parameter("d1", 0.4, "m", "height of the first link"),
         Parameter("a1", 0.35, "m", "length of link 1"),

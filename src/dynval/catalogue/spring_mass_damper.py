@@ -28,7 +28,8 @@ def build(p):
 DEFINITION = RobotDefinition(
     name="spring_mass_damper",
     summary="Fig 2.2 damper-spring-mass: m xdd + b xd + k x = p u",
-    source="Perez-Cisneros lecture notes, Fig 2.2, Eq 2.10-2.16, Algorithm 2.1; after Ogata, Modern Control Engineering (1997)",
+    source=("Perez-Cisneros lecture notes, Fig 2.2, Eq 2.10-2.16, Algorithm 2.1; "
+            "after Ogata, Modern Control Engineering (1997)"),
     parameters=(
         Parameter("m", 10.0, "kg", "mass"),
         Parameter("k", 0.1, "N/m", "spring stiffness (catalogue data)"),

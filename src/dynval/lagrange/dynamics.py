@@ -38,7 +38,8 @@ def cholesky_solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     try:
         L = np.linalg.cholesky(M)
     except np.linalg.LinAlgError:
-        raise DynvalError("mass matrix is not positive definite (massless subtree?): forward dynamics undefined") from None
+        raise DynvalError("mass matrix is not positive definite (massless subtree?): "
+                          "forward dynamics undefined") from None
     y = np.linalg.solve(L, b[..., None])
     return np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
 

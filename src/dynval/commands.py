@@ -1,0 +1,396 @@
+"""The ``dynval`` subcommands: each ``cmd_NAME(args)`` runs one command and returns its exit code.
+
+:mod:`dynval.cli` declares the options and dispatches here. Exit codes: 0 success / everything
+passed, 1 a check failed, 2 bad input (a DynvalError, turned into one line by :func:`dynval.cli.main`).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from . import catalogue, plots
+from .catalogue import example_robot_data as erd
+from .errors import DynvalError, ParameterError
+
+
+def _parse_sets(pairs) -> dict:
+    params = {}
+    for item in pairs or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        params[key.strip()] = value.strip()
+    return params
+
+
+def _load(args, target, **extra):
+    """dynval.load with the command's --set and --floating-base / --fixed-base."""
+    from .robot import load
+
+    return load(target, floating_base=getattr(args, "floating_base", None), **_parse_sets(getattr(args, "set", None)),
+                **extra)
+
+
+def _joint_types(model) -> str:
+    counts = {}
+    for j in model.joints:
+        counts[j.type] = counts.get(j.type, 0) + 1
+    return ", ".join(f"{v} {k}" for k, v in counts.items())
+
+
+def cmd_list(args) -> int:
+    from .model import load_model
+
+    rows = [("name", "DOF", "joints", "source")]
+    for name, d in catalogue.definitions().items():
+        m = load_model(d.render().encode())
+        rows.append((name, str(m.n), _joint_types(m), d.source))
+    w = [max(len(r[i]) for r in rows) for i in range(3)]
+    for r in rows:
+        print(f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]}")
+    if args.zoo:
+        print(f"\nexample-robot-data, every URDF it ships (models directory: {erd.models_dir()}):")
+        rows = [("name", "DOF", "joints", "base", "path")]
+        for name, e in erd.ZOO.items():
+            try:
+                m = load_model(erd.urdf_path(name))
+                dof, kinds = str(len(m.independent) + (0 if e.fixed_base else 6)), _joint_types(m)
+            except DynvalError as err:
+                dof, kinds = "-", f"unreadable: {err}"[:60]
+            base = "fixed" if e.fixed_base else "floating"
+            base += "" if e.base_source == "loader" else f" ({e.base_source})"
+            rows.append((name, dof, kinds, base, e.path))
+        w = [max(len(r[i]) for r in rows) for i in range(4)]
+        for r in rows:
+            print(f"  {r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:<{w[2]}}  {r[3]:<{w[3]}}  {r[4]}")
+    else:
+        print(f"\nAlso loadable: {len(erd.ZOO)} example-robot-data models ('dynval list --zoo'), or any URDF path.")
+    return 0
+
+
+def cmd_show(args) -> int:
+    d = catalogue.get(args.name)
+    robot = _load(args, args.name)
+    print(f"{d.name}: {d.summary}")
+    print(f"source: {d.source}")
+    print(f"URDF: {robot.urdf_path}")
+    print(f"joints ({robot.nq}): {', '.join(f'{j.name} ({j.type})' for j in robot.model.joints)}")
+    print("parameters:")
+    for p in d.parameters:
+        print(f"  {p.name:<16} = {robot.params[p.name]:<12.6g} {p.unit:<8} {p.description}")
+    if robot.poses:
+        print("named poses: " + ", ".join(robot.poses))
+    return 0
+
+
+def _write(path, text: str) -> None:
+    try:
+        Path(path).write_text(text)
+    except OSError as e:
+        raise ParameterError(f"cannot write {path}: {e.strerror}") from None
+
+
+def cmd_urdf(args) -> int:
+    if args.all:
+        if not args.output or args.name or args.set:
+            raise ParameterError("--all renders every catalogue robot with its defaults into the directory "
+                                 "given by -o DIR")
+        out = Path(args.output)
+        if not out.is_dir():
+            raise ParameterError(f"-o {args.output}: not a directory")
+        for name, d in catalogue.definitions().items():
+            _write(out / f"{name}.urdf", d.render())
+        return 0
+    if not args.name:
+        raise ParameterError("name a catalogue robot, or pass --all -o DIR")
+    text = catalogue.get(args.name).render(_parse_sets(args.set))
+    if args.output:
+        _write(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_lint(args) -> int:
+    from .lint import lint, to_json
+
+    reports = [lint(t, floating_base=args.floating_base) for t in args.targets]
+    for r in reports:
+        print(r.to_text())
+    if args.json:
+        _write(args.json, to_json(reports))
+    return 0 if all(r.passed for r in reports) else 1
+
+
+def _progress(i: int, total: int, label: str) -> None:
+    if sys.stderr.isatty():
+        bar = "#" * int(30 * i / total)
+        sys.stderr.write(f"\r[{bar:<30}] {i}/{total} {label:<30}")
+        if i == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _lint_notes(report) -> None:
+    """The lint errors a check ran despite (they do not block it), one line each on stderr."""
+    for line in report.lint:
+        print(f"dynval: lint {report.robot}: {line} (checked anyway; see 'dynval lint')", file=sys.stderr)
+
+
+def cmd_check(args) -> int:
+    from . import report as rep
+    from .validate import validate
+
+    targets = list(args.targets)
+    if args.all:
+        targets += [n for n in catalogue.definitions() if n not in targets]
+    if args.zoo:
+        targets += [n for n in erd.ZOO if n not in targets]
+    if not targets:
+        raise ParameterError("name at least one robot or URDF, or pass --all or --zoo")
+    params = _parse_sets(args.set)
+    if params and len(targets) != 1:
+        raise ParameterError("--set applies to a single catalogue robot")
+    if args.zoo or args.jobs is not None or args.executor:
+        return _check_sweep(args, targets)
+    robots = [_load(args, t) for t in targets]  # refuse bad input before any work
+    reports = []
+    for i, robot in enumerate(robots):
+        _progress(i, len(robots), robot.name)
+        reports.append(validate(robot, samples=args.samples, seed=args.seed))
+        _lint_notes(reports[-1])
+        _progress(i + 1, len(robots), robot.name)
+    for r in reports:
+        print(rep.summary(r) if args.quiet else rep.to_text(r))
+        if not args.quiet:
+            print()
+    ok = sum(r.passed for r in reports)
+    print(f"{ok}/{len(reports)} robots passed")
+    for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
+        if path:
+            _write(path, render(reports))
+    return 0 if ok == len(reports) else 1
+
+
+def _executor(args):
+    """(executor, closer): a process pool of --jobs workers, or a dask.distributed cluster's executor
+    for --executor dask://HOST:PORT (the optional extra dynval[dask])."""
+    from .sweep import default_executor
+
+    if not args.executor:
+        return default_executor(args.jobs), None
+    if not args.executor.startswith("dask://"):
+        raise ParameterError(f"--executor {args.executor!r}: expected dask://HOST:PORT")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise ParameterError("--executor dask://...: dask.distributed is not installed "
+                             "(pip install 'dynval[dask]')") from None
+    try:
+        client = Client("tcp://" + args.executor.removeprefix("dask://"), timeout=10)
+    except (OSError, TimeoutError) as e:
+        raise ParameterError(f"--executor {args.executor}: cannot reach the scheduler: {e}") from None
+    return client.get_executor(), client.close
+
+
+def _check_sweep(args, targets) -> int:
+    """'check' on a process pool or cluster: a progress line per robot, then the summary table."""
+    from . import report as rep
+    from .sweep import sweep
+
+    executor, close = _executor(args)
+
+    def progress(done, total, result):
+        verdict = {True: "pass", False: "FAIL", None: "not checked"}[result.passed]
+        print(f"[{done}/{total}] {result.robot}: {verdict} ({result.seconds:.1f} s)"
+              + (f": {result.reason}" if result.reason else ""), file=sys.stderr, flush=True)
+
+    try:
+        results = sweep(targets, executor, samples=args.samples, seed=args.seed, floating_base=args.floating_base,
+                        progress=progress)
+    finally:
+        if close is not None:
+            close()
+        else:
+            executor.shutdown(wait=True, cancel_futures=True)
+    for r in results:
+        if r.report is not None and not args.quiet and not args.zoo:
+            print(rep.to_text(r.report) + "\n")
+    print(rep.sweep_table(results))
+    checked = [r for r in results if r.passed is not None]
+    ok = sum(bool(r.passed) for r in results)
+    print(f"{ok}/{len(results)} robots passed, {len(checked) - ok} failed, {len(results) - len(checked)} not checked")
+    if args.json:
+        _write(args.json, rep.sweep_json(results))
+    if args.markdown:
+        _write(args.markdown, rep.to_markdown([r.report for r in results if r.report is not None]))
+    failed = ok < len(checked)
+    unchecked = len(checked) < len(results) and not args.zoo  # the zoo lists what cannot be checked, with why
+    return 1 if failed or unchecked else 0
+
+
+# ------------------------------------------------------------------ step and simulate
+def _floats(values, option: str, robot):
+    """``--q0 0.1 0.2`` or ``--q0 0.1,0.2`` as an (n,) array, or a one-line ParameterError."""
+    import numpy as np
+
+    from .inputs import finite_float
+
+    if values is None:
+        return None
+    nums = [finite_float(s, option, not_a_number="{name}: {value!r} is not a number",
+                         not_finite="{name}: {value!r} is not a finite number")
+            for v in values for s in v.replace(",", " ").split()]
+    if len(nums) != robot.nv:
+        raise ParameterError(f"{option} expects {robot.nv} value{'s' if robot.nv != 1 else ''} for {robot.name} "
+                             f"({', '.join(robot.joint_names)}), got {len(nums)}")
+    return np.array(nums)
+
+
+def _check_output(path, option: str, plot: bool = False) -> None:
+    """Refuse an output path that cannot be written before any integration runs."""
+    if path is None:
+        return
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a directory")
+    if not parent.is_dir():
+        raise ParameterError(f"{option} {path}: no such directory {str(parent)!r}")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ParameterError(f"{option} {path}: permission denied")
+    if plot:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        kinds = FigureCanvasAgg.get_supported_filetypes()
+        if p.suffix.lower().lstrip(".") not in kinds:
+            raise ParameterError(f"{option} {path}: unsupported file type {p.suffix or '(none)'!r}; "
+                                 "use .png, .pdf or .svg")
+
+
+def _experiment(args, *vectors):
+    """The preamble of 'step' and 'simulate', before any integration: check --t-end and the
+    --plot / --csv paths, load the robot with --set, read the joint vectors named by ``vectors``
+    (e.g. "--q0"). Returns (robot, t_end or None, [vector or None, ...])."""
+    from .inputs import check_horizon
+
+    t_end = None if args.t_end is None else check_horizon(args.t_end, "--t-end")
+    _check_output(args.plot, "--plot", plot=True)
+    _check_output(args.csv, "--csv")
+    robot = _load(args, args.name)
+    return robot, t_end, [_floats(getattr(args, o.lstrip("-").replace("-", "_")), o, robot) for o in vectors]
+
+
+def _write_outputs(args, csv, plot) -> None:
+    """Write --csv (``csv()`` gives the text) and --plot (``plot(path)`` draws it), when asked for."""
+    if args.csv:
+        try:
+            _write(args.csv, csv())
+        except ParameterError as e:
+            raise ParameterError(f"--csv: {e}") from None
+    if args.plot:
+        plot(args.plot)
+
+
+def cmd_step(args) -> int:
+    from . import report as rep
+    from .step_response import step_response
+
+    robot, t_end, (q0,) = _experiment(args, "--q0")
+    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine)
+    print(rep.step_text(r, robot))
+    _write_outputs(args, lambda: plots.step_csv(r), lambda path: plots.plot_step(r, path))
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from . import report as rep
+    from .simulation import simulate
+
+    robot, t_end, (q0, qd0, tau) = _experiment(args, "--q0", "--qd0", "--tau")
+    sim = simulate(robot, q0, qd0, tau, t_end)
+    print(rep.simulation_text(sim, robot))
+    _write_outputs(args, lambda: plots.simulation_csv(sim), lambda path: plots.plot_simulation(sim, robot, path))
+    return 0
+
+
+# ------------------------------------------------------------------ symbolic equations, a user's model
+
+
+def cmd_equations(args) -> int:
+    from . import symbolic
+    from .robot import load
+
+    values = _parse_sets(args.set)
+    if args.name in catalogue.definitions():
+        catalogue.get(args.name).resolve(values)  # unknown names or non-numbers: one-line ParameterError
+        eom = symbolic.derive(args.name)
+    else:
+        eom = symbolic.derive(load(args.name))
+    if values:
+        eom = eom.substitute(values)
+    text = symbolic.render(eom, latex=args.latex)
+    if args.output:
+        _write(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _load_model_functions(path: str) -> dict:
+    """The callables M, C, g, tau defined by the Python file ``path`` (run with importlib)."""
+    import importlib.machinery
+    import importlib.util
+
+    from .model_check import MODEL_FUNCTIONS
+
+    file = Path(path)
+    if not file.is_file():
+        raise ParameterError(f"no such model file: {path}")
+    name = "dynval_user_model_" + "".join(ch if ch.isalnum() else "_" for ch in file.stem)
+    loader = importlib.machinery.SourceFileLoader(name, str(file))
+    spec = importlib.util.spec_from_loader(name, loader)
+    module = importlib.util.module_from_spec(spec)
+    folder = str(file.resolve().parent)
+    sys.path.insert(0, folder)  # so that the model can import its neighbours
+    try:
+        loader.exec_module(module)
+    except (Exception, SystemExit) as e:  # the user's code: anything it raises (or exits with) is one line
+        text = " ".join(str(e).split())
+        detail = f": {text}" if text else ""
+        raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}{detail}") from None
+    finally:
+        if folder in sys.path:
+            sys.path.remove(folder)
+    functions = {}
+    for key in MODEL_FUNCTIONS:
+        value = getattr(module, key, None)
+        if value is None:
+            continue
+        if callable(value):
+            functions[key] = value
+        else:
+            print(f"dynval: note: {path}: {key} is a {type(value).__name__}, not a function; not checked",
+                  file=sys.stderr)
+    if not functions:
+        raise ParameterError(f"model file {path} defines none of the functions "
+                             + ", ".join(f"{k}({', '.join(a)})" for k, (a, _) in MODEL_FUNCTIONS.items()))
+    return functions
+
+
+def cmd_check_model(args) -> int:
+    from . import report as rep
+    from .model_check import validate_model
+
+    robot = _load(args, args.robot)
+    functions = _load_model_functions(args.model)
+    report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
+    _lint_notes(report)
+    print(f"{args.model}: checking {', '.join(functions)} against Pinocchio")
+    print(rep.summary(report) if args.quiet else rep.to_text(report))
+    for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
+        if path:
+            _write(path, render([report]))
+    return 0 if report.passed else 1
