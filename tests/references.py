@@ -14,7 +14,18 @@ from dynval.catalogue import example_robot_data as erd
 #: every catalogue robot, by name (the ``robot`` fixture's parameters)
 CATALOGUE = list(catalogue.definitions())
 #: every fixed-base example-robot-data model (the ``zoo_robot`` fixture's parameters)
-ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base]
+#: the example-robot-data files that cannot be checked, each with its reason (a regex of the refusal): broken
+#: or singular data, or a model Pinocchio cannot build. Every other file must pass (tests/test_equivalence.py).
+ZOO_UNCHECKABLE = {
+    "alex_psyonic_hands": "mimics a missing joint 'index_q1'",  # <mimic> names a joint the file lacks
+    "ur_ur3": "<robot> has no name attribute",  # urdfdom (Pinocchio) refuses it too
+    "icub": "joint 'r_wrist_prosup': M\\(q\\) is singular",  # massless bodies between the wrist joints
+    "romeo": "joint 'LHand': everything it moves is massless",  # massless hands
+    "romeo_laas_small": "link 'body': inertia has a negative principal moment",  # -0.02 kg m^2 on the trunk
+    "talos_full": "The parent joint of the mimic joint is not in the kinematic tree",  # pin 4.1 with mimic=True
+    "talos_full_box": "The parent joint of the mimic joint is not in the kinematic tree",
+}
+ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base and name not in ZOO_UNCHECKABLE]
 #: the engines every robot has, by attribute name of :class:`dynval.Robot` (the ``engine`` fixture's parameters)
 ENGINE_NAMES = ["pinocchio", "lagrangian"]
 

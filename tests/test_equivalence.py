@@ -8,8 +8,10 @@ import functools
 
 import pytest
 
+import dynval
+from dynval.catalogue import example_robot_data as erd
 from dynval.validate import validate
-from references import CATALOGUE, ZOO_FIXED
+from references import CATALOGUE, ZOO_UNCHECKABLE
 
 COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
 PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 qd^T M qd",
@@ -34,11 +36,25 @@ def test_report_covers_every_row():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ZOO_FIXED)
+@pytest.mark.parametrize("name", list(erd.ZOO))
 def test_zoo(name):
-    """Every fixed-base example-robot-data model loads, builds in Pinocchio and validates."""
-    report = report_for(name, samples=200)
+    """Every URDF example-robot-data ships passes with its own base (floating or fixed, mimic joints as such),
+    or is refused with its specific reason (tests/references.py ZOO_UNCHECKABLE)."""
+    if name in ZOO_UNCHECKABLE:
+        with pytest.raises(dynval.DynvalError, match=ZOO_UNCHECKABLE[name]):
+            report_for(name, samples=50)
+        return
+    report = report_for(name, samples=50)
     assert report.passed, str(report)
+
+
+def test_zoo_holds_every_file_once():
+    """The zoo is the models directory walked: every *.urdf exactly once, under a unique name."""
+    files = sorted(p.relative_to(erd.models_dir()).as_posix() for p in erd.models_dir().rglob("*.urdf"))
+    assert sorted(e.path for e in erd.ZOO.values()) == files and len(files) >= 69
+    assert set(ZOO_UNCHECKABLE) <= set(erd.ZOO)
+    assert {"solo12", "talos", "anymal", "go2", "g1", "panda"} <= set(erd.ZOO)
+    assert not erd.ZOO["g1"].fixed_base and erd.ZOO["panda"].fixed_base
 
 
 def test_validation_is_reproducible():

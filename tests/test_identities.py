@@ -201,12 +201,13 @@ def test_pinocchio_aba_inverts_rnea(robot, rng):
 def _assert_dM_matches_central_difference(robot, rng):
     from dynval.lagrange.mass_matrix import mass_matrix, mass_matrix_partials
 
-    q, _, _ = random_states(robot, rng, N=3)
+    n = robot.model.n  # the model's own joints (mimic joints included: the tree before any reduction)
+    q = rng.uniform(-1.5, 1.5, (3, n))
     _, dM = mass_matrix_partials(robot.model, q)
     h = 1e-6
     scale = np.abs(mass_matrix(robot.model, q)).max()
-    for l in range(robot.nq):
-        e = np.zeros(robot.nq)
+    for l in range(n):
+        e = np.zeros(n)
         e[l] = h
         fd = (mass_matrix(robot.model, q + e) - mass_matrix(robot.model, q - e)) / (2 * h)
         np.testing.assert_allclose(dM[..., l], fd, rtol=1e-6, atol=1e-7 * scale)

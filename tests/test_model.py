@@ -9,16 +9,18 @@ from dynval.model import load_model
 
 
 def _pinocchio_inertias(robot):
-    """(mass, lever, inertia) per joint in dynval's order, from Pinocchio's model.inertias."""
+    """(mass, lever, inertia) per joint of dynval's model (mimic joints included), by name, from Pinocchio's
+    model.inertias."""
     pm = robot.pinocchio.model
     out = []
-    for name in robot.joint_names:
-        Y = pm.inertias[pm.getJointId(name)]
+    for joint in robot.model.joints:
+        Y = pm.inertias[pm.getJointId(joint.name)]
         out.append((Y.mass, np.array(Y.lever), np.array(Y.inertia)))
     return out
 
 
 def _assert_same_inertias(robot):
+    assert len(robot.model.bodies) == len(robot.model.joints)
     for body, (m, c, I) in zip(robot.model.bodies, _pinocchio_inertias(robot)):
         assert body.mass == pytest.approx(m, rel=1e-12, abs=1e-12), body.name
         np.testing.assert_allclose(body.com, c, rtol=1e-10, atol=1e-12, err_msg=body.name)
