@@ -1,0 +1,573 @@
+"""Mass-matrix benchmark: dynval's batched Euler-Lagrange M(q) against Pinocchio (and others), side by side.
+
+What it measures, in one process and one run. For each robot (``pelican``, ``puma560``, ``ur5``,
+``panda``, ``talos`` with its floating base, ``talos-fixed`` welded, and serial chains ``chainN`` of
+N = 2 ... 64 revolute links with alternating axes and full inertia tensors, written as URDF text to a
+temporary folder), the same N seeded configurations (:func:`dynval.validate.sample_states`, seed
+``--seed``: uniform within the joint limits, floating bases a random unit quaternion) go through:
+
+- ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch;
+- ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
+  Pinocchio's q once, before timing (every result copied into one (N, nv, nv) array);
+- ``pin.rnea columns``: nv + 1 ``pin.rnea`` calls per configuration, column j of M being
+  ``rnea(q, 0, e_j) - rnea(q, 0, 0)``;
+- ``dynval adapter``: ``robot.pinocchio.mass_matrix(Q)`` (the loop above plus dynval's conversions);
+- when importable: MuJoCo (``MjModel.from_xml_path`` on the same URDF, armature set from the URDF's
+  transmissions; ``mj_kinematics``, ``mj_comPos``, ``mj_crb``, ``mj_fullM``), adam-robotics' numpy
+  backend and, for the Puma 560 only, roboticstoolbox-python's ``models.DH.Puma560().inertia``.
+  A library that is missing or cannot load the robot is skipped with the reason printed.
+
+Before any timing, each method's M on all N configurations is checked against dynval batched's:
+``max|dM| <= 1e-12 max|M|`` per configuration, after reordering by joint name (and, for libraries
+that ignore ``<mimic>``, projecting ``G^T M G`` onto the independent joints). A method that
+disagrees, or raises, is reported with its error and excluded from the timings.
+
+Timing: each method runs over the whole batch ``--repeat`` times (``time.perf_counter``, garbage
+collector off during a run, as in ``timeit``); the median divided by N is µs per configuration; the
+ratio is to ``pin.crba loop``. Conversions into dynval's joint order are not timed, except inside
+``dynval adapter``, which is the adapter as users call it. Over the chains, the exponent k of
+time per configuration ~ n^k is fitted by least squares on log-log.
+
+BLAS and OpenMP threads are fixed to 1 (OMP_NUM_THREADS, OPENBLAS_NUM_THREADS, MKL_NUM_THREADS, set
+below before numpy is imported, since the BLAS reads them when it loads): the Pinocchio loops are
+single-threaded, and the per-configuration times of numpy's small matrix products should not
+depend on a BLAS thread pool spinning up, competing with other jobs on a small machine, or not.
+
+A second part (``--validate``, on by default) times ``dynval.validate(robot, samples=S, seed=0)``
+per robot and splits it into the Lagrangian engine, Pinocchio and the rest (sampling, lint,
+comparisons, property checks) by passing both engines to ``validate`` through a proxy that times
+every method call (``terms``, and the ``potential_energy`` / ``integrate`` calls of the
+finite-difference check g = dV/dq).
+
+Run from the repository root. The command behind the README table (and its figure)::
+
+    python benchmarks/bench_mass_matrix.py --json bench_mass_matrix.json --plot docs/bench_mass_matrix.png
+
+A short check (N = 200, 2 repeats, chains up to 16 links, validate with S = 20)::
+
+    python benchmarks/bench_mass_matrix.py --quick --json /tmp/bmm.json --plot /tmp/bmm.png
+"""
+
+import os
+
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))  # before numpy (through dynval) is imported
+
+import argparse  # noqa: E402
+import gc  # noqa: E402
+import importlib.metadata  # noqa: E402
+import re  # noqa: E402
+import statistics  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pinocchio as pin  # noqa: E402
+
+from common import dynval, machine_info, write_json  # noqa: E402
+from dynval.validate import sample_states  # noqa: E402
+
+NAMED = ("pelican", "puma560", "ur5", "panda", "talos", "talos-fixed")
+CHAINS = (2, 4, 8, 16, 32, 64)
+QUICK_CHAINS = (2, 4, 8, 16)
+#: method names, in table order; the ratio column divides by REFERENCE
+METHODS = ("dynval batched", "pin.crba loop", "pin.rnea columns", "dynval adapter", "mujoco mj_crb loop",
+           "adam numpy loop", "rtb Puma560.inertia loop")
+REFERENCE = "pin.crba loop"
+RTOL = 1e-12
+#: the second exponent fit uses the chains of at least this many links (per-call overheads dominate below)
+LARGE_N = 16
+OPTIONAL = {"mujoco": "mujoco", "adam-robotics": "adam", "roboticstoolbox-python": "roboticstoolbox"}
+
+
+class Skip(Exception):
+    """A method that does not apply to this robot (library missing, model not loadable): the reason."""
+
+
+# ------------------------------------------------------------------ robots
+
+
+def chain_urdf(n: int) -> str:
+    """URDF text of an n-link serial chain: revolute joints about z, y, z, y, ... 0.25 m apart, limits
+    +-pi, each link 1-2 kg with its CoM off the axis and a full (rotated) inertia tensor."""
+    rng = np.random.default_rng(n)
+    parts = [f'<?xml version="1.0"?>\n<robot name="chain{n}">', '  <link name="link0"/>']
+    for i in range(1, n + 1):
+        mass = 1.0 + 0.5 * (i % 3)
+        com = (0.02 * (1 + i % 2), -0.01 * (1 + i % 3), 0.125)
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))  # a rotation of the principal axes
+        I = Q @ np.diag([0.010, 0.014, 0.018]) @ Q.T * mass
+        parts += [
+            f'  <link name="link{i}">',
+            '    <inertial>',
+            f'      <origin xyz="{com[0]:.6g} {com[1]:.6g} {com[2]:.6g}" rpy="0 0 0"/>',
+            f'      <mass value="{mass:.6g}"/>',
+            f'      <inertia ixx="{I[0, 0]:.12g}" ixy="{I[0, 1]:.12g}" ixz="{I[0, 2]:.12g}" '
+            f'iyy="{I[1, 1]:.12g}" iyz="{I[1, 2]:.12g}" izz="{I[2, 2]:.12g}"/>',
+            '    </inertial>',
+            '  </link>',
+            f'  <joint name="joint{i}" type="revolute">',
+            f'    <parent link="link{i - 1}"/>',
+            f'    <child link="link{i}"/>',
+            f'    <origin xyz="0 0 {0.0 if i == 1 else 0.25}" rpy="0 0 0"/>',
+            f'    <axis xyz="{"0 0 1" if i % 2 else "0 1 0"}"/>',
+            '    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="5"/>',
+            '  </joint>',
+        ]
+    return "\n".join(parts + ["</robot>", ""])
+
+
+def load_robot(name: str, folder: Path):
+    """A robot by benchmark name: a catalogue or example-robot-data name, ``talos-fixed`` (Talos welded to
+    the world, 32 DOF) or ``chainN`` (an N-link chain written to ``folder``)."""
+    chain = re.fullmatch(r"chain(\d+)", name)
+    if chain:
+        path = folder / f"{name}.urdf"
+        path.write_text(chain_urdf(int(chain.group(1))), encoding="utf-8")
+        return dynval.load(path)
+    if name == "talos-fixed":
+        return dynval.load("talos", floating_base=False)
+    return dynval.load(name)
+
+
+def full_joints(robot, Q):
+    """Every joint of the URDF (mimic joints included) as a library that ignores ``<mimic>`` sees them:
+    (joint names, their coordinates X (N, n_all), G (nv_all, nv) with the base's six first when floating,
+    the armature (nv_all,)) so that dynval's M = G^T M_all G."""
+    G, b = robot.model.mimic_map()
+    base = 6 if robot.floating_base else 0
+    X = Q[:, base + base // 6:] @ G.T + b
+    Gv = np.block([[np.eye(base), np.zeros((base, G.shape[1]))], [np.zeros((G.shape[0], base)), G]])
+    return robot.model.joint_names, X, Gv, np.concatenate([np.zeros(base), robot.model.armature])
+
+
+def project(Gv, M_all):
+    """G^T M G for a batch (N, nv_all, nv_all)."""
+    return np.einsum("ai,nab,bj->nij", Gv, M_all, Gv)
+
+
+# ------------------------------------------------------------------ methods
+# each setup(robot, Q) returns (run, to_dynval): run() computes M for every row of Q in the method's own
+# order (timed), to_dynval(raw) maps it to dynval's (N, nv, nv) for the check (not timed)
+
+
+def setup_dynval_batched(robot, Q):
+    engine = robot.lagrangian
+    return (lambda: engine.mass_matrix(Q)), (lambda M: M)
+
+
+def _pin_order(robot):
+    iv = robot.pinocchio.idx_v
+    return lambda M: M[:, iv[:, None], iv[None, :]]
+
+
+def setup_pin_crba(robot, Q):
+    p = robot.pinocchio
+    model, data, crba = p.model, p.data, pin.crba
+    qs = [p._to_q(q) for q in Q]  # converted once, outside the timing
+    out = np.empty((len(Q), model.nv, model.nv))
+
+    def run():
+        for i, q in enumerate(qs):
+            out[i] = crba(model, data, q)
+        return out
+    return run, _pin_order(robot)
+
+
+def setup_pin_rnea(robot, Q):
+    p = robot.pinocchio
+    model, data, rnea, nv = p.model, p.data, pin.rnea, p.model.nv
+    qs = [p._to_q(q) for q in Q]
+    zero, unit = np.zeros(nv), list(np.eye(nv))
+    out = np.empty((len(Q), nv, nv))
+
+    def run():
+        for i, q in enumerate(qs):
+            g = rnea(model, data, q, zero, zero)
+            Mi = out[i]
+            for j, e in enumerate(unit):
+                Mi[:, j] = rnea(model, data, q, zero, e) - g
+        return out
+    return run, _pin_order(robot)
+
+
+def setup_adapter(robot, Q):
+    engine = robot.pinocchio
+    return (lambda: engine.mass_matrix(Q)), (lambda M: M)
+
+
+def _strip_geometry(path) -> str:
+    """The URDF without <visual> and <collision> (meshes MuJoCo may not find; they do not enter M when
+    every moving link has an <inertial>)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for element in link.findall(tag):
+                link.remove(element)
+    return ET.tostring(root, encoding="unicode")
+
+
+def setup_mujoco(robot, Q):
+    try:
+        import mujoco
+    except ImportError as e:
+        raise Skip(f"mujoco not importable ({e})") from None
+    if robot.floating_base:
+        raise Skip("MuJoCo's URDF import welds the root link to the world (no free joint): a different system")
+    try:
+        m = mujoco.MjModel.from_xml_path(str(robot.urdf_path))
+    except Exception as first:  # any load failure: skip, with MuJoCo's reason
+        try:
+            m = mujoco.MjModel.from_xml_string(_strip_geometry(robot.urdf_path))
+        except Exception as e:
+            raise Skip(f"MuJoCo cannot load the URDF: {str(first).splitlines()[0]}; without geometry: "
+                       f"{str(e).splitlines()[0]}") from None
+    names, X, Gv, armature = full_joints(robot, Q)
+    if m.nv != len(names):
+        raise Skip(f"MuJoCo built nv = {m.nv} from the URDF, it has {len(names)} moving joints")
+    ids = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names])
+    if (ids < 0).any():
+        raise Skip(f"joints missing in MuJoCo's model: {', '.join(np.array(names)[ids < 0])}")
+    qadr, dadr = m.jnt_qposadr[ids], m.jnt_dofadr[ids]
+    m.dof_armature[dadr] = armature  # MuJoCo's URDF import has no armature (Drake's transmission tags)
+    d = mujoco.MjData(m)
+    qpos = np.tile(m.qpos0, (len(Q), 1))
+    qpos[:, qadr] = X
+    out = np.empty((len(Q), m.nv, m.nv))
+
+    def run():
+        for i in range(len(qpos)):
+            d.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_crb(m, d)
+            mujoco.mj_fullM(m, out[i], d.qM)
+        return out
+    return run, lambda M: project(Gv, M[:, dadr[:, None], dadr[None, :]])
+
+
+def setup_adam(robot, Q):
+    try:
+        from adam.numpy import KinDynComputations
+    except ImportError as e:
+        raise Skip(f"adam-robotics not importable ({e})") from None
+    names, X, Gv, armature = full_joints(robot, Q)
+    try:
+        kd = KinDynComputations(str(robot.urdf_path), list(names))
+        if robot.floating_base:  # Pinocchio's free-flyer twist is in the base frame: adam's body-fixed one
+            from adam import Representations
+
+            kd.set_frame_velocity_representation(Representations.BODY_FIXED_REPRESENTATION)
+    except Exception as e:
+        raise Skip(f"adam cannot load the URDF: {str(e).splitlines()[0]}") from None
+    H = np.tile(np.eye(4), (len(Q), 1, 1))
+    if robot.floating_base:
+        from scipy.spatial.transform import Rotation
+
+        H[:, :3, :3] = Rotation.from_quat(Q[:, 3:7]).as_matrix()  # x y z w, as dynval and Pinocchio
+        H[:, :3, 3] = Q[:, :3]
+    base = 6 if robot.floating_base else 0
+    out = np.empty((len(Q), 6 + len(names), 6 + len(names)))
+
+    def run():
+        for i in range(len(Q)):
+            out[i] = kd.mass_matrix(H[i], X[i])
+        return out
+    # adam has no armature: added to the diagonal (not timed)
+    return run, lambda M: project(Gv, M[:, 6 - base:, 6 - base:] + np.diag(armature))
+
+
+def setup_rtb(robot, Q):
+    if robot.name != "puma560":
+        raise Skip("roboticstoolbox: Puma 560 only")
+    try:
+        import roboticstoolbox as rtb
+    except ImportError as e:
+        raise Skip(f"roboticstoolbox not importable ({e})") from None
+    puma = rtb.models.DH.Puma560()  # Corke's mdl_puma560, the catalogue's parameter set; joints 1..6 in order
+
+    def run():
+        return np.array([puma.inertia(q) for q in Q])
+    return run, lambda M: M
+
+
+SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_pin_crba, setup_pin_rnea, setup_adapter, setup_mujoco,
+                            setup_adam, setup_rtb)))
+
+
+# ------------------------------------------------------------------ measurement
+
+
+def timed_runs(run, repeat: int) -> list[float]:
+    """Wall-clock seconds of ``repeat`` calls of ``run()``, garbage collector off during each."""
+    times = []
+    for _ in range(repeat):
+        enabled = gc.isenabled()
+        gc.disable()
+        try:
+            start = time.perf_counter()
+            run()
+            times.append(time.perf_counter() - start)
+        finally:
+            if enabled:
+                gc.enable()
+    return times
+
+
+def relative_error(M, M_ref) -> float:
+    """max over configurations of max|M - M_ref| / max|M_ref| (inf for a wrong shape)."""
+    if M.shape != M_ref.shape:
+        return float("inf")
+    N = len(M_ref)
+    err = np.abs(M - M_ref).reshape(N, -1).max(axis=1)
+    scale = np.abs(M_ref).reshape(N, -1).max(axis=1)
+    return float(np.max(err / np.where(scale > 0, scale, 1.0)))
+
+
+def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
+    """Check then time every method on one robot; the record of :func:`print_robot`."""
+    Q = np.ascontiguousarray(sample_states(robot, n_configs, seed).q[:n_configs])
+    rec = {"robot": label, "nq": robot.nq, "nv": robot.nv, "floating_base": robot.floating_base,
+           "n_configs": n_configs, "repeat": repeat, "methods": {}, "excluded": {}, "skipped": {}}
+    runs, M_ref = {}, None
+    for method in METHODS:  # dynval batched first: the reference of the check
+        try:
+            run, to_dynval = SETUPS[method](robot, Q)
+        except Skip as e:
+            rec["skipped"][method] = str(e)
+            continue
+        try:
+            M = np.asarray(to_dynval(np.array(run(), copy=True)), dtype=float)  # also the warm-up run
+        except Exception as e:  # a method that raises is reported and excluded
+            rec["excluded"][method] = f"raised {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
+            continue
+        if M_ref is None:
+            M_ref = M
+        err = relative_error(M, M_ref)
+        if not err <= RTOL:
+            rec["excluded"][method] = f"disagrees with dynval batched: max|dM| / max|M| = {err:.3g} > {RTOL:g}"
+            continue
+        runs[method] = (run, err)
+    for method, (run, err) in runs.items():
+        times = timed_runs(run, repeat)
+        rec["methods"][method] = {"us_per_config": statistics.median(times) / n_configs * 1e6,
+                                  "max_rel_error": err, "seconds": times}
+    ref = rec["methods"].get(REFERENCE, {}).get("us_per_config")
+    for m in rec["methods"].values():
+        m["ratio_to_pin_crba_loop"] = m["us_per_config"] / ref if ref else None
+    return rec
+
+
+def print_robot(rec) -> None:
+    print(f"\n{rec['robot']}: nq = {rec['nq']}, nv = {rec['nv']}"
+          f"{', floating base' if rec['floating_base'] else ''}; N = {rec['n_configs']}, median of {rec['repeat']}")
+    print(f"  {'method':<26}{'µs/config':>12}{'/ crba':>9}{'max rel err':>13}")
+    for method, m in rec["methods"].items():
+        ratio = "" if m["ratio_to_pin_crba_loop"] is None else f"{m['ratio_to_pin_crba_loop']:.2f}"
+        err = "(ref)" if method == METHODS[0] else f"{m['max_rel_error']:.1e}"
+        print(f"  {method:<26}{m['us_per_config']:>12.2f}{ratio:>9}{err:>13}")
+    for method, why in rec["excluded"].items():
+        print(f"  {method:<26}EXCLUDED: {why}")
+    for method, why in rec["skipped"].items():
+        print(f"  {method:<26}skipped: {why}")
+
+
+def fit_exponents(records, min_n: int = 0) -> dict:
+    """{method: k} of us_per_config ~ n^k over the chains of at least ``min_n`` links (least squares on
+    log-log), methods timed on at least two of them."""
+    chains = [r for r in records if re.fullmatch(r"chain\d+", r["robot"]) and r["nv"] >= min_n]
+    out = {}
+    for method in METHODS:
+        pts = [(r["nv"], r["methods"][method]["us_per_config"]) for r in chains if method in r["methods"]]
+        if len({n for n, _ in pts}) >= 2:
+            n, t = np.log(np.array(pts, dtype=float)).T
+            out[method] = float(np.polyfit(n, t, 1)[0])
+    return out
+
+
+def plot(records, path) -> None:
+    """Time per configuration against DOF, log-log: a line per method through the chains, the named robots
+    as labelled markers in the method's colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    chains = sorted((r for r in records if re.fullmatch(r"chain\d+", r["robot"])), key=lambda r: r["nv"])
+    named = [r for r in records if r not in chains]
+    markers = "osD^v<>"
+    for k, method in enumerate(METHODS):
+        colour = f"C{k}"
+        pts = [(r["nv"], r["methods"][method]["us_per_config"]) for r in chains if method in r["methods"]]
+        if pts:
+            ax.plot(*zip(*pts), "-", marker=markers[k], color=colour, label=f"{method} (chains)")
+        own = [r for r in named if method in r["methods"]]
+        if own:
+            ax.plot([r["nv"] for r in own], [r["methods"][method]["us_per_config"] for r in own], linestyle="none",
+                    marker=markers[k], mfc="none", ms=9, color=colour, label=None if pts else method)
+    for nv in sorted({r["nv"] for r in named}):  # one label per DOF (puma560 and ur5 share nv = 6)
+        same = [r for r in named if r["nv"] == nv and r["methods"]]
+        if same:
+            top = max(m["us_per_config"] for r in same for m in r["methods"].values())
+            ax.annotate(" / ".join(r["robot"] for r in same), (nv, top), textcoords="offset points", xytext=(0, 6),
+                        ha="center", fontsize=8)
+    ax.set_xscale("log", base=2)
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.set_yscale("log")
+    ax.set_xlabel("degrees of freedom nv")
+    ax.set_ylabel("time per configuration (µs)")
+    n = records[0]["n_configs"] if records else 0
+    ax.set_title(f"Mass matrix M(q), N = {n} configurations per robot (open markers: named robots)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+# ------------------------------------------------------------------ part 2: dynval.validate
+
+
+class TimedEngine:
+    """Forwards every attribute to ``engine``; every method call is counted and timed in ``calls``
+    ({method: [calls, seconds]}). Calls the engine makes to itself are inside the caller's time."""
+
+    def __init__(self, engine):
+        self._engine = engine
+        self.calls = {}
+
+    def __getattr__(self, name):
+        attr = getattr(self._engine, name)
+        if not callable(attr):
+            return attr
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return attr(*args, **kwargs)
+            finally:
+                entry = self.calls.setdefault(name, [0, 0.0])
+                entry[0] += 1
+                entry[1] += time.perf_counter() - start
+        return timed
+
+    @property
+    def seconds(self) -> float:
+        return sum(s for _, s in self.calls.values())
+
+
+def bench_validate(label, robot, samples) -> dict:
+    """``dynval.validate(robot, samples, seed=0)`` timed, split between the engines and the rest."""
+    lagr, pino = TimedEngine(robot.lagrangian), TimedEngine(robot.pinocchio)
+    start = time.perf_counter()
+    report = dynval.validate(robot, samples=samples, seed=0, reference=pino, candidate=lagr)
+    total = time.perf_counter() - start
+    return {"robot": label, "nv": robot.nv, "samples": samples, "passed": bool(report.passed), "total_s": total,
+            "lagrangian_s": lagr.seconds, "pinocchio_s": pino.seconds,
+            "overhead_s": total - lagr.seconds - pino.seconds,
+            "lagrangian_over_pinocchio": lagr.seconds / pino.seconds if pino.seconds else None,
+            "lagrangian_calls": lagr.calls, "pinocchio_calls": pino.calls}
+
+
+def _calls(calls: dict) -> str:
+    """'terms 1x 0.12 s, potential_energy 24x 0.03 s, ...'"""
+    return ", ".join(f"{k} {n}x {s:.3f} s" for k, (n, s) in calls.items())
+
+
+def print_validate(records) -> None:
+    print(f"\ndynval.validate(robot, samples=S, seed=0), one run each; overhead = sampling, lint, comparisons, "
+          f"property checks\n{'robot':<13}{'nv':>3}{'S':>5}{'total s':>9}{'lagr s':>9}{'pin s':>9}"
+          f"{'other s':>9}{'lagr/pin':>9}  passed")
+    for r in records:
+        ratio = "" if r["lagrangian_over_pinocchio"] is None else f"{r['lagrangian_over_pinocchio']:.1f}"
+        print(f"{r['robot']:<13}{r['nv']:>3}{r['samples']:>5}{r['total_s']:>9.3f}{r['lagrangian_s']:>9.3f}"
+              f"{r['pinocchio_s']:>9.3f}{r['overhead_s']:>9.3f}{ratio:>9}  {r['passed']}")
+    print("engine calls (count, seconds):")
+    for r in records:
+        print(f"  {r['robot']:<12} lagrangian: {_calls(r['lagrangian_calls'])}")
+        print(f"  {'':<12} pinocchio:  {_calls(r['pinocchio_calls'])}")
+
+
+# ------------------------------------------------------------------ command line
+
+
+def main(argv=None):
+    """Parse the command line, run both parts, print the tables, optionally write JSON and the figure."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     epilog="robots: " + ", ".join(NAMED) + ", chainN (N links), or a URDF path")
+    parser.add_argument("--robots", nargs="+", metavar="ROBOT",
+                        help=f"default: {' '.join(NAMED)} chain{' chain'.join(map(str, CHAINS))} "
+                             f"(--quick: chains up to {QUICK_CHAINS[-1]})")
+    parser.add_argument("--n", type=int, help="configurations per robot (default 10000; --quick 200)")
+    parser.add_argument("--repeat", type=int, help="timed runs per method, median kept (default 5; --quick 2)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the configurations (default 0)")
+    parser.add_argument("--quick", action="store_true", help="a short run: N = 200, 2 repeats, chains up to 16, S = 20")
+    parser.add_argument("--validate", action=argparse.BooleanOptionalAction, default=True,
+                        help="also time dynval.validate per named robot, split by engine (default: on)")
+    parser.add_argument("--samples", type=int, help="validate's samples S (default 200; --quick 20)")
+    parser.add_argument("--validate-robots", nargs="+", metavar="ROBOT",
+                        help="robots for the validate part (default: the --robots that are not chains)")
+    parser.add_argument("--json", metavar="FILE", help="write machine record, timings and exponents to FILE")
+    parser.add_argument("--plot", metavar="FILE.png", help="write the log-log figure to FILE.png")
+    args = parser.parse_args(argv)
+    q = args.quick
+    n_configs = args.n or (200 if q else 10_000)
+    repeat = args.repeat or (2 if q else 5)
+    samples = args.samples or (20 if q else 200)
+    robots = args.robots or [*NAMED, *(f"chain{n}" for n in (QUICK_CHAINS if q else CHAINS))]
+    validate_robots = args.validate_robots or [r for r in robots if not re.fullmatch(r"chain\d+", r)]
+    optional = [p for p in OPTIONAL if _installed(p)]
+    info = machine_info("numpy", "pin", *optional, **{v: os.environ[v] for v in THREAD_VARIABLES},
+                        n_configs=n_configs, repeat=repeat, seed=args.seed,
+                        validate_samples=samples if args.validate else None)
+    missing = [p for p in OPTIONAL if p not in optional]
+    if missing:
+        print(f"not installed (their methods are skipped): {', '.join(missing)}")
+    start = time.perf_counter()
+    records, validate_records, loaded = [], [], {}
+    with tempfile.TemporaryDirectory(prefix="bench_mass_matrix_") as folder:
+        for name in robots:
+            loaded[name] = robot = load_robot(name, Path(folder))
+            rec = bench_robot(name, robot, n_configs, repeat, args.seed)
+            print_robot(rec)
+            records.append(rec)
+        exponents, large = fit_exponents(records), fit_exponents(records, LARGE_N)
+        if exponents:
+            ns = sorted(r["nv"] for r in records if re.fullmatch(r"chain\d+", r["robot"]))
+            print(f"\nfitted exponent k of µs/config ~ n^k over the chains n = {', '.join(map(str, ns))}"
+                  + (f" (and over n >= {LARGE_N} only)" if large else "") + ":")
+            for method, k in exponents.items():
+                print(f"  {method:<26}k = {k:.2f}" + (f"   (n >= {LARGE_N}: {large[method]:.2f})" if method in large
+                                                      else ""))
+        if args.validate:
+            for name in validate_robots:
+                robot = loaded.get(name) or load_robot(name, Path(folder))
+                validate_records.append(bench_validate(name, robot, samples))
+            print_validate(validate_records)
+    print(f"\ntotal benchmark time {time.perf_counter() - start:.1f} s")
+    results = {"mass_matrix": {r["robot"]: r for r in records},
+               "exponent_dynval_batched": exponents.get("dynval batched"), "exponents": exponents,
+               f"exponents_n_ge_{LARGE_N}": large,
+               "validate": {r["robot"]: r for r in validate_records}}
+    write_json(args.json, info, results)
+    if args.plot:
+        plot(records, args.plot)
+
+
+def _installed(package: str) -> bool:
+    try:
+        importlib.metadata.version(package)
+        return True
+    except importlib.metadata.PackageNotFoundError:
+        return False
+
+
+if __name__ == "__main__":
+    main()
