@@ -95,8 +95,8 @@ def test_wrong_christoffel_partials_fail_the_lagrangian_properties(monkeypatch):
     h come by another route (Jacobian rates; Lagrange's equation with the right dM/dq)."""
     import dynval.lagrange.coriolis as coriolis
 
-    original = coriolis.christoffel
-    monkeypatch.setattr(coriolis, "christoffel", lambda dM: original(1.5 * dM))
+    original = coriolis.coriolis_matrix  # C = 1/2 (R + P - P^T) from dM/dq contracted with qd
+    monkeypatch.setattr(coriolis, "coriolis_matrix", lambda R, P: original(1.5 * R, 1.5 * P))
     report = validate("anthropomorphic3", samples=50, seed=0)
     bad = {(c.quantity, c.engine) for c in report.failures()}
     assert {("C", "both"), ("C qd", "both"), ("Mdot - 2C skew", "lagrangian"), ("h = C qd + g", "lagrangian")} <= bad

@@ -213,6 +213,33 @@ def _assert_dM_matches_central_difference(robot, rng):
         np.testing.assert_allclose(dM[..., l], fd, rtol=1e-6, atol=1e-7 * scale)
 
 
+def _assert_contractions_match_the_tensor(robot, rng):
+    """The engine's O(n^3) route, dM/dq contracted with qd before the sum over bodies, against the whole
+    (N, n, n, n) tensor contracted afterwards, and its C against the Christoffel symbols of the tensor."""
+    from dynval.lagrange.coriolis import christoffel, coriolis_matrix
+    from dynval.lagrange.mass_matrix import mass_matrix_partials, mass_matrix_partials_along
+
+    n = robot.model.n
+    q, qd = rng.uniform(-1.5, 1.5, (4, n)), rng.uniform(-2.0, 2.0, (4, n))
+    M, dM = mass_matrix_partials(robot.model, q)
+    M2, R, P = mass_matrix_partials_along(robot.model, q, qd)
+    scale = np.abs(M).max() * np.abs(qd).max()  # dM/dq may be exactly 0 (lecture_example1): rounding of M's size
+    kw = dict(rtol=1e-12, atol=1e-13 * scale)
+    np.testing.assert_allclose(M2, M, rtol=1e-14, atol=1e-15 * np.abs(M).max())
+    np.testing.assert_allclose(R, np.einsum("nijl,nl->nij", dM, qd), **kw)
+    np.testing.assert_allclose(P, np.einsum("nilj,nl->nij", dM, qd), **kw)
+    np.testing.assert_allclose(coriolis_matrix(R, P), np.einsum("nijl,nl->nij", christoffel(dM), qd), **kw)
+
+
+def test_contracted_partials_match_the_tensor(robot, rng):
+    _assert_contractions_match_the_tensor(robot, rng)
+
+
+@pytest.mark.slow
+def test_zoo_contracted_partials_match_the_tensor(zoo_robot, rng):
+    _assert_contractions_match_the_tensor(zoo_robot, rng)
+
+
 def test_lagrangian_dM_matches_central_difference(robot, rng):
     """The analytic dM/dq (Jacobian-column partials, feeding C and dT/dq) against a central
     difference of M (the Jacobians themselves)."""

@@ -7,8 +7,9 @@ of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a ro
 model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
 
 Per-state sharing: :meth:`LagrangianDynamics.terms` computes the kinematics and CoM
-Jacobians of a batch once (:class:`~.kinematics.State`), and dM/dq and Mdot once,
-for every quantity asked; each single-quantity method is ``terms`` with one name.
+Jacobians of a batch once (:class:`~.kinematics.State`), and dM/dq (contracted with qd,
+O(n^3) per state) and Mdot once, for every quantity asked; each single-quantity method is
+``terms`` with one name.
 """
 
 from __future__ import annotations
@@ -81,7 +82,8 @@ class LagrangianDynamics:
         with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
-        step = max(1, _CHUNK_ELEMENTS // max(1, self.tree.n**3 * 3))
+        per_state = self.tree.n ** (3 if set(quantities) & _NEEDS_DM else 2) * 3  # the partials, or the Jacobians
+        step = max(1, _CHUNK_ELEMENTS // max(1, per_state))
         parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
                  for s in range(0, max(N, 1), step)]
         return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
@@ -106,16 +108,16 @@ class LagrangianDynamics:
         m, g0, G = self.tree, self.gravity_vector, self.G
         x, xd, s = self._tree_state(q, qd)
         wanted = set(quantities)
-        M = dM = None
-        if wanted & _NEEDS_DM:
-            M, dM = mass_matrix.mass_matrix_partials(m, x, state=s)
+        M = R = P = None
+        if wanted & _NEEDS_DM:  # dM/dq contracted with qd, never the whole tensor
+            M, R, P = mass_matrix.mass_matrix_partials_along(m, x, xd, state=s)
         elif wanted & {"M"}:
             M = mass_matrix.mass_matrix(m, x, state=s)
         Mdot = mass_matrix.mass_matrix_rate(m, x, xd, state=s) if wanted & _NEEDS_MDOT else None
         g = gravity.gravity(m, x, g0, state=s) if wanted & {"g", "h", "tau", "qdd"} else None
-        h = dynamics.bias_force(xd, dM, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
+        h = dynamics.bias_force(xd, P, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
         passive = xd * self._damping_x + x * self._stiffness_x
-        C = coriolis.coriolis_matrix(dM, xd) if wanted & {"C", "C qd"} else None
+        C = coriolis.coriolis_matrix(R, P) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
             h = None if h is None else h + floating.bias_chart_term(M, xd)
             C = None if C is None else floating.coriolis_to_twist_basis(C, M, xd)

@@ -14,17 +14,18 @@ import numpy as np
 from ..errors import DynvalError
 
 
-def bias_force(qd: np.ndarray, dM: np.ndarray, Mdot: np.ndarray, g: np.ndarray) -> np.ndarray:
+def bias_force(qd: np.ndarray, P: np.ndarray, Mdot: np.ndarray, g: np.ndarray) -> np.ndarray:
     """h, the velocity and gravity terms of Lagrange's equation (Eq 2.3), (N, n) in N m or N:
     d/dt dL/dqd - dL/dq = M qdd + Mdot qd - dT/dq + dV/dq, so
 
-        h = Mdot qd - 1/2 [qd^T (dM/dq_i) qd]_i + g.
+        h = Mdot qd - 1/2 [qd^T (dM/dq_j) qd]_j + g = Mdot qd - 1/2 P^T qd + g,
 
-    ``Mdot`` (N, n, n) comes from the time route (:func:`~.mass_matrix.mass_matrix_rate`),
-    dT/dq from ``dM`` (N, n, n, n); the Christoffel C (:mod:`.coriolis`) is not used here,
+    with ``P_ij = sum_l dM_il/dq_j qd_l`` (N, n, n) from
+    :func:`~.mass_matrix.mass_matrix_partials_along`. ``Mdot`` (N, n, n) comes from the time route
+    (:func:`~.mass_matrix.mass_matrix_rate`); the Christoffel C (:mod:`.coriolis`) is not used here,
     so ``h = C qd + g`` is a check.
     """
-    dT_dq = 0.5 * np.einsum("ni,nijl,nj->nl", qd, dM, qd)
+    dT_dq = 0.5 * np.einsum("nij,ni->nj", P, qd)
     return np.einsum("nij,nj->ni", Mdot, qd) - dT_dq + g
 
 
