@@ -33,7 +33,12 @@ below before numpy is imported, since the BLAS reads them when it loads): the Pi
 single-threaded, and the per-configuration times of numpy's small matrix products should not
 depend on a BLAS thread pool spinning up, competing with other jobs on a small machine, or not.
 
-A second part (``--validate``, on by default) times ``dynval.validate(robot, samples=S, seed=0)``
+A second part (``--terms``, on by default) times every quantity of a state, ``engine.terms(q, qd,
+qdd, tau)`` (M, C, Mdot, C qd, g, h, tau, qdd, T, V, B qd + K q), per state for both engines on
+``--terms-states`` sampled states, and fits its exponent over the chains (the cost per state of what
+validate asks each engine for).
+
+A third part (``--validate``, on by default) times ``dynval.validate(robot, samples=S, seed=0)``
 per robot and splits it into the Lagrangian engine, Pinocchio and the rest (sampling, lint,
 comparisons, property checks) by passing both engines to ``validate`` through a proxy that times
 every method call (``terms``, and the ``potential_energy`` / ``integrate`` calls of the
@@ -361,6 +366,20 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     return rec
 
 
+def bench_terms(label, robot, n_states, repeat, seed) -> dict:
+    """Every quantity validate compares, per state: ``engine.terms(q, qd, qdd, tau)`` of each engine on the same
+    sampled states (the Lagrangian engine shares kinematics, Jacobians, dM/dq contracted with qd and Mdot)."""
+    s = sample_states(robot, n_states, seed)
+    args = (s.q[:n_states], s.qd[:n_states], s.qdd[:n_states], s.tau[:n_states])
+    rec = {"robot": label, "nv": robot.nv, "n_states": n_states, "us_per_state": {}}
+    for engine in ("lagrangian", "pinocchio"):
+        e = getattr(robot, engine)
+        e.terms(*(a[:2] for a in args))  # warm-up
+        times = timed_runs(lambda e=e: e.terms(*args), repeat)
+        rec["us_per_state"][engine] = statistics.median(times) / n_states * 1e6
+    return rec
+
+
 def print_robot(rec) -> None:
     print(f"\n{rec['robot']}: nq = {rec['nq']}, nv = {rec['nv']}"
           f"{', floating base' if rec['floating_base'] else ''}; N = {rec['n_configs']}, median of {rec['repeat']}")
@@ -514,6 +533,9 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, help="validate's samples S (default 200; --quick 20)")
     parser.add_argument("--validate-robots", nargs="+", metavar="ROBOT",
                         help="robots for the validate part (default: the --robots that are not chains)")
+    parser.add_argument("--terms", action=argparse.BooleanOptionalAction, default=True,
+                        help="also time every quantity of a state, engine.terms, per robot (default: on)")
+    parser.add_argument("--terms-states", type=int, metavar="N", help="states for --terms (default 500; --quick 50)")
     parser.add_argument("--json", metavar="FILE", help="write machine record, timings and exponents to FILE")
     parser.add_argument("--plot", metavar="FILE.png", help="write the log-log figure to FILE.png")
     args = parser.parse_args(argv)
@@ -531,7 +553,7 @@ def main(argv=None):
     if missing:
         print(f"not installed (their methods are skipped): {', '.join(missing)}")
     start = time.perf_counter()
-    records, validate_records, loaded = [], [], {}
+    records, validate_records, loaded, terms_records, terms_exponents = [], [], {}, [], {}
     with tempfile.TemporaryDirectory(prefix="bench_mass_matrix_") as folder:
         for name in robots:
             loaded[name] = robot = load_robot(name, Path(folder))
@@ -546,6 +568,30 @@ def main(argv=None):
             for method, k in exponents.items():
                 print(f"  {method:<26}k = {k:.2f}" + (f"   (n >= {LARGE_N}: {large[method]:.2f})" if method in large
                                                       else ""))
+        if args.terms:
+            n_states = args.terms_states or (50 if q else 500)
+            terms = [bench_terms(name, loaded[name], n_states, repeat, args.seed) for name in robots]
+            print(f"\nall terms of one state (engine.terms: M, C, Mdot, C qd, g, h, tau, qdd, T, V, B qd + K q), "
+                  f"{n_states} states, µs per state")
+            print(f"  {'robot':<14}{'nv':>4}  {'lagrangian':>12}  {'pinocchio':>12}  {'lagr/pin':>9}")
+            for t in terms:
+                u = t["us_per_state"]
+                print(f"  {t['robot']:<14}{t['nv']:>4}  {u['lagrangian']:>12.1f}  {u['pinocchio']:>12.1f}  "
+                      f"{u['lagrangian'] / u['pinocchio']:>9.2f}")
+            chains = [t for t in terms if re.fullmatch(r"chain\d+", t["robot"])]
+            if len(chains) >= 2:
+                for engine in ("lagrangian", "pinocchio"):
+                    for lo, key in ((0, "terms_exponent"), (LARGE_N, f"terms_exponent_n_ge_{LARGE_N}")):
+                        pts = [(t["nv"], t["us_per_state"][engine]) for t in chains if t["nv"] >= lo]
+                        if len(pts) >= 2:
+                            k = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+                            terms_exponents.setdefault(key, {})[engine] = k
+                print("  fitted exponent of µs/state ~ n^k over the chains: " + ", ".join(
+                    f"{e} k = {terms_exponents['terms_exponent'][e]:.2f}"
+                    + (f" (n >= {LARGE_N}: {terms_exponents[f'terms_exponent_n_ge_{LARGE_N}'][e]:.2f})"
+                       if f"terms_exponent_n_ge_{LARGE_N}" in terms_exponents else "")
+                    for e in ("lagrangian", "pinocchio")))
+            terms_records = terms
         if args.validate:
             for name in validate_robots:
                 robot = loaded.get(name) or load_robot(name, Path(folder))
@@ -555,7 +601,8 @@ def main(argv=None):
     results = {"mass_matrix": {r["robot"]: r for r in records},
                "exponent_dynval_batched": exponents.get("dynval batched"), "exponents": exponents,
                f"exponents_n_ge_{LARGE_N}": large,
-               "validate": {r["robot"]: r for r in validate_records}}
+               "validate": {r["robot"]: r for r in validate_records},
+               "terms": {r["robot"]: r for r in terms_records}, **terms_exponents}
     write_json(args.json, info, results)
     if args.plot:
         plot(records, args.plot)
