@@ -6,6 +6,8 @@ import sys
 
 import pytest
 
+import dynval
+import dynval.errors
 from dynval.cli import main
 
 
@@ -134,3 +136,50 @@ def test_set_is_declared_once_for_every_command(cmd):
     sub = next(a for a in build_parser()._actions if a.dest == "command").choices[cmd]
     option = next(a for a in sub._actions if "--set" in a.option_strings)
     assert option.metavar == "K=V" and option.default is None and type(option).__name__ == "_AppendAction"
+
+
+# ------------------------------------------------------------------ rough edges (issue 12's first items)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["check", "pelican", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
+    (["check-model", "pelican", "model.py", "--seed", "-3"], "seed must be a non-negative integer, got -3"),
+])
+def test_negative_seed_is_one_line_exit_2(argv, message, tmp_path, monkeypatch, capsys):
+    (tmp_path / "model.py").write_text("import numpy as np\ndef g(q):\n    return np.zeros(2)\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_negative_seed_in_the_api_is_a_dynval_error():
+    with pytest.raises(dynval.errors.ParameterError, match="seed must be a non-negative integer"):
+        dynval.validate("pelican", seed=-1)
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"dynval {dynval.__version__}"
+
+
+def test_urdf_all_creates_the_directory(tmp_path):
+    out = tmp_path / "new" / "dir"
+    assert main(["urdf", "--all", "-o", str(out)]) == 0
+    assert sorted(p.stem for p in out.glob("*.urdf")) == sorted(dynval.catalogue.definitions())
+
+
+def test_report_repr_is_one_line():
+    text = repr(dynval.validate("pendulum", samples=30))
+    assert "\n" not in text and text.startswith("Report('pendulum', passed=True, checks=") and len(text) < 120
+
+
+def test_xacro_input_says_to_run_xacro(tmp_path, capsys):
+    path = tmp_path / "arm.urdf"
+    path.write_text('<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="m" '
+                    'value="1"/><link name="a"><inertial><mass value="${m}"/><inertia ixx="1" ixy="0" ixz="0" '
+                    'iyy="1" iyz="0" izz="1"/></inertial></link></robot>')
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "run xacro first" in err and len(err.strip().splitlines()) == 1

@@ -249,3 +249,14 @@ def test_lagrangian_dM_matches_central_difference(robot, rng):
 @pytest.mark.slow
 def test_zoo_dM_matches_central_difference(zoo_robot, rng):
     _assert_dM_matches_central_difference(zoo_robot, rng)
+
+
+def test_empty_batches_keep_their_shapes(robot, engine):
+    """A (0, nq) batch gives (0, nv, nv), (0, nv) or (0,), as a batch of any size would."""
+    e = getattr(robot, engine)
+    q, v = np.zeros((0, robot.nq)), np.zeros((0, robot.nv))
+    n = robot.nv
+    assert e.mass_matrix(q).shape == (0, n, n) and e.coriolis_matrix(q, v).shape == (0, n, n)
+    assert e.gravity(q).shape == (0, n) and e.inverse_dynamics(q, v, v).shape == (0, n)
+    assert e.forward_dynamics(q, v, v).shape == (0, n) and e.kinetic_energy(q, v).shape == (0,)
+    assert e.potential_energy(q).shape == (0,) and e.gravity_jacobian(q).shape == (0, n, n)

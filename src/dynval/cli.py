@@ -83,6 +83,9 @@ def _add_model_commands(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="dynval",
                 description="Rigid-body dynamics validator: Pinocchio vs. an independent Euler-Lagrange engine.")
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"dynval {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
 

@@ -98,8 +98,12 @@ def cmd_urdf(args) -> int:
             raise ParameterError("--all renders every catalogue robot with its defaults into the directory "
                                  "given by -o DIR")
         out = Path(args.output)
-        if not out.is_dir():
-            raise ParameterError(f"-o {args.output}: not a directory")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise ParameterError(f"-o {args.output}: not a directory") from None
+        except OSError as e:
+            raise ParameterError(f"-o {args.output}: cannot create it: {e.strerror}") from None
         for name, d in catalogue.definitions().items():
             _write(out / f"{name}.urdf", d.render())
         return 0

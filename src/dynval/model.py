@@ -245,6 +245,12 @@ def parse_xml(source: str | os.PathLike | bytes):
     dtd = root.getroottree().docinfo.internalDTD
     if dtd is not None and any(True for _ in dtd.iterentities()):
         raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
+    for el in root.iter():  # after parsing: comments (which often keep such text) are gone
+        values = el.attrib.values() if isinstance(el.tag, str) else ()
+        if (isinstance(el.tag, str) and el.tag.startswith("{http://www.ros.org/wiki/xacro}")) or any(
+                "${" in v or "$(" in v for v in values):
+            raise URDFError(f"{where}: looks like xacro, not URDF (<{el.tag.split('}')[-1]}> with ${{...}}, "
+                            "$(find ...) or xacro: elements); run xacro first: xacro robot.urdf.xacro > robot.urdf")
     if root.tag != "robot":
         raise URDFError(f"{where}: root element is <{root.tag}>, expected <robot>")
     if not root.get("name"):

@@ -122,7 +122,7 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
         if not callable(f):
             raise ParameterError(f"{k} must be a callable {k}({', '.join(MODEL_FUNCTIONS[k][0])}), "
                                  f"got {type(f).__name__}")
-    robot, notes = setup(robot_or_urdf, samples, rtol, atol_factor)
+    robot, notes = setup(robot_or_urdf, samples, rtol, atol_factor, seed)
     reference = robot.pinocchio if reference is None else reference
     s = sample_states(robot, samples, seed)
     names, n = robot.joint_names, robot.nv

@@ -192,6 +192,12 @@ class PinocchioDynamics:
     def _map(self, fn, **arrays):
         """Evaluate ``fn(*row)`` for each sample of the validated arrays and stack."""
         rows, single = batch_state(self.nq, self.nv, **arrays)
+        if len(rows[0]) == 0:  # an empty batch: the shape of one result, at zero (a unit quaternion for a base)
+            zeros = [np.zeros(r.shape[1]) for r in rows]
+            for z in zeros:
+                if self.floating and len(z) == self.nq:
+                    z[6] = 1.0
+            return np.zeros((0,) + np.shape(fn(*zeros)))
         out = np.array([fn(*r) for r in zip(*rows)])
         return unbatch(out, single)
 

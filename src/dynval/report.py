@@ -85,6 +85,10 @@ class Report:
     def __str__(self) -> str:
         return to_text(self)
 
+    def __repr__(self) -> str:
+        return (f"Report({self.robot!r}, passed={self.passed}, checks={len(self.checks)}, "
+                f"samples={self.n_samples} + {len(self.samples) - self.n_samples} poses, seed={self.seed})")
+
 
 _HEAD = ("quantity", "engine", "max abs err", "max rel err", "rtol", "atol", "worst sample", "worst entry", "result")
 

@@ -214,12 +214,14 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
 COMPARED = ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q")
 
 
-def setup(robot_or_name, samples, rtol, atol_factor) -> tuple[Robot, list[str]]:
+def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, list[str]]:
     """The robot and its non-blocking lint errors as lines, after refusing bad arguments and
     what cannot be checked (:func:`dynval.lint.require_checkable`, which raises with the reason)."""
     robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
     if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
         raise ParameterError(f"samples must be a positive integer, got {samples!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
     if not (rtol >= 0 and atol_factor >= 0):
         raise ParameterError(f"rtol and atol_factor must be >= 0, got rtol={rtol!r}, atol_factor={atol_factor!r}")
     lint = require_checkable(robot)
@@ -302,7 +304,7 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     >>> r.passed, r.check("M").max_abs < 1e-15, len(r.checks)
     (True, True, 23)
     """
-    robot, notes = setup(robot_or_name, samples, rtol, atol_factor)
+    robot, notes = setup(robot_or_name, samples, rtol, atol_factor, seed)
     reference = robot.pinocchio if reference is None else reference
     candidate = robot.lagrangian if candidate is None else candidate
     s = sample_states(robot, samples, seed)
