@@ -9,6 +9,12 @@ file by this module's own few lines of XML (:func:`read_joint_extras`), not take
 from dynval's model, so that the validator cross-checks those readers too. Springs
 and gravity are catalogue data (no URDF element), taken from the Robot.
 
+A floating base is Pinocchio's ``JointModelFreeFlyer`` (q = position, quaternion x y z w; v = the
+base twist in the base frame), or the URDF's own floating joint. Mimic joints are built as such
+(``mimic=True``); where pin 4.1 refuses mimic joints (ABA, energies, derivatives) or its
+``computeCoriolisMatrix`` breaks C v = nle - g, the adapter evaluates the same URDF built without
+mimic and projects it by x = G q + b from its own reading of the ``<mimic>`` elements.
+
 All methods take one configuration (n,) or a batch (N, n) and return the matching
 shape; the batch is a loop over Pinocchio calls (C++ per sample).
 

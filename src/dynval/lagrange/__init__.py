@@ -2,8 +2,9 @@
 
 It works from dynval's own :class:`~dynval.model.Model` (parsed by yourdfpy) and
 derives everything from energies and Jacobians: one concept per module
-(kinematics, energy, mass_matrix, coriolis, gravity, dynamics), each a pure function
-of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a robot's
+(kinematics, energy, mass_matrix, coriolis, gravity, dynamics; floating for a floating
+base's exponential chart, mimic for the reduction to independent joints), each a pure
+function of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a robot's
 model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
 
 Per-state sharing: :meth:`LagrangianDynamics.terms` computes the kinematics and CoM
@@ -24,7 +25,7 @@ from . import coriolis, dynamics, energy, floating, gravity, mass_matrix, mimic
 from .floating import floating_model
 from .kinematics import State
 
-# batch chunk so that the (N, n, n, n, 3) partials stay around 30 MB
+# batch chunk so that the (N, n_bodies, n, n, 3) Jacobian partials stay around 30 MB
 _CHUNK_ELEMENTS = 1_000_000
 #: quantities that need dM/dq (Christoffel symbols, dT/dq in Lagrange's equation) and Mdot
 _NEEDS_DM = frozenset({"C", "C qd", "h", "tau", "qdd"})
