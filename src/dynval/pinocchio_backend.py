@@ -53,7 +53,7 @@ def read_joint_extras(path) -> tuple[dict, dict, dict]:
         if dyn is not None and dyn.get("damping") is not None:
             damping[joint.get("name")] = float(dyn.get("damping"))
         follows = joint.find("mimic")
-        if follows is not None:
+        if follows is not None and joint.get("type") != "fixed":  # a fixed joint's <mimic> moves nothing
             mimic[joint.get("name")] = (follows.get("joint"), float(follows.get("multiplier", 1.0)),
                                         float(follows.get("offset", 0.0)))
     armature = {}
@@ -125,6 +125,7 @@ class PinocchioDynamics:
             continuous.append(j.nq == 2)
         self.idx_q = np.array(idx_q, dtype=int)
         self.idx_v = np.array(list(range(base)) + idx_v, dtype=int)  # dynval's velocity order -> Pinocchio's
+        self._reorder = not np.array_equal(self.idx_v, np.arange(self.model.nv))  # often the same order
         self.continuous = np.array(continuous, dtype=bool)
         self.nv = self.n = len(names)
         self.nq = self.nv + (1 if self.floating else 0)
@@ -167,56 +168,68 @@ class PinocchioDynamics:
 
     # ------------------------------------------------------------ coordinates
     def _to_v(self, x: np.ndarray) -> np.ndarray:
-        out = np.zeros(self.model.nv)
-        out[self.idx_v] = x
+        """Velocities (..., nv) in dynval's order as Pinocchio's (..., model.nv)."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros(x.shape[:-1] + (self.model.nv,))
+        out[..., self.idx_v] = x
         return out
 
     def _to_q(self, q: np.ndarray) -> np.ndarray:
-        out = np.zeros(self.model.nq)
+        """Configurations (..., nq) in dynval's coordinates as Pinocchio's (..., model.nq): (cos, sin) for a
+        continuous joint; a floating base's quaternion must have unit norm (QUATERNION_ATOL)."""
+        q = np.asarray(q, dtype=float)
+        out = np.zeros(q.shape[:-1] + (self.model.nq,))
         if self.floating:
-            norm = np.linalg.norm(q[3:7])
-            if abs(norm - 1.0) > tol.QUATERNION_ATOL:
+            norm = np.linalg.norm(q[..., 3:7], axis=-1)
+            bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
+            if np.any(bad):
                 raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
-                                 f"{norm:.12g} (normalise it)")
-            out[:7], q = q[:7], q[7:]
+                                 f"{np.ravel(norm)[np.argmax(np.ravel(bad))]:.12g} (normalise it)")
+            out[..., :7], q = q[..., :7], q[..., 7:]
         rev = ~self.continuous
-        out[self.idx_q[rev]] = q[rev]
-        out[self.idx_q[self.continuous]] = np.cos(q[self.continuous])
-        out[self.idx_q[self.continuous] + 1] = np.sin(q[self.continuous])
+        out[..., self.idx_q[rev]] = q[..., rev]
+        out[..., self.idx_q[self.continuous]] = np.cos(q[..., self.continuous])
+        out[..., self.idx_q[self.continuous] + 1] = np.sin(q[..., self.continuous])
         return out
 
     def _joint_coordinates(self, q: np.ndarray) -> np.ndarray:
         """q (..., nq) as (..., nv) with zeros for a floating base's six (the springs' argument, K q)."""
         return q if not self.floating else np.concatenate([np.zeros(q.shape[:-1] + (6,)), q[..., 7:]], axis=-1)
 
-    def _from_v(self, x: np.ndarray) -> np.ndarray:
-        return np.asarray(x)[self.idx_v]
+    def _call(self, fn, kind: str, **arrays):
+        """``fn`` (Pinocchio arrays of one state -> a Pinocchio-ordered result) on every state of the batch.
 
-    def _from_vv(self, X: np.ndarray) -> np.ndarray:
-        return np.asarray(X)[np.ix_(self.idx_v, self.idx_v)]
-
-    def _map(self, fn, **arrays):
-        """Evaluate ``fn(*row)`` for each sample of the validated arrays and stack."""
+        The batch is converted to Pinocchio's coordinates once (``q`` by :meth:`_to_q`, every other array by
+        :meth:`_to_v`), the loop runs over the bare calls, and the stacked result is put in dynval's order
+        once: ``kind`` "vv" a matrix, "v" a vector, "s" a scalar. (n,) or (N, n) in, the matching shape out.
+        """
         rows, single = batch_state(self.nq, self.nv, **arrays)
-        if len(rows[0]) == 0:  # an empty batch: the shape of one result, at zero (a unit quaternion for a base)
-            zeros = [np.zeros(r.shape[1]) for r in rows]
-            for z in zeros:
-                if self.floating and len(z) == self.nq:
-                    z[6] = 1.0
-            return np.zeros((0,) + np.shape(fn(*zeros)))
-        out = np.array([fn(*r) for r in zip(*rows)])
+        args = [self._to_q(r) if name == "q" else self._to_v(r) for name, r in zip(arrays, rows)]
+        N = len(rows[0])
+        if N == 0:  # the shape of one result, at a valid state (zero, a unit quaternion for a base)
+            zero = [np.zeros(a.shape[1]) for a in args]
+            if self.floating:
+                zero[0][6] = 1.0
+            out = np.zeros((0,) + np.shape(fn(*zero)))
+        else:
+            out = np.array([fn(*(a[k] for a in args)) for k in range(N)])
+        if self._reorder and kind == "vv":  # one gather of the flattened matrices (faster than two fancy indexes)
+            nv = self.model.nv
+            flat = (self.idx_v[:, None] * nv + self.idx_v[None, :]).ravel()
+            out = np.take(out.reshape(len(out), nv * nv), flat, axis=1).reshape(len(out), self.nv, self.nv)
+        elif self._reorder and kind == "v":
+            out = np.take(out, self.idx_v, axis=1)
         return unbatch(out, single)
 
     def integrate(self, q, v):
         """q (+) v by pin.integrate for a floating base (q . exp(v)), q + v for the joints, (nq,) or (N, nq)."""
+        (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
         if not self.floating:
-            (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
             return unbatch(q + v, single)
-
-        def f(q, v):
-            out = np.concatenate([pin.integrate(self.model, self._to_q(q), self._to_v(v))[:7], q[7:] + v[6:]])
-            return out
-        return self._map(f, q=q, v=v)
+        out = np.concatenate([q[:, :7], q[:, 7:] + v[:, 6:]], axis=1)
+        for k, (qp, vp) in enumerate(zip(self._to_q(q), self._to_v(v))):
+            out[k, :7] = pin.integrate(self.model, qp, vp)[:7]
+        return unbatch(out, single)
 
     def passive_forces(self, q, qd):
         """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
@@ -226,31 +239,26 @@ class PinocchioDynamics:
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q):
         """M(q) by CRBA, armature included, (n, n) or (N, n, n)."""
-        return self._map(lambda q: self._from_vv(pin.crba(self.model, self.data, self._to_q(q))), q=q)
+        return self._call(lambda q: pin.crba(self.model, self.data, q), "vv", q=q)
 
     def inverse_dynamics(self, q, qd, qdd):
         """tau = rnea(q, qd, qdd) + B qd + K q."""
-        def f(q, qd, qdd):
-            tau = pin.rnea(self.model, self.data, self._to_q(q), self._to_v(qd), self._to_v(qdd))
-            return self._from_v(tau) + self.damping * qd + self.stiffness * self._joint_coordinates(q)
-        return self._map(f, q=q, qd=qd, qdd=qdd)
+        tau = self._call(lambda q, v, a: pin.rnea(self.model, self.data, q, v, a), "v", q=q, qd=qd, qdd=qdd)
+        return tau + self.passive_forces(q, qd)
 
     def nonlinear_effects(self, q, qd):
         """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects."""
-        return self._map(lambda q, qd: self._from_v(pin.nonLinearEffects(
-            self.model, self.data, self._to_q(q), self._to_v(qd))), q=q, qd=qd)
+        return self._call(lambda q, v: pin.nonLinearEffects(self.model, self.data, q, v), "v", q=q, qd=qd)
 
     def gravity(self, q):
         """g(q) by computeGeneralizedGravity."""
-        return self._map(lambda q: self._from_v(pin.computeGeneralizedGravity(
-            self.model, self.data, self._to_q(q))), q=q)
+        return self._call(lambda q: pin.computeGeneralizedGravity(self.model, self.data, q), "v", q=q)
 
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), by computeGeneralizedGravityDerivatives (analytic)."""
         if self.unmimicked is not None:
             return self._project("gravity_jacobian", q)
-        return self._map(lambda q: self._from_vv(pin.computeGeneralizedGravityDerivatives(
-            self.model, self.data, self._to_q(q))), q=q)
+        return self._call(lambda q: pin.computeGeneralizedGravityDerivatives(self.model, self.data, q), "vv", q=q)
 
     def _project(self, method: str, q, qd=None):
         """``method`` of the unmimicked model at x = G q + b, xd = G qd, projected back: G^T X G for a matrix,
@@ -273,35 +281,33 @@ class PinocchioDynamics:
         unmimicked model (pin 4.1's C of a mimic model breaks C qd = nle - g; :meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("coriolis_matrix", q, qd)
-        return self._map(lambda q, qd: self._from_vv(pin.computeCoriolisMatrix(
-            self.model, self.data, self._to_q(q), self._to_v(qd))), q=q, qd=qd)
+        return self._call(lambda q, v: pin.computeCoriolisMatrix(self.model, self.data, q, v), "vv", q=q, qd=qd)
 
     def forward_dynamics(self, q, qd, tau):
-        """qdd = aba(q, qd, tau - B qd - K q)."""
-        def f(q, qd, tau):
-            u = tau - self.damping * qd - self.stiffness * self._joint_coordinates(q)
-            qp, v = self._to_q(q), self._to_v(qd)
-            if self.unmimicked is not None:  # pin 4.1's ABA refuses mimic joints: M qdd = u - h, crba and nle
-                M = pin.crba(self.model, self.data, qp)
-                return self._from_v(np.linalg.solve(
-                    M, self._to_v(u) - pin.nonLinearEffects(self.model, self.data, qp, v)))
-            return self._from_v(pin.aba(self.model, self.data, qp, v, self._to_v(u)))
-        return self._map(f, q=q, qd=qd, tau=tau)
+        """qdd = aba(q, qd, tau - B qd - K q); with mimic joints (which pin 4.1's ABA refuses) M qdd = u - h from
+        crba and nonLinearEffects."""
+        (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
+
+        def f(q, v, u):
+            if self.unmimicked is not None:
+                return np.linalg.solve(pin.crba(self.model, self.data, q),
+                                       u - pin.nonLinearEffects(self.model, self.data, q, v))
+            return pin.aba(self.model, self.data, q, v, u)
+        return unbatch(self._call(f, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
 
     def kinetic_energy(self, q, qd):
         """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic
         joints (which it refuses), of the unmimicked model at the same state (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("kinetic_energy", q, qd)
-        return self._map(lambda q, qd: pin.computeKineticEnergy(
-            self.model, self.data, self._to_q(q), self._to_v(qd)), q=q, qd=qd)
+        return self._call(lambda q, v: pin.computeKineticEnergy(self.model, self.data, q, v), "s", q=q, qd=qd)
 
     def potential_energy(self, q):
         """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included); with mimic joints (which it
         refuses), of the unmimicked model (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("potential_energy", q)
-        return self._map(lambda q: pin.computePotentialEnergy(self.model, self.data, self._to_q(q)), q=q)
+        return self._call(lambda q: pin.computePotentialEnergy(self.model, self.data, q), "s", q=q)
 
     def mass_matrix_derivative(self, q, qd):
         """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
@@ -309,15 +315,10 @@ class PinocchioDynamics:
         derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("mass_matrix_derivative", q, qd)
+        zero, unit = np.zeros(self.model.nv), np.eye(self.model.nv)
 
-        def f(q, qd):
-            qp, zero = self._to_q(q), np.zeros(self.model.nv)
-            base = pin.computeRNEADerivatives(self.model, self.data, qp, zero, zero)[0].copy()
-            cols = []
-            for j in self.idx_v:
-                e = np.zeros(self.model.nv)
-                e[j] = 1.0
-                dq = pin.computeRNEADerivatives(self.model, self.data, qp, zero, e)[0]
-                cols.append((dq - base) @ self._to_v(qd))
-            return self._from_v(np.array(cols).T)  # rows to dynval order
-        return self._map(f, q=q, qd=qd)
+        def f(q, v):
+            base = pin.computeRNEADerivatives(self.model, self.data, q, zero, zero)[0].copy()
+            return np.array([(pin.computeRNEADerivatives(self.model, self.data, q, zero, e)[0] - base) @ v
+                             for e in unit]).T
+        return self._call(f, "vv", q=q, qd=qd)
