@@ -224,3 +224,8 @@ def test_a_floating_joint_below_the_root_is_refused(tmp_path):
     path.write_text(text)
     with pytest.raises(dynval.errors.URDFError, match="root link's only joint"):
         dynval.load(path)
+
+
+def test_floating_base_argument_is_checked():
+    with pytest.raises(dynval.errors.ParameterError, match="floating_base must be None, True or False, got 'yes'"):
+        dynval.load("pelican", floating_base="yes")

@@ -137,8 +137,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
         ``"pelican"``, ``"ur5"``, or ``"path/to/robot.urdf"``.
     floating_base : bool, optional
         True puts a free-flyer under the root link, False welds it to the world; None (default)
-        takes example-robot-data's own choice for its models (its loaders' free-flyer) and a fixed
-        base for catalogue robots and URDF files.
+        takes example-robot-data's own choice for its models (its loaders' free-flyer, also for its
+        files given by path), a URDF's own ``floating`` joint, and a fixed base otherwise.
     **params : float
         Catalogue parameters (SI units), e.g. ``phi=0.3, m2=2.0``.
 
@@ -148,6 +148,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     >>> robot.nq, robot.joint_names, round(robot.params["phi"], 3)
     (1, ('q1',), 0.3)
     """
+    if floating_base not in (None, True, False):
+        raise ParameterError(f"floating_base must be None, True or False, got {floating_base!r}")
     name = os.fspath(name_or_path)
     defs = catalogue.definitions()
     if name in defs:
