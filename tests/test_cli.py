@@ -183,3 +183,9 @@ def test_xacro_input_says_to_run_xacro(tmp_path, capsys):
     assert main(["check", str(path)]) == 2
     err = capsys.readouterr().err
     assert "run xacro first" in err and len(err.strip().splitlines()) == 1
+
+
+def test_report_check_of_a_missing_row_lists_the_rows():
+    report = dynval.validate("pendulum", samples=10)
+    with pytest.raises(dynval.errors.ParameterError, match=r"has no row 'nope' \[both\]; rows: 'M' \[both\]"):
+        report.check("nope")
