@@ -189,3 +189,9 @@ def test_report_check_of_a_missing_row_lists_the_rows():
     report = dynval.validate("pendulum", samples=10)
     with pytest.raises(dynval.errors.ParameterError, match=r"has no row 'nope' \[both\]; rows: 'M' \[both\]"):
         report.check("nope")
+
+
+def test_set_is_refused_with_a_sweep(capsys):
+    """Workers load robots by name, so --set cannot reach them: refused, not dropped."""
+    assert main(["check", "pelican", "--set", "m2=3", "--jobs", "1"]) == 2
+    assert "--set cannot be combined with --zoo, --jobs or --executor" in capsys.readouterr().err

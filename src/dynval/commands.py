@@ -158,6 +158,8 @@ def cmd_check(args) -> int:
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
     if args.zoo or args.jobs is not None or args.executor:
+        if params:  # workers load by name: a parameter variant would be dropped silently
+            raise ParameterError("--set cannot be combined with --zoo, --jobs or --executor")
         return _check_sweep(args, targets)
     robots = [_load(args, t) for t in targets]  # refuse bad input before any work
     reports = []
