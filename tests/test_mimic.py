@@ -97,6 +97,7 @@ def test_pinocchio_coriolis_of_a_mimic_model_breaks_its_own_identity():
     m = pin.buildModelFromUrdf(path, mimic=True)
     d = m.createData()
     rng = np.random.default_rng(0)
+    pin.seed(0)  # randomConfiguration draws from Pinocchio's own generator
     q, v = pin.randomConfiguration(m), rng.uniform(-1, 1, m.nv)
     gap = pin.computeCoriolisMatrix(m, d, q, v) @ v + pin.computeGeneralizedGravity(m, d, q) - pin.nonLinearEffects(
         m, d, q, v)

@@ -126,7 +126,7 @@ def test_gravity_jacobian_engines_agree_and_symmetric(robot, rng):
         scale = max(np.max(np.abs(Ga)) + np.max(np.abs(robot.pinocchio.gravity(q))), 1.0)
         np.testing.assert_allclose(Gp, Ga, rtol=tol.RTOL, atol=tol.ATOL_FACTOR * scale)
         for G in (Ga, Gp):
-            np.testing.assert_allclose(G, G.T, rtol=0.0, atol=tol.ATOL_FACTOR * scale)
+            np.testing.assert_allclose(G, G.T, rtol=0.0, atol=1e-12 * scale)
 
 
 def test_passive_terms_of_the_engines_are_the_robots(robot):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import catalogue, plots
 from .catalogue import example_robot_data as erd
-from .errors import DynvalError, ParameterError
+from .errors import DynvalError, ParameterError, one_line
 
 
 def _parse_sets(pairs) -> dict:
@@ -161,7 +161,7 @@ def cmd_check(args) -> int:
         if params:  # workers load by name: a parameter variant would be dropped silently
             raise ParameterError("--set cannot be combined with --zoo, --jobs or --executor")
         return _check_sweep(args, targets)
-    robots = [_load(args, t) for t in targets]  # refuse bad input before any work
+    robots = [_load(args, t) for t in targets]  # refuse unreadable input before any work (lint runs in validate)
     reports = []
     for i, robot in enumerate(robots):
         _progress(i, len(robots), robot.name)
@@ -364,9 +364,7 @@ def _load_model_functions(path: str) -> dict:
     try:
         loader.exec_module(module)
     except (Exception, SystemExit) as e:  # the user's code: anything it raises (or exits with) is one line
-        text = " ".join(str(e).split())
-        detail = f": {text}" if text else ""
-        raise DynvalError(f"model file {path} cannot be loaded: {type(e).__name__}{detail}") from None
+        raise DynvalError(f"model file {path} cannot be loaded: {one_line(e)}") from None
     finally:
         if folder in sys.path:
             sys.path.remove(folder)

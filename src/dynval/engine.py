@@ -131,6 +131,14 @@ class Dynamics(Protocol):
         """
 
 
+def check_quantities(quantities) -> tuple:
+    """The quantity names as a tuple, or a one-line ParameterError naming an unknown one."""
+    for quantity in quantities:
+        if quantity not in QUANTITIES:
+            raise ParameterError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}")
+    return tuple(quantities)
+
+
 def terms_by_methods(engine: Dynamics, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
     """:meth:`Dynamics.terms` by calling the engine's methods one by one.
 
@@ -155,12 +163,10 @@ def terms_by_methods(engine: Dynamics, q, qd, qdd, tau, quantities=tuple(QUANTIT
         "B qd + K q": lambda: engine.passive_forces(q, qd),
     }
     out = {}
-    for quantity in quantities:
+    for quantity in check_quantities(quantities):
         if quantity == "C qd":
             C = out["C"] if "C" in out else engine.coriolis_matrix(q, qd)
             out[quantity] = np.einsum("nij,nj->ni", C, np.asarray(qd, dtype=float))
-        elif quantity in methods:
-            out[quantity] = np.asarray(methods[quantity]())
         else:
-            raise ParameterError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}")
+            out[quantity] = np.asarray(methods[quantity]())
     return out

@@ -6,6 +6,16 @@ derive from :class:`ValueError` so that generic numerical code can catch them.
 """
 
 
+def one_line(e: BaseException) -> str:
+    """An exception as one line, ``Type: message`` (whitespace folded), for errors that wrap user code or workers.
+
+    >>> one_line(ValueError("bad\\n  value"))
+    'ValueError: bad value'
+    """
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
+
+
 class DynvalError(Exception):
     """Base class of every error dynval raises on purpose."""
 

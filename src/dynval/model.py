@@ -112,14 +112,7 @@ class Model:
 
     @property
     def n(self) -> int:
-        """Number of moving joints (= nv for a fixed base)."""
-        return len(self.joints)
-
-    nv = n
-
-    @property
-    def nq(self) -> int:
-        """Number of configuration coordinates: one per joint (angles, displacements)."""
+        """Number of moving joints, mimic joints included (the coordinates are :class:`dynval.Robot`'s nq, nv)."""
         return len(self.joints)
 
     @property

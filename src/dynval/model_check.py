@@ -13,18 +13,13 @@ import numpy as np
 
 from . import tolerances as tol
 from .engine import Dynamics
-from .errors import DynvalError, ParameterError
+from .errors import DynvalError, ParameterError, one_line
 from .report import Report
 from .validate import comparisons, coriolis_row, engine_terms, properties, sample_states, scales_of, setup
 
 #: the functions :func:`validate_model` checks: name -> (arguments, result shape as text)
 MODEL_FUNCTIONS = {"M": (("q",), "(n, n)"), "C": (("q", "qd"), "(n, n)"), "g": (("q",), "(n,)"),
                    "tau": (("q", "qd", "qdd"), "(n,)")}
-
-
-def _one_line(e: BaseException) -> str:
-    text = " ".join(str(e).split())
-    return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
 def _call_model(name: str, fn, args: list, n: int) -> np.ndarray:
@@ -42,7 +37,7 @@ def _call_model(name: str, fn, args: list, n: int) -> np.ndarray:
         try:
             value = fn(*(np.array(a[k], dtype=float) for a in args))
         except (Exception, SystemExit) as e:  # user code: whatever it raises (or exits with) is one line
-            raise DynvalError(f"model function {sig} raised {_one_line(e)} (sample {k})") from None
+            raise DynvalError(f"model function {sig} raised {one_line(e)} (sample {k})") from None
         try:
             if np.iscomplexobj(value):
                 raise TypeError("complex")
@@ -141,8 +136,8 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
     skew = None
     if "C" in given and "M" in given:
         h = tol.MODEL_MDOT_STEP
-        plus = _call_model("M", given["M"], [s.q + h * s.qd], n)
-        minus = _call_model("M", given["M"], [s.q - h * s.qd], n)
+        plus = _call_model("M", given["M"], [reference.integrate(s.q, h * s.qd)], n)  # q (+) h qd: q + h qd on
+        minus = _call_model("M", given["M"], [reference.integrate(s.q, -h * s.qd)], n)  # joints, exp on a base
         U["Mdot"] = (plus - minus) / (2 * h)
         noise = tol.FD_ROUNDING * np.finfo(float).eps * np.abs(U["M"]).reshape(len(s.q), -1).max(axis=1) / h
         skew = dict(rtol=tol.MODEL_MDOT_RTOL, atol_factor=tol.MODEL_MDOT_RTOL, noise=noise,

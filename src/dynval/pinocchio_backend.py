@@ -162,7 +162,7 @@ class PinocchioDynamics:
             if name in column:
                 G[row, column[name]] = 1.0
             else:
-                source, gain, offset = resolved[name][0], resolved[name][1], resolved[name][2]
+                source, gain, offset = resolved[name]
                 G[row, column[source]], b[row] = gain, offset
         return G, b
 
@@ -263,10 +263,11 @@ class PinocchioDynamics:
     def _project(self, method: str, q, qd=None):
         """``method`` of the unmimicked model at x = G q + b, xd = G qd, projected back: G^T X G for a matrix,
         the value itself for an energy (the energies are the same function of the state)."""
-        (q,), single = batch_state(self.nq, self.nv, q=q)
+        rates = {} if qd is None else {"qd": qd}
+        (q, *rates), single = batch_state(self.nq, self.nv, q=q, **rates)
         nb = 6 if self.floating else 0  # a free-flyer's 7 / 6 coordinates are the same in both models
         x = np.concatenate([q[:, :nb + nb // 6], q[:, nb + nb // 6:] @ self.G[nb:, nb:].T + self.offset[nb:]], axis=1)
-        args = (x,) if qd is None else (x, np.asarray(qd, dtype=float).reshape(len(q), -1) @ self.G.T)
+        args = (x,) + tuple(v @ self.G.T for v in rates)
         value = getattr(self.unmimicked, method)(*args)
         if np.ndim(value) == 3:
             value = np.einsum("ai,nab,bj->nij", self.G, value, self.G)

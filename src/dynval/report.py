@@ -247,20 +247,6 @@ def sweep_table(results) -> str:
     return "\n".join(lines)
 
 
-def sweep_markdown(results) -> str:
-    """:func:`sweep_table` as a Markdown table."""
-    head = ("robot", "nq", "nv", "base", "mimic") + SWEEP_COLUMNS + ("s", "result")
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in results:
-        worst = r.worst()
-        verdict = {True: "pass", False: "FAIL"}.get(r.passed, f"not checked: {r.reason}")
-        cells = (r.robot, str(r.nq or "-"), str(r.nv or "-"), "floating" if r.floating_base else "fixed",
-                 str(len(r.mimic_joints)), *(f"{worst[q]:.1e}" if q in worst else "-" for q in SWEEP_COLUMNS),
-                 f"{r.seconds:.1f}", verdict)
-        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    return "\n".join(out)
-
-
 def sweep_json(results) -> str:
     """JSON: ``{"passed": ..., "robots": [one object per robot]}``; each has "robot", "nq", "nv",
     "floating_base", "passed" (null when not checked), "reason" when not checked, and the report."""

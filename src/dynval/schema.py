@@ -230,7 +230,7 @@ def check_document(root) -> list[Finding]:
               f"must have exactly one root link, found {len(roots)}: {roots[:5]}", len(roots))
     elif links:  # everything reachable from the root? (a cycle leaves links unreachable)
         children = {}
-        for _, joint in joints.items():
+        for joint in joints.values():
             p, ch = joint.find("parent"), joint.find("child")
             if p is not None and ch is not None:
                 children.setdefault(p.get("link"), []).append(ch.get("link"))
@@ -253,7 +253,7 @@ def check_document(root) -> list[Finding]:
         while source in follows and source not in chain:
             chain.append(source)
             source = follows[source]
-        if source in chain and source == name:
+        if source == name:
             c.add("error", "mimic-loop", f"joint {name!r}",
                   "mimics itself through " + " -> ".join(chain + [source]) + " (no joint drives the chain)")
     _check_transmissions(c, root, set(joints))

@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from .errors import DynvalError, ParameterError
+from .errors import DynvalError, ParameterError, one_line
 from .report import Report
 
 
@@ -131,9 +131,8 @@ def sweep(targets: Sequence[str], executor: cf.Executor | None = None, *, sample
             try:
                 results[k] = future.result()
             except Exception as e:  # a worker that died (or a bug): reported for this target, the sweep goes on
-                text = " ".join(str(e).split())
                 results[k] = SweepResult(targets[k], os.path.basename(targets[k]), passed=None,
-                                         reason=f"worker failed: {type(e).__name__}" + (f": {text}" if text else ""))
+                                         reason=f"worker failed: {one_line(e)}")
             if progress is not None:
                 progress(done, len(targets), results[k])
     finally:

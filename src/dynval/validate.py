@@ -1,4 +1,5 @@
-"""``dynval.validate``: Pinocchio against the Euler-Lagrange engine, term by term.
+"""``dynval.validate``: a candidate engine against a reference engine, term by term (by default the
+Euler-Lagrange engine against Pinocchio).
 
 On seeded samples (within joint limits, plus the robot's named poses) it compares
 M, Mdot, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C

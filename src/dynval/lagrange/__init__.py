@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..catalogue import STANDARD_GRAVITY
-from ..engine import QUANTITIES
+from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
 from . import coriolis, dynamics, energy, floating, gravity, mass_matrix, mimic
@@ -63,7 +63,6 @@ class LagrangianDynamics:
         self.tree = floating_model(model) if self.floating else model  # the tree Lagrange's equations see
         base = self.tree.n - model.n
         G, self._mimic_offset = model.mimic_map()  # the joints from the independent ones, G q + b
-        self._mimic_gain = None if G.shape[1] == model.n else G
         self.G = None if G.shape[1] == model.n else np.block([[np.eye(base), np.zeros((base, G.shape[1]))],
                                                                [np.zeros((model.n, base)), G]])  # with the base
         self.n = self.nv = base + G.shape[1]
@@ -81,6 +80,7 @@ class LagrangianDynamics:
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
         """:meth:`dynval.engine.Dynamics.terms`: the quantities of one batch (N, nq) of states,
         with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
+        quantities = check_quantities(quantities)
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
         per_state = self.tree.n ** (3 if set(quantities) & _NEEDS_DM else 2) * 3  # the partials, or the Jacobians
@@ -94,7 +94,7 @@ class LagrangianDynamics:
         joints filled in) and their State."""
         joints = q[:, 7:] if self.floating else q
         if self.G is not None:
-            joints = joints @ self._mimic_gain.T + self._mimic_offset
+            joints = joints @ self.G[self.tree.n - self.model.n:, self.nv - joints.shape[1]:].T + self._mimic_offset
             qd = None if qd is None else qd @ self.G.T
         if not self.floating:
             return joints, qd, State(self.tree, joints, qd)

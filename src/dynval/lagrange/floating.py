@@ -82,11 +82,6 @@ def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return spatial.quaternion_to_matrix(quat), q[:, :3]
 
 
-def chart_coordinates(q: np.ndarray) -> np.ndarray:
-    """The chart's coordinates at the sample itself, (N, 6 + n): delta = 0, then the joints."""
-    return np.concatenate([np.zeros((q.shape[0], NV_BASE)), q[:, NQ_BASE:]], axis=1)
-
-
 def ad(v: np.ndarray) -> np.ndarray:
     """ad(v), (N, 6, 6), of twists v (N, 6) = (nu, omega): ad(v) x = v x x (the motion cross product)."""
     out = np.zeros(v.shape[:-1] + (6, 6))
