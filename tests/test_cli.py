@@ -50,11 +50,16 @@ def test_check_passes_and_writes_json_and_markdown(tmp_path):
 
 def test_check_exit_1_on_disagreement(monkeypatch, capsys):
     """A fault on the Lagrangian side gives exit code 1. It is injected where validate sees it: the
-    engine computes every quantity through terms(), which calls the module function gravity.gravity."""
-    from dynval.lagrange import gravity
+    engine computes every quantity through terms(), which calls the compiled core's composite.terms."""
+    from dynval.lagrange import composite
 
-    original = gravity.gravity
-    monkeypatch.setattr(gravity, "gravity", lambda *args, **kwargs: 1.001 * original(*args, **kwargs))
+    original = composite.terms
+
+    def faulty(*args, **kwargs):
+        out = original(*args, **kwargs)
+        return {**out, "g": 1.001 * out["g"]}
+
+    monkeypatch.setattr(composite, "terms", faulty)
     assert main(["check", "pelican", "--samples", "20"]) == 1
     out = capsys.readouterr().out
     assert "FAIL" in out and "0/1 robots passed" in out

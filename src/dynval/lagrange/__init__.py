@@ -7,13 +7,18 @@ base's exponential chart, mimic for the reduction to independent joints), each a
 function of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a robot's
 model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
 
-Per-state sharing: :meth:`LagrangianDynamics.terms` computes the kinematics and CoM
-Jacobians of a batch once (:class:`~.kinematics.State`), and dM/dq (contracted with qd,
-O(n^3) per state) and Mdot once, for every quantity asked; each single-quantity method is
-``terms`` with one name.
+Per-state sharing: :meth:`LagrangianDynamics.terms` runs the compiled core (:mod:`.composite`) once per
+batch: one pass computes the kinematics, M, dM/dq contracted with qd (never the whole tensor), Mdot, g,
+T and V of every state, O(n d) per state for tree depth d; the dynamics are arithmetic on those terms
+(:mod:`.dynamics`, :mod:`.coriolis`), then the floating base's and mimic joints' changes of coordinates
+(:mod:`.floating`, :mod:`.mimic`). Each single-quantity method is ``terms`` with one name. The numpy
+modules :mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity` and :mod:`.energy` compute the same
+terms from CoM Jacobians; they are the reference the tests compare the core with, not used here.
 """
 
 from __future__ import annotations
+
+from functools import cached_property
 
 import numpy as np
 
@@ -21,15 +26,13 @@ from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, energy, floating, gravity, mass_matrix, mimic
+from . import coriolis, dynamics, floating, mimic
 from .floating import floating_model
-from .kinematics import State
 
-# batch chunk so that the (N, n_bodies, n, n, 3) Jacobian partials stay around 30 MB
+# batch chunk so that the (N, n, n) terms of one chunk stay around 40 MB together
 _CHUNK_ELEMENTS = 1_000_000
-#: quantities that need dM/dq (Christoffel symbols, dT/dq in Lagrange's equation) and Mdot
-_NEEDS_DM = frozenset({"C", "C qd", "h", "tau", "qdd"})
-_NEEDS_MDOT = frozenset({"Mdot", "h", "tau", "qdd"})
+#: quantities that need dM/dq contracted with qd (Christoffel symbols, dT/dq in Lagrange's equation) and Mdot
+_NEEDS_DM = frozenset({"C", "C qd", "Mdot", "h", "tau", "qdd"})
 
 
 class LagrangianDynamics:
@@ -83,42 +86,43 @@ class LagrangianDynamics:
         quantities = check_quantities(quantities)
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
-        per_state = self.tree.n ** (3 if set(quantities) & _NEEDS_DM else 2) * 3  # the partials, or the Jacobians
-        step = max(1, _CHUNK_ELEMENTS // max(1, per_state))
+        step = max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))
         parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
                  for s in range(0, max(N, 1), step)]
         return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
-    def _tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, State]:
-        """The tree's coordinates x and rates xd (the chart's, delta = 0, for a floating base; mimic
-        joints filled in) and their State."""
+    @cached_property
+    def _tables(self):
+        from . import composite  # compiles (or loads from numba's cache) on first use, not at import
+
+        return composite, composite.tables(self.tree)
+
+    def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
+        """The tree's coordinates x and rates xd (the chart's, delta = 0, for a floating base; mimic joints
+        filled in) and the core's terms of them (:func:`.composite.terms`; ``wanted`` its flags)."""
         joints = q[:, 7:] if self.floating else q
         if self.G is not None:
             joints = joints @ self.G[self.tree.n - self.model.n:, self.nv - joints.shape[1]:].T + self._mimic_offset
             qd = None if qd is None else qd @ self.G.T
-        if not self.floating:
-            return joints, qd, State(self.tree, joints, qd)
-        x = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
-        R, p = floating.base_pose(q)
-        X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
-        if X is not None:
-            R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
-        return x, qd, State(self.tree, x, qd, (R, p))
+        root = None
+        if self.floating:
+            joints = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
+            R, p = floating.base_pose(q)
+            X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
+            if X is not None:
+                R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
+            root = (R, p)
+        composite, tables = self._tables
+        return joints, qd, composite.terms(tables, joints, qd, self.gravity_vector, root, **wanted)
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
-        m, g0, G = self.tree, self.gravity_vector, self.G
-        x, xd, s = self._tree_state(q, qd)
-        wanted = set(quantities)
-        M = R = P = None
-        if wanted & _NEEDS_DM:  # dM/dq contracted with qd, never the whole tensor
-            M, R, P = mass_matrix.mass_matrix_partials_along(m, x, xd, state=s)
-        elif wanted & {"M"}:
-            M = mass_matrix.mass_matrix(m, x, state=s)
-        Mdot = mass_matrix.mass_matrix_rate(m, x, xd, state=s) if wanted & _NEEDS_MDOT else None
-        g = gravity.gravity(m, x, g0, state=s) if wanted & {"g", "h", "tau", "qdd"} else None
-        h = dynamics.bias_force(xd, P, Mdot, g) if wanted & {"h", "tau", "qdd"} else None
+        G, wanted = self.G, set(quantities)
+        x, xd, t = self._core(q, qd, derivatives=bool(wanted & _NEEDS_DM))
+        M, g = t["M"], t["g"]
+        Mdot = t.get("Mdot")
+        h = dynamics.bias_force(xd, t["P"], Mdot, g) if wanted & {"h", "tau", "qdd"} else None
         passive = xd * self._damping_x + x * self._stiffness_x
-        C = coriolis.coriolis_matrix(R, P) if wanted & {"C", "C qd"} else None
+        C = coriolis.coriolis_matrix(t["R"], t["P"]) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
             h = None if h is None else h + floating.bias_chart_term(M, xd)
             C = None if C is None else floating.coriolis_to_twist_basis(C, M, xd)
@@ -132,9 +136,7 @@ class LagrangianDynamics:
                 "C qd": lambda: np.einsum("nij,nj->ni", C, qd),
                 "tau": lambda: dynamics.inverse_dynamics(M, h, qdd, passive),
                 "qdd": lambda: dynamics.forward_dynamics(M, h, tau, passive),
-                "T": lambda: energy.kinetic_energy(m, x, xd, state=s),
-                "V": lambda: energy.potential_energy(m, x, g0, state=s),
-                "B qd + K q": lambda: passive,
+                "T": lambda: t["T"], "V": lambda: t["V"], "B qd + K q": lambda: passive,
             }[quantity]()
         return out
 
@@ -168,12 +170,12 @@ class LagrangianDynamics:
         return self._one("g", q=q)
 
     def gravity_jacobian(self, q):
-        """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:func:`.gravity.gravity_jacobian`)."""
+        """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:mod:`.composite`)."""
         (q,), single = batch_state(self.nq, self.nv, q=q)
-        x, _, s = self._tree_state(q)
-        H = gravity.gravity_jacobian(self.tree, x, self.gravity_vector, state=s)
+        _, _, t = self._core(q, gravity_jacobian=True)
+        H = t["dg"]
         if self.floating:
-            H = floating.gravity_jacobian_to_twist_basis(H, gravity.gravity(self.tree, x, self.gravity_vector, state=s))
+            H = floating.gravity_jacobian_to_twist_basis(H, t["g"])
         return unbatch(H if self.G is None else mimic.project_matrix(self.G, H), single)
 
     def integrate(self, q, v):

@@ -1,0 +1,140 @@
+"""The engine's compiled core: every quantity of Lagrange's equation from the bodies' energies in world axes.
+
+This is the path :class:`~dynval.lagrange.LagrangianDynamics` computes with. The numpy modules beside it
+(:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`, :mod:`.energy`) write the same sums over CoM
+Jacobians; they are kept only as the reference the tests compare this core against.
+
+The kinetic energy of body k is ``T_k = 1/2 V_k^T I_k V_k`` (Lynch & Park 2017, Eq 8.42; lecture notes
+Eq 2.1), with everything in world axes at the world origin: ``V_k = (w_k, v_k)`` the body's twist (angular
+velocity, velocity of the body point at the origin), ``I_k`` its spatial inertia about the origin, written
+with ten numbers (m, h = m c, Ibar = R I R^T + m (|c|^2 1 - c c^T)), and ``V_k = sum_{i <= k} s_i qd_i``
+summed over the joints i supporting body k, ``s_i = (z_i, p_i x z_i)`` (revolute) or ``(0, z_i)``
+(prismatic). Then ``T = 1/2 qd^T M qd`` gives M (Lynch & Park Eq 8.59), and exchanging the two sums,
+the bodies and the joints,
+
+    M_ij = sum_{k beyond i and j} s_i^T I_k s_j = s_i^T Ic_j s_j,  i <= j,   Ic_j = sum_{k in subtree(j)} I_k,
+
+the composite inertia of the subtree (Walker & Orin 1982, in world axes). The partial derivatives of
+M follow from two facts: moving q_l turns everything beyond l, so ``ds_j/dq_l = s_l x s_j`` for l
+supporting j, and ``dI_k/dq_l = s_l x* I_k - I_k s_l x`` for l supporting k (``x`` and ``x*`` the motion
+and force cross products, Featherstone 2008, sec. 2.9). Contracted with qd (never the (n, n, n) tensor):
+
+    R_ij = sum_l dM_ij/dq_l qd_l = sdot_i . Ic_j s_j + s_i . (Idot_j s_j + Ic_j sdot_j),   i <= j,
+    P_ij = sum_l dM_il/dq_j qd_l = d(M qd)_i/dq_j     (the second contraction of the Christoffel symbols)
+         = Ic_i s_i . sdot_j                              (j <= i),
+         = s_i . (s_j x* Hc_j + Ic_j sdot_j)              (i < j),
+
+with ``sdot_j = V_parent(j) x s_j``, ``Idot_k = V_k x* I_k - I_k V_k x``, ``Hc_j = sum_{k in subtree(j)}
+I_k V_k`` the subtree's momentum and composite sums Idot_j likewise: O(n d) per state for depth d,
+after O(n) body terms. Mdot, from the time route, is R with the axes' own rates (the same sums in a
+tree). Gravity: ``V = -sum_k m_k g . c_k`` and ``g_j = dV/dq_j = s_j . Ic_j a0`` with ``a0 = (0, -g)``
+(gravity as an acceleration of the root), and dg/dq is P's sum with (a0, Ic a0) in place of the
+velocities and momenta. The dynamics themselves (h, tau, qdd, C) are arithmetic on these terms
+(:mod:`.dynamics`, :mod:`.coriolis`).
+
+A floating base's exponential chart (:mod:`.floating`) changes two things among its six coordinates: the
+second derivatives are symmetric averages (:func:`~.kinematics.support_weights`), so there ``sdot_j =
+1/2 V_base x s_j`` and each pair (i != j) of base coordinates gets ``-1/2 (s_i x s_j) . Hc`` in P (and in
+dg/dq, with Ic a0); Mdot keeps the axes fixed in the base body, ``sdot_j = V_base x s_j``.
+
+The loops are in :mod:`.composite_loops`, compiled with numba (``cache=True``: once per machine into
+numba's cache, then loaded); this module turns a model into their tables and a batch into their inputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import spatial
+from ..model import Model
+from .composite_loops import core, joint_table
+from .kinematics import support_weights
+
+
+@dataclass(frozen=True)
+class Tables:
+    """A :class:`~dynval.model.Model` as the core's flat arrays (numpy, built once per model).
+
+    ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, 48) the joint and body constants (layout
+    in the module source); the supporting pairs ``a <= b`` (a supports b, a == b included) as ``pair_a``,
+    ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
+    ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool.
+    """
+
+    parent: np.ndarray
+    joint: np.ndarray
+    pair_a: np.ndarray
+    pair_b: np.ndarray
+    pair_chart: np.ndarray
+    chart: int
+    revolute: np.ndarray
+
+
+def tables(model: Model) -> Tables:
+    """The core's :class:`Tables` of ``model`` (any tree, a floating base's chart included)."""
+    n = model.n
+    X_R, K = model.placement[:, :3, :3], spatial.skew(model.axes)
+    joint = joint_table(rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
+                        rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
+                        origin=model.placement[:, :3, 3], com=model.com, inertia=model.inertia.reshape(n, 9),
+                        mass=model.mass, revolute=model.revolute, armature=model.armature)
+    W = support_weights(model)
+    pairs = np.array([(a, b) for b in range(n) for a in range(b + 1) if W[a, b] > 0], dtype=np.int64).reshape(-1, 2)
+    pair_a, pair_b = pairs[:, 0].copy(), pairs[:, 1].copy()
+    return Tables(parent=np.array([n if k < 0 else k for k in model.parent], dtype=np.int64), joint=joint,
+                  pair_a=pair_a, pair_b=pair_b,
+                  pair_chart=((pair_b < model.chart) & (pair_a != pair_b)).astype(float),
+                  chart=model.chart, revolute=model.revolute.copy())
+
+
+def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, root=None,
+          derivatives: bool = False, gravity_jacobian: bool = False) -> dict:
+    """The terms of Lagrange's equation on a batch, from the compiled core.
+
+    Parameters
+    ----------
+    tab : Tables
+        :func:`tables` of the tree.
+    q, qd : ndarray (N, n)
+        Tree coordinates (rad or m) and rates (rad/s or m/s); ``qd`` None for the configuration terms only.
+    gravity : ndarray (3,)
+        Gravitational acceleration in world axes, m/s^2.
+    root : tuple, optional
+        (R (N, 3, 3), p (N, 3)), the root frame's pose in the world per sample (a floating base).
+    derivatives : bool
+        Also R, P and Mdot (needs qd).
+    gravity_jacobian : bool
+        Also dg/dq.
+
+    Returns
+    -------
+    dict
+        ``M`` (N, n, n) kg m^2, ``g`` (N, n) N m, ``V`` (N,) J; with qd ``T`` (N,) J; with ``derivatives``
+        ``R``, ``P``, ``Mdot`` (N, n, n) kg m^2/s; with ``gravity_jacobian`` ``dg`` (N, n, n), ``[:, j, l] =
+        dg_j/dq_l``.
+    """
+    N, n = q.shape
+    pose = np.empty((12, N))  # the root's R (row-major) and p per sample
+    if root is None:
+        pose[:9], pose[9:] = np.eye(3).reshape(9, 1), 0.0
+    else:
+        pose[:9], pose[9:] = root[0].reshape(N, 9).T, root[1].T
+    qT = q.T
+    rev = tab.revolute[:, None]
+    trig = np.empty((n, 3, N))  # cos q, sin q (revolute) or 1, 0; the slide q (prismatic) or 0
+    trig[:, 0] = np.where(rev, np.cos(qT), 1.0)
+    trig[:, 1] = np.where(rev, np.sin(qT), 0.0)
+    trig[:, 2] = np.where(rev, 0.0, qT)
+    velocities = qd is not None
+    rates = np.ascontiguousarray(qd.T) if velocities else np.zeros((n, 0))
+    a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
+    wanted = {"M": True, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
+    out = {k: np.zeros((N, n, n) if w else (0, n, n)) for k, w in wanted.items()}  # zero where no pair
+    out.update(g=np.empty((N, n)), V=np.empty(N), T=np.empty(N if velocities else 0))
+    core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, trig, rates, pose, a0,
+         derivatives, gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"],
+         out["dg"])
+    wanted.update(g=True, V=True, T=velocities)
+    return {k: v for k, v in out.items() if wanted[k]}

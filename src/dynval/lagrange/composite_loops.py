@@ -1,0 +1,407 @@
+"""The compiled loops of :mod:`.composite`: one block of samples at a time, the samples innermost.
+
+Each loop runs over the samples b of a block for one body (or one supporting pair), so that the compiler
+vectorises it; the block's quantities live in one flat workspace D with compile-time strides
+(:func:`_at`), and a loop that needs another body's row (the parent's) reads a copy (:func:`_stage`), so
+that no loop touches two rows of D whose distance the compiler cannot see. The sums are those of
+:mod:`.composite`'s docstring, in its symbols; spatial vectors are 6-tuples (angular part first).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+#: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
+BLOCK = 32
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+# Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
+# X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), the axis X_R a and the origin in the parent body,
+# the body's CoM and rotational inertia about it in body axes, mass, 1.0 if revolute (0.0 prismatic), armature.
+_A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE, _NJ = 0, 9, 18, 27, 30, 33, 36, 45, 46, 47, 48
+
+# The block's workspace D (n + 1, _ND, BLOCK), one row per body (row n: the fixed root) and one slot range per
+# quantity, all in world axes: the pose R (9, row-major) and origin p; the joint twist s; the CoM c and the
+# rotational inertia Iw about it (xx yy zz xy xz yz); the body's spatial inertia about the world origin Ib and
+# the composite Ic (m, h = m c, Ibar xx yy zz xy xz yz); F = Ic s, Ga = Ic a0; the twist V, the subtree
+# momentum Hc, the composite inertia rate Id; sdot (the partial route's), sdot_t (the time route's);
+# G = Id s + Ic sdot, G_t likewise; Z = s x* Hc + Ic U (see _pairs); U = a0 x s (gravity Jacobian); g_j.
+# One array for all of them keeps the compiler's aliasing checks few, so that the loops over b vectorise.
+(_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GV, _ND) = (
+    0, 9, 12, 18, 21, 27, 37, 47, 53, 59, 65, 71, 81, 87, 93, 99, 105, 111, 117, 118)
+_u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
+
+
+# ----------------------------------------------------------------------------- spatial algebra on 6-tuples
+def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, inertia, mass, revolute, armature):
+    """The (n, 48) joint constants :func:`core` reads: joint i's rotation in its parent body as
+    ``X_R Rot(a, q) = rotation + sin q rotation_sin + (1 - cos q) rotation_versin`` (each (n, 9), row-major),
+    its axis ``X_R a`` and origin (n, 3) in the parent body, the body's CoM (n, 3) and inertia about it (n, 9)
+    in body axes, mass (n,), revolute (n,) bool, armature (n,)."""
+    n = len(mass)
+    J = np.zeros((n, _NJ))
+    for slot, width, x in ((_A, 9, rotation), (_B, 9, rotation_sin), (_CC, 9, rotation_versin), (_AXIS, 3, axis),
+                           (_ORIGIN, 3, origin), (_COM, 3, com), (_INERTIA, 9, inertia), (_MASS, 1, mass),
+                           (_REV, 1, revolute), (_ARMATURE, 1, armature)):
+        J[:, slot:slot + width] = np.asarray(x, dtype=float).reshape(n, width)
+    return J
+
+
+@nb.njit(inline="always")
+def _dot(x, y):
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5]
+
+
+@nb.njit(inline="always")
+def _cross3(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@nb.njit(inline="always")
+def _crm(x, y):
+    """Motion cross product x x y of twists (w, v): (wx x wy, wx x vy + vx x wy)."""
+    w = _cross3(x[0], x[1], x[2], y[0], y[1], y[2])
+    u = _cross3(x[0], x[1], x[2], y[3], y[4], y[5])
+    t = _cross3(x[3], x[4], x[5], y[0], y[1], y[2])
+    return w[0], w[1], w[2], u[0] + t[0], u[1] + t[1], u[2] + t[2]
+
+
+@nb.njit(inline="always")
+def _crf(x, f):
+    """Force cross product x x* f of a twist x = (w, v) and a wrench f = (n, f): (w x n + v x f, w x f)."""
+    a = _cross3(x[0], x[1], x[2], f[0], f[1], f[2])
+    c = _cross3(x[3], x[4], x[5], f[3], f[4], f[5])
+    d = _cross3(x[0], x[1], x[2], f[3], f[4], f[5])
+    return a[0] + c[0], a[1] + c[1], a[2] + c[2], d[0], d[1], d[2]
+
+
+@nb.njit(inline="always")
+def _apply(D, k, slot, x, b):
+    """The spatial inertia in D[k, slot:slot + 10, b] (m, h, Ibar xx yy zz xy xz yz) times twist x:
+    (Ibar w + h x v, m v - h x w)."""
+    m, h0, h1, h2 = D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)]
+    xx, yy, zz = D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)], D[_at(k, slot + 6, b)]
+    xy, xz, yz = D[_at(k, slot + 7, b)], D[_at(k, slot + 8, b)], D[_at(k, slot + 9, b)]
+    hv = _cross3(h0, h1, h2, x[3], x[4], x[5])
+    hw = _cross3(h0, h1, h2, x[0], x[1], x[2])
+    return (xx * x[0] + xy * x[1] + xz * x[2] + hv[0], xy * x[0] + yy * x[1] + yz * x[2] + hv[1],
+            xz * x[0] + yz * x[1] + zz * x[2] + hv[2], m * x[3] - hw[0], m * x[4] - hw[1], m * x[5] - hw[2])
+
+
+@nb.njit(inline="always")
+def _get(D, k, slot, b):
+    return (D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)],
+            D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)])
+
+
+@nb.njit(inline="always")
+def _put(D, k, slot, b, x):
+    D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)] = x[0], x[1], x[2]
+    D[_at(k, slot + 3, b)], D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)] = x[3], x[4], x[5]
+
+
+@nb.njit(inline="always")
+def _add(D, k, slot, b, x):
+    D[_at(k, slot, b)] += x[0]
+    D[_at(k, slot + 1, b)] += x[1]
+    D[_at(k, slot + 2, b)] += x[2]
+    D[_at(k, slot + 3, b)] += x[3]
+    D[_at(k, slot + 4, b)] += x[4]
+    D[_at(k, slot + 5, b)] += x[5]
+
+
+@nb.njit(inline="always")
+def _nine(J, i, slot):
+    """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
+    x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
+    return x0, x1, x2, x3, x4, x5, x6, x7, x8
+
+
+@nb.njit(inline="always")
+def _get9(J, i, slot, b):
+    """The nine slots of row i at sample b of the workspace, as a tuple."""
+    return (J[_at(i, slot, b)], J[_at(i, slot + 1, b)], J[_at(i, slot + 2, b)], J[_at(i, slot + 3, b)],
+            J[_at(i, slot + 4, b)], J[_at(i, slot + 5, b)], J[_at(i, slot + 6, b)], J[_at(i, slot + 7, b)],
+            J[_at(i, slot + 8, b)])
+
+
+@nb.njit(inline="always")
+def _at(k, slot, b):
+    """Index of row k, slot, sample b in the flat workspace D (compile-time strides, so the compiler sees
+    that two slots of one row never overlap; unsigned, so that no negative-index wraparound hides the stride)."""
+    return _u((k * _ND + slot) * BLOCK + b)
+
+
+@nb.njit(inline="always")
+def _rotate(R, x, y, z):
+    """R (x, y, z) for a row-major 9-tuple R."""
+    return (R[0] * x + R[1] * y + R[2] * z, R[3] * x + R[4] * y + R[5] * z, R[6] * x + R[7] * y + R[8] * z)
+
+
+# ----------------------------------------------------------------------------- the core, one block at a time
+@nb.njit(inline="always")
+def _stage(D, k, slot, width, W, K):
+    """Copy row k's slots slot ... slot + width - 1 into the scratch array, W[e * BLOCK + b]: a loop that
+    reads another body's row (the parent's) then reads W, so the compiler sees no two rows of D in one loop."""
+    for e in range(width):
+        for b in range(K):
+            W[_u(e * BLOCK + b)] = D[_at(k, slot + e, b)]
+
+
+@nb.njit(inline="always")
+def _get6(W, b):
+    """The first six values of the scratch array at sample b."""
+    return W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)], \
+        W[_u(5 * BLOCK + b)]
+
+
+@nb.njit(inline="always")
+def _body(D, W, i, k, J, trig, b0, K):
+    """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
+    ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)."""
+    m, r_ = J[i, _MASS], J[i, _REV]
+    A, B, C = _nine(J, i, _A), _nine(J, i, _B), _nine(J, i, _CC)
+    I = _nine(J, i, _INERTIA)
+    a0, a1, a2 = J[i, _AXIS:_AXIS + 3]
+    o0, o1, o2 = J[i, _ORIGIN:_ORIGIN + 3]
+    k0, k1, k2 = J[i, _COM:_COM + 3]
+    _stage(D, k, _R, 12, W, K)  # the parent's pose R_k, p_k (_P follows _R)
+    for b in range(K):
+        c, s, d = trig[_u(i), 0, _u(b0 + b)], trig[_u(i), 1, _u(b0 + b)], trig[_u(i), 2, _u(b0 + b)]
+        u = 1.0 - c
+        L = (A[0] + s * B[0] + u * C[0], A[1] + s * B[1] + u * C[1], A[2] + s * B[2] + u * C[2],
+             A[3] + s * B[3] + u * C[3], A[4] + s * B[4] + u * C[4], A[5] + s * B[5] + u * C[5],
+             A[6] + s * B[6] + u * C[6], A[7] + s * B[7] + u * C[7], A[8] + s * B[8] + u * C[8])
+        Rk = (W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)],
+              W[_u(5 * BLOCK + b)], W[_u(6 * BLOCK + b)], W[_u(7 * BLOCK + b)], W[_u(8 * BLOCK + b)])
+        pk = W[_u(9 * BLOCK + b)], W[_u(10 * BLOCK + b)], W[_u(11 * BLOCK + b)]
+        for r in range(3):  # R_i = R_k L
+            x, y, w = Rk[3 * r], Rk[3 * r + 1], Rk[3 * r + 2]
+            D[_at(i, _R + 3 * r, b)] = x * L[0] + y * L[3] + w * L[6]
+            D[_at(i, _R + 3 * r + 1, b)] = x * L[1] + y * L[4] + w * L[7]
+            D[_at(i, _R + 3 * r + 2, b)] = x * L[2] + y * L[5] + w * L[8]
+        z0, z1, z2 = _rotate(Rk, a0, a1, a2)  # z = R_k (X_R a)
+        o = _rotate(Rk, o0, o1, o2)  # p_i = p_k + R_k X_p + z d
+        p0, p1, p2 = pk[0] + o[0] + z0 * d, pk[1] + o[1] + z1 * d, pk[2] + o[2] + z2 * d
+        D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)] = p0, p1, p2
+        pz = _cross3(p0, p1, p2, z0, z1, z2)
+        t_ = 1.0 - r_
+        _put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
+                           r_ * pz[2] + t_ * z2))
+    for b in range(K):  # body i's CoM and inertias, from its own pose only
+        p0, p1, p2 = D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]
+        R00, R01, R02 = D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)]
+        R10, R11, R12 = D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)], D[_at(i, _R + 5, b)]
+        R20, R21, R22 = D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)]
+        c0 = p0 + R00 * k0 + R01 * k1 + R02 * k2
+        c1 = p1 + R10 * k0 + R11 * k1 + R12 * k2
+        c2 = p2 + R20 * k0 + R21 * k1 + R22 * k2
+        D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c0, c1, c2
+        Y00 = R00 * I[0] + R01 * I[3] + R02 * I[6]  # Y = R I, then Y R^T
+        Y01 = R00 * I[1] + R01 * I[4] + R02 * I[7]
+        Y02 = R00 * I[2] + R01 * I[5] + R02 * I[8]
+        Y10 = R10 * I[0] + R11 * I[3] + R12 * I[6]
+        Y11 = R10 * I[1] + R11 * I[4] + R12 * I[7]
+        Y12 = R10 * I[2] + R11 * I[5] + R12 * I[8]
+        Y20 = R20 * I[0] + R21 * I[3] + R22 * I[6]
+        Y21 = R20 * I[1] + R21 * I[4] + R22 * I[7]
+        Y22 = R20 * I[2] + R21 * I[5] + R22 * I[8]
+        xx, yy, zz = Y00 * R00 + Y01 * R01 + Y02 * R02, Y10 * R10 + Y11 * R11 + Y12 * R12, \
+            Y20 * R20 + Y21 * R21 + Y22 * R22
+        xy, xz, yz = Y00 * R10 + Y01 * R11 + Y02 * R12, Y00 * R20 + Y01 * R21 + Y02 * R22, \
+            Y10 * R20 + Y11 * R21 + Y12 * R22
+        _put(D, i, _IW, b, (xx, yy, zz, xy, xz, yz))
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        D[_at(i, _IB, b)], D[_at(i, _IB + 1, b)] = m, m * c0
+        D[_at(i, _IB + 2, b)], D[_at(i, _IB + 3, b)] = m * c1, m * c2
+        _put(D, i, _IB + 4, b, (xx + m * (cc - c0 * c0), yy + m * (cc - c1 * c1), zz + m * (cc - c2 * c2),
+                                xy - m * c0 * c1, xz - m * c0 * c2, yz - m * c1 * c2))
+
+
+@nb.njit(inline="always")
+def _inertia_rate(D, i, J, K):
+    """Idot_i = V_i x* I_i - I_i V_i x in the ten numbers, into D[i, _ID]: mdot = 0, hdot = m vc, and
+    Ibar' = [w] Iw - Iw [w] + m (2 (c . vc) 1 - vc c^T - c vc^T), vc = v + w x c the CoM velocity."""
+    m = J[i, _MASS]
+    for b in range(K):
+        w0, w1, w2 = D[_at(i, _V, b)], D[_at(i, _V + 1, b)], D[_at(i, _V + 2, b)]
+        c0, c1, c2 = D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)]
+        wc = _cross3(w0, w1, w2, c0, c1, c2)
+        v0, v1, v2 = D[_at(i, _V + 3, b)] + wc[0], D[_at(i, _V + 4, b)] + wc[1], D[_at(i, _V + 5, b)] + wc[2]
+        xx, yy, zz, xy, xz, yz = _get(D, i, _IW, b)
+        X00, X11, X22 = w1 * xz - w2 * xy, w2 * xy - w0 * yz, w0 * yz - w1 * xz  # X = [w] Iw; X + X^T
+        X01, X10 = w1 * yz - w2 * yy, w2 * xx - w0 * xz
+        X02, X20 = w1 * zz - w2 * yz, w0 * xy - w1 * xx
+        X12, X21 = w2 * xz - w0 * zz, w0 * yy - w1 * xy
+        cv = 2.0 * (c0 * v0 + c1 * v1 + c2 * v2)
+        D[_at(i, _ID, b)], D[_at(i, _ID + 1, b)] = 0.0, m * v0
+        D[_at(i, _ID + 2, b)], D[_at(i, _ID + 3, b)] = m * v1, m * v2
+        _put(D, i, _ID + 4, b, (2.0 * X00 + m * (cv - 2.0 * c0 * v0), 2.0 * X11 + m * (cv - 2.0 * c1 * v1),
+                                2.0 * X22 + m * (cv - 2.0 * c2 * v2), X01 + X10 - m * (v0 * c1 + c0 * v1),
+                                X02 + X20 - m * (v0 * c2 + c0 * v2), X12 + X21 - m * (v1 * c2 + c1 * v2)))
+
+
+@nb.njit(inline="always")
+def _clear(D, k, slot, width):
+    """Zero row k's slots slot ... slot + width - 1."""
+    for e in range(_at(k, slot, 0), _at(k, slot + width, 0)):
+        D[e] = 0.0
+
+
+@nb.njit(inline="always")
+def _composite(D, parent, slot, width, K):
+    """D[j, slot:slot + width] summed over each subtree, inward (row n collects the whole tree)."""
+    for i in range(parent.shape[0] - 1, -1, -1):
+        k = parent[i]
+        for e in range(slot, slot + width):
+            for b in range(K):
+                D[_at(k, e, b)] += D[_at(i, e, b)]
+
+
+@nb.njit(inline="always")
+def _scatter(O, rows, cols, b0, K, out, symmetric):
+    """out[b0 + b, rows[e], cols[e]] = O[e, b] (and the transposed entry when ``symmetric``), the block's samples."""
+    for b in range(K):
+        for e in range(rows.shape[0]):
+            x = O[e * BLOCK + b]
+            out[b0 + b, rows[e], cols[e]] = x
+            if symmetric:
+                out[b0 + b, cols[e], rows[e]] = x
+
+
+@nb.njit(inline="always")
+def _pairs(D, O, O2, pair_a, pair_b, pair_chart, slot_u, slot_h, b0, K, out):
+    """The contraction P of dM/dq with qd over the supporting pairs a <= b (module docstring), given
+    U_j = sdot_j (D[:, slot_u]) and the subtree momenta H_j (D[:, slot_h]); or dg/dq, given U_j = a0 x s_j
+    and H_j = Ic_j a0:
+
+        out[b, a] = Ic_b s_b . U_a - E_ab,    out[a, b] = s_a . (s_b x* H_b + Ic_b U_b) - E_ab,
+
+    with ``E_ab = 1/2 (s_a x s_b) . H_b`` between two chart coordinates, else 0."""
+    for j in range(D.shape[0] // (_ND * BLOCK) - 1):
+        for b in range(K):
+            x, y = _crf(_get(D, j, _S, b), _get(D, j, slot_h, b)), _apply(D, j, _IC, _get(D, j, slot_u, b), b)
+            _put(D, j, _Z, b, (x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]))
+    for e in range(pair_a.shape[0]):
+        i, j = pair_a[e], pair_b[e]
+        half = 0.5 * pair_chart[e]
+        for b in range(K):
+            Si = _get(D, i, _S, b)
+            E = half * _dot(_crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
+            O[e * BLOCK + b] = _dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
+            O2[e * BLOCK + b] = _dot(Si, _get(D, j, _Z, b)) - E
+    _scatter(O, pair_b, pair_a, b0, K, out, False)
+    _scatter(O2, pair_a, pair_b, b0, K, out, False)  # a == b: the same number again
+
+
+@nb.njit(**_JIT)
+def core(parent, J, pair_a, pair_b, pair_chart, chart, trig, qd, pose, a0, derivatives, gravity_jacobian,
+          M, g, Vpot, T, Rm, P, Mdot, dg):
+    """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`) for the
+    samples of trig (n, 3, N) and qd (n, N) (n, 0 without velocities), root poses pose (12, N)."""
+    n, N = trig.shape[0], trig.shape[2]
+    D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
+    velocities = qd.shape[1] > 0
+    O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
+    W = np.empty(12 * BLOCK)  # scratch: a parent's row (see _stage)
+    base = chart - 1
+    for b0 in range(0, N, BLOCK):
+        K = min(BLOCK, N - b0)
+        for e in range(12):
+            for b in range(K):
+                D[_at(n, _R + e, b)] = pose[_u(e), _u(b0 + b)]  # _P follows _R
+        for i in range(n):  # kinematics and body inertias, outward
+            _body(D, W, i, parent[i], J, trig, b0, K)
+        # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
+        _clear(D, n, _IC, 10)
+        for i in range(n):
+            for e in range(10):
+                for b in range(K):
+                    D[_at(i, _IC + e, b)] = D[_at(i, _IB + e, b)]
+        _composite(D, parent, _IC, 10, K)
+        for j in range(n):
+            for b in range(K):
+                _put(D, j, _F, b, _apply(D, j, _IC, _get(D, j, _S, b), b))
+                _put(D, j, _GA, b, _apply(D, j, _IC, (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5]), b))
+                D[_at(j, _GV, b)] = _dot(_get(D, j, _S, b), _get(D, j, _GA, b))
+        for b in range(K):
+            for j in range(n):
+                g[b0 + b, j] = D[_at(j, _GV, b)]
+        for b in range(K):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
+            h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
+            Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
+        for e in range(pair_a.shape[0]):
+            i, j = pair_a[e], pair_b[e]
+            for b in range(K):
+                O[e * BLOCK + b] = _dot(_get(D, i, _S, b), _get(D, j, _F, b))
+        _scatter(O, pair_a, pair_b, b0, K, M, True)
+        for i in range(n):
+            for b in range(K):
+                M[b0 + b, i, i] += J[i, _ARMATURE]
+        if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
+            for j in range(n):
+                for b in range(K):
+                    _put(D, j, _U, b, _crm((a0[0], a0[1], a0[2], a0[3], a0[4], a0[5]), _get(D, j, _S, b)))
+            _pairs(D, O, O2, pair_a, pair_b, pair_chart, _U, _GA, b0, K, dg)
+        if not velocities:
+            continue
+        # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
+        for i in range(n):
+            armature = J[i, _ARMATURE]
+            _stage(D, parent[i], _V, 6, W, K)
+            for b in range(K):
+                r = qd[_u(i), _u(b0 + b)]
+                Vk, Si = _get6(W, b), _get(D, i, _S, b)
+                Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
+                      Vk[5] + Si[5] * r)
+                _put(D, i, _V, b, Vi)
+                D[_at(i, _GV, b)] = 0.5 * (_dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
+        for b in range(K):
+            T[_u(b0 + b)] = 0.0
+        for i in range(n):
+            for b in range(K):
+                T[_u(b0 + b)] += D[_at(i, _GV, b)]
+        if not derivatives:
+            continue
+        # sdot_j = V_parent(j) x s_j (1/2 V_base x s_j in a chart); the time route's is V_base x s_j there
+        if chart:
+            _stage(D, base, _V, 6, W, K)
+        for j in range(chart):
+            for b in range(K):
+                Sj, Vb = _get(D, j, _S, b), _get6(W, b)
+                _put(D, j, _SD, b, _crm((0.5 * Vb[0], 0.5 * Vb[1], 0.5 * Vb[2], 0.5 * Vb[3], 0.5 * Vb[4],
+                                         0.5 * Vb[5]), Sj))
+                _put(D, j, _SDT, b, _crm(Vb, Sj))
+        for j in range(chart, n):
+            _stage(D, parent[j], _V, 6, W, K)
+            for b in range(K):
+                x = _crm(_get6(W, b), _get(D, j, _S, b))
+                _put(D, j, _SD, b, x)
+                _put(D, j, _SDT, b, x)
+        # subtree momenta Hc_j = sum_k I_k V_k and inertia rates Id_j = sum_k Idot_k, inward
+        for i in range(n):
+            _inertia_rate(D, i, J, K)
+            for b in range(K):
+                _put(D, i, _HC, b, _apply(D, i, _IB, _get(D, i, _V, b), b))
+        _clear(D, n, _HC, 6)
+        _clear(D, n, _ID, 10)
+        _composite(D, parent, _HC, 6, K)
+        _composite(D, parent, _ID, 10, K)
+        # R_ij = s_i . G_j + sdot_i . F_j with G_j = Id_j s_j + Ic_j sdot_j; Mdot likewise with the time route's
+        for j in range(n):
+            for b in range(K):
+                x = _apply(D, j, _ID, _get(D, j, _S, b), b)
+                y = _apply(D, j, _IC, _get(D, j, _SD, b), b)
+                t = _apply(D, j, _IC, _get(D, j, _SDT, b), b)
+                _put(D, j, _G, b, (x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]))
+                _put(D, j, _GT, b, (x[0] + t[0], x[1] + t[1], x[2] + t[2], x[3] + t[3], x[4] + t[4], x[5] + t[5]))
+        for e in range(pair_a.shape[0]):
+            i, j = pair_a[e], pair_b[e]
+            for b in range(K):
+                Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
+                O[e * BLOCK + b] = _dot(Si, _get(D, j, _G, b)) + _dot(_get(D, i, _SD, b), Fj)
+                O2[e * BLOCK + b] = _dot(Si, _get(D, j, _GT, b)) + _dot(_get(D, i, _SDT, b), Fj)
+        _scatter(O, pair_a, pair_b, b0, K, Rm, True)
+        _scatter(O2, pair_a, pair_b, b0, K, Mdot, True)
+        _pairs(D, O, O2, pair_a, pair_b, pair_chart, _SD, _HC, b0, K, P)

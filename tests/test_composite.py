@@ -1,0 +1,117 @@
+"""The compiled core (dynval.lagrange.composite) against the numpy reference (CoM Jacobians, einsum).
+
+The core computes M, dM/dq contracted with qd (R, P), Mdot, g, dg/dq, T and V from composite world-frame
+inertias; the reference modules (kinematics, mass_matrix, gravity, energy) compute them from the CoM
+Jacobians of every body, a different arrangement of the same sums. Both are hand-written and Pinocchio-free;
+the equivalence suite compares the core (through the engine) with Pinocchio.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import dynval
+from dynval.lagrange import composite
+from dynval.lagrange.composite_loops import BLOCK
+from dynval.lagrange.energy import kinetic_energy, potential_energy
+from dynval.lagrange.gravity import gravity, gravity_jacobian
+from dynval.lagrange.kinematics import State
+from dynval.lagrange.mass_matrix import mass_matrix_partials_along, mass_matrix_rate
+from strategies import trees
+
+#: inertial terms (kg m^2, their rates) and gravity terms (N m, J) are compared to rounding of their size
+INERTIAL, GRAVITATIONAL = ("M", "R", "P", "Mdot", "T"), ("g", "dg", "V")
+
+
+def _reference(model, x, xd, gravity_vector, root):
+    s = State(model, x, xd, root)
+    M, R, P = mass_matrix_partials_along(model, x, xd, state=s)
+    return {"M": M, "R": R, "P": P, "Mdot": mass_matrix_rate(model, x, xd, state=s),
+            "g": gravity(model, x, gravity_vector, state=s), "dg": gravity_jacobian(model, x, gravity_vector, state=s),
+            "T": kinetic_energy(model, x, xd, state=s), "V": potential_energy(model, x, gravity_vector, state=s)}
+
+
+def _states(robot, N, rng):
+    """N random states in the engine's coordinates, mapped to the tree's (x, xd, root) as the engine does."""
+    eng = robot.lagrangian
+    q = rng.uniform(-1.5, 1.5, (N, eng.nq))
+    if eng.floating:
+        q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    qd = rng.uniform(-2.0, 2.0, (N, eng.nv))
+    x, xd, _ = eng._core(q, qd)  # the tree's coordinates; the root pose is rebuilt below
+    root = None
+    if eng.floating:
+        from dynval.lagrange import floating
+
+        root = floating.base_pose(q)
+        X = robot.model.floating_origin
+        if X is not None:
+            root = (X[:3, :3] @ root[0], X[:3, 3] + root[1] @ X[:3, :3].T)
+    return eng.tree, x, xd, eng.gravity_vector, root
+
+
+def assert_core_matches_reference(robot, rng, N=BLOCK + 3):
+    """Every term on N states (more than one block, the last one partial) to 1e-12 of its family's size."""
+    model, x, xd, g0, root = _states(robot, N, rng)
+    core = composite.terms(composite.tables(model), x, xd, g0, root, derivatives=True, gravity_jacobian=True)
+    ref = _reference(model, x, xd, g0, root)
+    assert set(core) == set(ref)
+    # rounding scales: of the inertial terms, their largest entry; of the gravity terms, the weight times the
+    # reach (moments about the world origin: g can be exactly 0 while m |g| |c| is not)
+    reach = np.linalg.norm(State(model, x, None, root).kin.c, axis=-1).max()
+    scales = {INERTIAL: max(np.abs(ref[k]).max() for k in INERTIAL),
+              GRAVITATIONAL: model.mass.sum() * np.linalg.norm(g0) * max(reach, 1.0)}
+    for family, scale in scales.items():
+        for k in family:
+            np.testing.assert_allclose(core[k], ref[k], rtol=1e-12, atol=1e-13 * scale, err_msg=k)
+
+
+def test_core_matches_reference(robot, rng):
+    assert_core_matches_reference(robot, rng)
+
+
+@pytest.mark.parametrize("name", ["solo12", "talos", "anymal"])
+def test_core_matches_reference_floating(name, rng):
+    """The chart's symmetric second derivatives among the six base coordinates (module docstring)."""
+    robot = dynval.load(name)
+    assert robot.lagrangian.floating
+    assert_core_matches_reference(robot, rng)
+
+
+@pytest.mark.slow
+def test_zoo_core_matches_reference(zoo_robot, rng):
+    assert_core_matches_reference(zoo_robot, rng)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                 HealthCheck.function_scoped_fixture])
+@given(text=trees())
+def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
+    """Random trees of revolute, continuous, prismatic and fixed joints (the fuzzer's, tests/strategies.py)."""
+    path = tmp_path_factory.mktemp("tree") / "fuzz.urdf"
+    path.write_text(text)
+    assert_core_matches_reference(dynval.load(str(path)), rng, N=5)
+
+
+def test_configuration_terms_alone_equal_the_full_call(rng):
+    """Without qd the core returns M, g, V (no T, R, P, Mdot), the same numbers as with qd."""
+    robot = dynval.load("panda")
+    model, x, xd, g0, root = _states(robot, 7, rng)
+    tab = composite.tables(model)
+    alone = composite.terms(tab, x, None, g0, root)
+    full = composite.terms(tab, x, xd, g0, root, derivatives=True)
+    assert set(alone) == {"M", "g", "V"}
+    assert set(full) == {"M", "g", "V", "T", "R", "P", "Mdot"}
+    for k in alone:
+        np.testing.assert_array_equal(alone[k], full[k])
+
+
+def test_empty_batch_keeps_its_shapes():
+    robot = dynval.load("ur5")
+    tab = composite.tables(robot.lagrangian.tree)
+    out = composite.terms(tab, np.zeros((0, 6)), np.zeros((0, 6)), robot.lagrangian.gravity_vector,
+                          derivatives=True, gravity_jacobian=True)
+    assert {k: v.shape for k, v in out.items()} == {
+        "M": (0, 6, 6), "R": (0, 6, 6), "P": (0, 6, 6), "Mdot": (0, 6, 6), "dg": (0, 6, 6),
+        "g": (0, 6), "V": (0,), "T": (0,)}
