@@ -6,7 +6,10 @@ N = 2 ... 64 revolute links with alternating axes and full inertia tensors, writ
 temporary folder), the same N seeded configurations (:func:`dynval.validate.sample_states`, seed
 ``--seed``: uniform within the joint limits, floating bases a random unit quaternion) go through:
 
-- ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch;
+- ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch (the engine's
+  compiled core, :mod:`dynval.lagrange.composite`);
+- ``dynval reference``: the numpy path the tests compare the core against (CoM Jacobians and einsums,
+  :func:`dynval.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
 - ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
   Pinocchio's q once, before timing (every result copied into one (N, nv, nv) array);
 - ``pin.rnea columns``: nv + 1 ``pin.rnea`` calls per configuration, column j of M being
@@ -38,11 +41,15 @@ qdd, tau)`` (M, C, Mdot, C qd, g, h, tau, qdd, T, V, B qd + K q), per state for 
 ``--terms-states`` sampled states, and fits its exponent over the chains (the cost per state of what
 validate asks each engine for).
 
-A third part (``--validate``, on by default) times ``dynval.validate(robot, samples=S, seed=0)``
-per robot and splits it into the Lagrangian engine, Pinocchio and the rest (sampling, lint,
-comparisons, property checks) by passing both engines to ``validate`` through a proxy that times
-every method call (``terms``, and the ``potential_energy`` / ``integrate`` calls of the
-finite-difference check g = dV/dq).
+A third part (``--validate``, on by default) times ``dynval.validate(robot, samples=S, seed=0)`` per robot
+(default: every catalogue robot, ur5, panda, baxter, talos and talos-fixed) and splits it into the
+Lagrangian engine, Pinocchio and the rest (sampling, lint, comparisons, property checks) by passing both
+engines to ``validate`` through a proxy that times every method call (``terms``, and the
+``potential_energy`` / ``integrate`` calls of the finite-difference check g = dV/dq).
+
+A fourth part (``--adapter``) times each method of the Pinocchio adapter against the raw Pinocchio calls
+it wraps, and a fifth (``--startup``) the start-up: ``import dynval``, ``dynval --help`` and a first (numba
+cache emptied: the core compiles) and a later ``dynval check pelican`` (:mod:`overheads`).
 
 Run from the repository root. The command behind the README table (and its figure)::
 
@@ -71,14 +78,18 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from common import dynval, machine_info, write_json  # noqa: E402
+from dynval.lagrange import floating, mimic  # noqa: E402
+from dynval.lagrange.kinematics import State  # noqa: E402
+from dynval.lagrange.mass_matrix import mass_matrix  # noqa: E402
 from dynval.validate import sample_states  # noqa: E402
+from overheads import bench_adapter, bench_startup, print_adapter, print_startup  # noqa: E402
 
 NAMED = ("pelican", "puma560", "ur5", "panda", "talos", "talos-fixed")
 CHAINS = (2, 4, 8, 16, 32, 64)
 QUICK_CHAINS = (2, 4, 8, 16)
 #: method names, in table order; the ratio column divides by REFERENCE
-METHODS = ("dynval batched", "pin.crba loop", "pin.rnea columns", "dynval adapter", "mujoco mj_crb loop",
-           "adam numpy loop", "rtb Puma560.inertia loop")
+METHODS = ("dynval batched", "dynval reference", "pin.crba loop", "pin.rnea columns", "dynval adapter",
+           "mujoco mj_crb loop", "adam numpy loop", "rtb Puma560.inertia loop")
 REFERENCE = "pin.crba loop"
 RTOL = 1e-12
 #: the second exponent fit uses the chains of at least this many links (per-call overheads dominate below)
@@ -160,6 +171,31 @@ def project(Gv, M_all):
 def setup_dynval_batched(robot, Q):
     engine = robot.lagrangian
     return (lambda: engine.mass_matrix(Q)), (lambda M: M)
+
+
+def setup_dynval_reference(robot, Q):
+    """The numpy reference path of the engine's M: the tree's coordinates as the engine forms them (mimic
+    joints filled in, a floating base's chart at delta = 0 with its pose as the root), CoM Jacobians, G^T M G."""
+    engine, chunk = robot.lagrangian, 500
+    x, _, _ = engine._core(Q[:1])  # only to know the tree coordinates' layout; not timed below
+
+    def run():
+        parts = []
+        for start in range(0, len(Q), chunk):
+            q = Q[start:start + chunk]
+            joints = q[:, 7:] if engine.floating else q
+            if engine.G is not None:
+                joints = joints @ engine.G[engine.tree.n - engine.model.n:, engine.nv - joints.shape[1]:].T \
+                    + engine._mimic_offset
+            root = None
+            if engine.floating:
+                joints = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
+                root = floating.base_pose(q)
+            M = mass_matrix(engine.tree, joints, state=State(engine.tree, joints, None, root))
+            parts.append(M if engine.G is None else mimic.project_matrix(engine.G, M))
+        return np.concatenate(parts)
+    assert x.shape[1] == engine.tree.n
+    return run, (lambda M: M)
 
 
 def _pin_order(robot):
@@ -299,8 +335,8 @@ def setup_rtb(robot, Q):
     return run, lambda M: M
 
 
-SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_pin_crba, setup_pin_rnea, setup_adapter, setup_mujoco,
-                            setup_adam, setup_rtb)))
+SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_dynval_reference, setup_pin_crba, setup_pin_rnea,
+                            setup_adapter, setup_mujoco, setup_adam, setup_rtb)))
 
 
 # ------------------------------------------------------------------ measurement
@@ -533,6 +569,10 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, help="validate's samples S (default 200; --quick 20)")
     parser.add_argument("--validate-robots", nargs="+", metavar="ROBOT",
                         help="robots for the validate part (default: the --robots that are not chains)")
+    parser.add_argument("--adapter", action=argparse.BooleanOptionalAction, default=True,
+                        help="also time each Pinocchio adapter method against its raw calls (default: on)")
+    parser.add_argument("--startup", action=argparse.BooleanOptionalAction, default=True,
+                        help="also time import, --help and a first / later 'dynval check pelican' (default: on)")
     parser.add_argument("--terms", action=argparse.BooleanOptionalAction, default=True,
                         help="also time every quantity of a state, engine.terms, per robot (default: on)")
     parser.add_argument("--terms-states", type=int, metavar="N", help="states for --terms (default 500; --quick 50)")
@@ -544,7 +584,9 @@ def main(argv=None):
     repeat = args.repeat or (2 if q else 5)
     samples = args.samples or (20 if q else 200)
     robots = args.robots or [*NAMED, *(f"chain{n}" for n in (QUICK_CHAINS if q else CHAINS))]
-    validate_robots = args.validate_robots or [r for r in robots if not re.fullmatch(r"chain\d+", r)]
+    validate_robots = args.validate_robots or (
+        [r for r in robots if not re.fullmatch(r"chain\d+", r)] if args.robots
+        else [*dynval.catalogue.definitions(), "ur5", "panda", "baxter", "talos", "talos-fixed"])
     optional = [p for p in OPTIONAL if _installed(p)]
     info = machine_info("numpy", "pin", *optional, **{v: os.environ[v] for v in THREAD_VARIABLES},
                         n_configs=n_configs, repeat=repeat, seed=args.seed,
@@ -597,12 +639,22 @@ def main(argv=None):
                 robot = loaded.get(name) or load_robot(name, Path(folder))
                 validate_records.append(bench_validate(name, robot, samples))
             print_validate(validate_records)
+        adapter_records, startup = [], None
+        if args.adapter:
+            adapter_records = [bench_adapter(name, loaded.get(name) or load_robot(name, Path(folder)),
+                                             args.terms_states or (50 if q else 500), repeat, args.seed, timed_runs)
+                               for name in validate_robots]
+            print_adapter(adapter_records)
+        if args.startup:
+            startup = bench_startup(repeat)
+            print_startup(startup)
     print(f"\ntotal benchmark time {time.perf_counter() - start:.1f} s")
     results = {"mass_matrix": {r["robot"]: r for r in records},
                "exponent_dynval_batched": exponents.get("dynval batched"), "exponents": exponents,
                f"exponents_n_ge_{LARGE_N}": large,
                "validate": {r["robot"]: r for r in validate_records},
-               "terms": {r["robot"]: r for r in terms_records}, **terms_exponents}
+               "terms": {r["robot"]: r for r in terms_records}, **terms_exponents,
+               "adapter": {r["robot"]: r for r in adapter_records}, "startup": startup}
     write_json(args.json, info, results)
     if args.plot:
         plot(records, args.plot)

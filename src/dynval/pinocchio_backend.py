@@ -25,6 +25,7 @@ armature), nonlinear_effects is h = C qd + g.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -126,6 +127,8 @@ class PinocchioDynamics:
         self.idx_q = np.array(idx_q, dtype=int)
         self.idx_v = np.array(list(range(base)) + idx_v, dtype=int)  # dynval's velocity order -> Pinocchio's
         self._reorder = not np.array_equal(self.idx_v, np.arange(self.model.nv))  # often the same order
+        # dynval's order from Pinocchio's: a result's flat entries to take, per kind of result (see _call)
+        self._order = {"v": self.idx_v, "vv": (self.idx_v[:, None] * self.model.nv + self.idx_v[None, :]).ravel()}
         self.continuous = np.array(continuous, dtype=bool)
         self.nv = self.n = len(names)
         self.nq = self.nv + (1 if self.floating else 0)
@@ -197,28 +200,28 @@ class PinocchioDynamics:
         return q if not self.floating else np.concatenate([np.zeros(q.shape[:-1] + (6,)), q[..., 7:]], axis=-1)
 
     def _call(self, fn, kind: str, **arrays):
-        """``fn`` (Pinocchio arrays of one state -> a Pinocchio-ordered result) on every state of the batch.
+        """``fn(model, data, *arrays of one state)`` (a Pinocchio function, or one of this module's that calls
+        several) on every state of the batch.
 
         The batch is converted to Pinocchio's coordinates once (``q`` by :meth:`_to_q`, every other array by
-        :meth:`_to_v`), the loop runs over the bare calls, and the stacked result is put in dynval's order
-        once: ``kind`` "vv" a matrix, "v" a vector, "s" a scalar. (n,) or (N, n) in, the matching shape out.
+        :meth:`_to_v`), the bare calls run in one ``map`` over the rows, and the stacked result is put in
+        dynval's order once: ``kind`` "vv" a matrix, "v" a vector, "s" a scalar. (n,) or (N, n) in, the
+        matching shape out.
         """
         rows, single = batch_state(self.nq, self.nv, **arrays)
         args = [self._to_q(r) if name == "q" else self._to_v(r) for name, r in zip(arrays, rows)]
+        call = partial(fn, self.model, self.data)
         N = len(rows[0])
-        if N == 0:  # the shape of one result, at a valid state (zero, a unit quaternion for a base)
-            zero = [np.zeros(a.shape[1]) for a in args]
-            if self.floating:
-                zero[0][6] = 1.0
-            out = np.zeros((0,) + np.shape(fn(*zero)))
-        else:
-            out = np.array([fn(*(a[k] for a in args)) for k in range(N)])
-        if self._reorder and kind == "vv":  # one gather of the flattened matrices (faster than two fancy indexes)
-            nv = self.model.nv
-            flat = (self.idx_v[:, None] * nv + self.idx_v[None, :]).ravel()
-            out = np.take(out.reshape(len(out), nv * nv), flat, axis=1).reshape(len(out), self.nv, self.nv)
-        elif self._reorder and kind == "v":
-            out = np.take(out, self.idx_v, axis=1)
+        shape = {"vv": (self.nv, self.nv), "v": (self.nv,), "s": ()}[kind]
+        out = np.empty((N,) + shape)
+        order = self._order.get(kind) if self._reorder else None
+        if order is None:
+            for k, state in enumerate(zip(*args)):
+                out[k] = call(*state)
+        else:  # into dynval's order as each result arrives: one gather per state, no second pass
+            flat = out.reshape(N, -1)
+            for k, state in enumerate(zip(*args)):
+                np.take(call(*state).ravel(), order, out=flat[k])
         return unbatch(out, single)
 
     def integrate(self, q, v):
@@ -239,26 +242,26 @@ class PinocchioDynamics:
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q):
         """M(q) by CRBA, armature included, (n, n) or (N, n, n)."""
-        return self._call(lambda q: pin.crba(self.model, self.data, q), "vv", q=q)
+        return self._call(pin.crba, "vv", q=q)
 
     def inverse_dynamics(self, q, qd, qdd):
         """tau = rnea(q, qd, qdd) + B qd + K q."""
-        tau = self._call(lambda q, v, a: pin.rnea(self.model, self.data, q, v, a), "v", q=q, qd=qd, qdd=qdd)
+        tau = self._call(pin.rnea, "v", q=q, qd=qd, qdd=qdd)
         return tau + self.passive_forces(q, qd)
 
     def nonlinear_effects(self, q, qd):
         """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects."""
-        return self._call(lambda q, v: pin.nonLinearEffects(self.model, self.data, q, v), "v", q=q, qd=qd)
+        return self._call(pin.nonLinearEffects, "v", q=q, qd=qd)
 
     def gravity(self, q):
         """g(q) by computeGeneralizedGravity."""
-        return self._call(lambda q: pin.computeGeneralizedGravity(self.model, self.data, q), "v", q=q)
+        return self._call(pin.computeGeneralizedGravity, "v", q=q)
 
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), by computeGeneralizedGravityDerivatives (analytic)."""
         if self.unmimicked is not None:
             return self._project("gravity_jacobian", q)
-        return self._call(lambda q: pin.computeGeneralizedGravityDerivatives(self.model, self.data, q), "vv", q=q)
+        return self._call(pin.computeGeneralizedGravityDerivatives, "vv", q=q)
 
     def _project(self, method: str, q, qd=None):
         """``method`` of the unmimicked model at x = G q + b, xd = G qd, projected back: G^T X G for a matrix,
@@ -270,7 +273,7 @@ class PinocchioDynamics:
         args = (x,) + tuple(v @ self.G.T for v in rates)
         value = getattr(self.unmimicked, method)(*args)
         if np.ndim(value) == 3:
-            value = np.einsum("ai,nab,bj->nij", self.G, value, self.G)
+            value = self.G.T @ value @ self.G
         return unbatch(value, single)
 
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
@@ -282,33 +285,28 @@ class PinocchioDynamics:
         unmimicked model (pin 4.1's C of a mimic model breaks C qd = nle - g; :meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("coriolis_matrix", q, qd)
-        return self._call(lambda q, v: pin.computeCoriolisMatrix(self.model, self.data, q, v), "vv", q=q, qd=qd)
+        return self._call(pin.computeCoriolisMatrix, "vv", q=q, qd=qd)
 
     def forward_dynamics(self, q, qd, tau):
         """qdd = aba(q, qd, tau - B qd - K q); with mimic joints (which pin 4.1's ABA refuses) M qdd = u - h from
         crba and nonLinearEffects."""
         (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
-
-        def f(q, v, u):
-            if self.unmimicked is not None:
-                return np.linalg.solve(pin.crba(self.model, self.data, q),
-                                       u - pin.nonLinearEffects(self.model, self.data, q, v))
-            return pin.aba(self.model, self.data, q, v, u)
-        return unbatch(self._call(f, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
+        fn = _solve_crba_nle if self.unmimicked is not None else pin.aba
+        return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
 
     def kinetic_energy(self, q, qd):
         """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic
         joints (which it refuses), of the unmimicked model at the same state (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("kinetic_energy", q, qd)
-        return self._call(lambda q, v: pin.computeKineticEnergy(self.model, self.data, q, v), "s", q=q, qd=qd)
+        return self._call(pin.computeKineticEnergy, "s", q=q, qd=qd)
 
     def potential_energy(self, q):
         """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included); with mimic joints (which it
         refuses), of the unmimicked model (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("potential_energy", q)
-        return self._call(lambda q: pin.computePotentialEnergy(self.model, self.data, q), "s", q=q)
+        return self._call(pin.computePotentialEnergy, "s", q=q)
 
     def mass_matrix_derivative(self, q, qd):
         """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
@@ -316,10 +314,17 @@ class PinocchioDynamics:
         derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("mass_matrix_derivative", q, qd)
-        zero, unit = np.zeros(self.model.nv), np.eye(self.model.nv)
+        return self._call(_mass_matrix_rate, "vv", q=q, qd=qd)
 
-        def f(q, v):
-            base = pin.computeRNEADerivatives(self.model, self.data, q, zero, zero)[0].copy()
-            return np.array([(pin.computeRNEADerivatives(self.model, self.data, q, zero, e)[0] - base) @ v
-                             for e in unit]).T
-        return self._call(f, "vv", q=q, qd=qd)
+
+def _solve_crba_nle(model, data, q, v, u):
+    """qdd of one state from M qdd = u - h, crba and nonLinearEffects (for a model ABA refuses)."""
+    return np.linalg.solve(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
+
+
+def _mass_matrix_rate(model, data, q, v):
+    """Mdot of one state: column j of dM/dq_l is d(rnea)/dq at a = e_j minus at a = 0, contracted with v."""
+    zero = np.zeros(model.nv)
+    base = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
+    return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v
+                     for e in np.eye(model.nv)]).T

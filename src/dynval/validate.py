@@ -167,15 +167,13 @@ def engine_terms(engine: Dynamics, s: States) -> dict:
 
 def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
     """dV/dq by central differences with step[j] on velocity coordinate j, (N, nv), through the engine's
-    own ``integrate`` (q + e_j h for joints; a floating base moves along exp(e_j h))."""
+    own ``integrate`` (q + e_j h for joints; a floating base moves along exp(e_j h)). All 2 nv N perturbed
+    states go to the engine as one batch (one integrate, one potential_energy call)."""
     N, nv = len(q), len(step)
-    out = np.empty((N, nv))
-    for j in range(nv):
-        e = np.zeros((N, nv))
-        e[:, j] = step[j]
-        V = [engine.potential_energy(engine.integrate(q, sign * e)) for sign in (1.0, -1.0)]
-        out[:, j] = (V[0] - V[1]) / (2 * step[j])
-    return out
+    E = np.einsum("jk,k->jk", np.eye(nv), step)  # row j: step j on coordinate j
+    dv = np.concatenate([sign * np.repeat(E, N, axis=0) for sign in (1.0, -1.0)])  # (2 nv N, nv): j-major
+    V = engine.potential_energy(engine.integrate(np.tile(q, (2 * nv, 1)), dv)).reshape(2, nv, N)
+    return ((V[0] - V[1]) / (2 * step[:, None])).T
 
 
 def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None) -> list[Check]:

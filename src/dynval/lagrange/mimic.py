@@ -21,7 +21,7 @@ import numpy as np
 
 def project_matrix(G: np.ndarray, X: np.ndarray) -> np.ndarray:
     """G^T X G for X (N, nx, nx) and G (nx, nq): a matrix of the tree in the independent coordinates."""
-    return np.einsum("ai,nab,bj->nij", G, X, G)
+    return G.T @ X @ G
 
 
 def project_vector(G: np.ndarray, x: np.ndarray) -> np.ndarray:
