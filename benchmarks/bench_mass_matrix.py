@@ -11,7 +11,8 @@ temporary folder), the same N seeded configurations (:func:`dynval.validate.samp
 - ``dynval reference``: the numpy path the tests compare the core against (CoM Jacobians and einsums,
   :func:`dynval.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
 - ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
-  Pinocchio's q once, before timing (every result copied into one (N, nv, nv) array);
+  Pinocchio's q once, before timing (every result copied into one (N, nv, nv) array, allocated in each
+  run as every method's result is: a fresh array, as dynval's methods return);
 - ``pin.rnea columns``: nv + 1 ``pin.rnea`` calls per configuration, column j of M being
   ``rnea(q, 0, e_j) - rnea(q, 0, 0)``;
 - ``dynval adapter``: ``robot.pinocchio.mass_matrix(Q)`` (the loop above plus dynval's conversions);
@@ -25,8 +26,9 @@ Before any timing, each method's M on all N configurations is checked against dy
 that ignore ``<mimic>``, projecting ``G^T M G`` onto the independent joints). A method that
 disagrees, or raises, is reported with its error and excluded from the timings.
 
-Timing: each method runs over the whole batch ``--repeat`` times (``time.perf_counter``, garbage
-collector off during a run, as in ``timeit``); the median divided by N is µs per configuration; the
+Timing: each method runs over the whole batch ``--repeat`` times, the methods in turn (round robin, so
+that each sees the same state of caches and allocator; ``time.perf_counter``, garbage collector off during a
+run, as in ``timeit``); the median divided by N is µs per configuration; the
 ratio is to ``pin.crba loop``. Conversions into dynval's joint order are not timed, except inside
 ``dynval adapter``, which is the adapter as users call it. Over the chains, the exponent k of
 time per configuration ~ n^k is fitted by least squares on log-log.
@@ -207,9 +209,8 @@ def setup_pin_crba(robot, Q):
     p = robot.pinocchio
     model, data, crba = p.model, p.data, pin.crba
     qs = [p._to_q(q) for q in Q]  # converted once, outside the timing
-    out = np.empty((len(Q), model.nv, model.nv))
-
     def run():
+        out = np.empty((len(Q), model.nv, model.nv))
         for i, q in enumerate(qs):
             out[i] = crba(model, data, q)
         return out
@@ -221,9 +222,8 @@ def setup_pin_rnea(robot, Q):
     model, data, rnea, nv = p.model, p.data, pin.rnea, p.model.nv
     qs = [p._to_q(q) for q in Q]
     zero, unit = np.zeros(nv), list(np.eye(nv))
-    out = np.empty((len(Q), nv, nv))
-
     def run():
+        out = np.empty((len(Q), nv, nv))
         for i, q in enumerate(qs):
             g = rnea(model, data, q, zero, zero)
             Mi = out[i]
@@ -277,9 +277,8 @@ def setup_mujoco(robot, Q):
     d = mujoco.MjData(m)
     qpos = np.tile(m.qpos0, (len(Q), 1))
     qpos[:, qadr] = X
-    out = np.empty((len(Q), m.nv, m.nv))
-
     def run():
+        out = np.empty((len(Q), m.nv, m.nv))
         for i in range(len(qpos)):
             d.qpos[:] = qpos[i]
             mujoco.mj_kinematics(m, d)
@@ -311,9 +310,8 @@ def setup_adam(robot, Q):
         H[:, :3, :3] = Rotation.from_quat(Q[:, 3:7]).as_matrix()  # x y z w, as dynval and Pinocchio
         H[:, :3, 3] = Q[:, :3]
     base = 6 if robot.floating_base else 0
-    out = np.empty((len(Q), 6 + len(names), 6 + len(names)))
-
     def run():
+        out = np.empty((len(Q), 6 + len(names), 6 + len(names)))
         for i in range(len(Q)):
             out[i] = kd.mass_matrix(H[i], X[i])
         return out
@@ -392,10 +390,13 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
             rec["excluded"][method] = f"disagrees with dynval batched: max|dM| / max|M| = {err:.3g} > {RTOL:g}"
             continue
         runs[method] = (run, err)
+    times = {method: [] for method in runs}
+    for _ in range(repeat):  # round robin: every method sees the same state of caches and allocator
+        for method, (run, _err) in runs.items():
+            times[method] += timed_runs(run, 1)
     for method, (run, err) in runs.items():
-        times = timed_runs(run, repeat)
-        rec["methods"][method] = {"us_per_config": statistics.median(times) / n_configs * 1e6,
-                                  "max_rel_error": err, "seconds": times}
+        rec["methods"][method] = {"us_per_config": statistics.median(times[method]) / n_configs * 1e6,
+                                  "max_rel_error": err, "seconds": times[method]}
     ref = rec["methods"].get(REFERENCE, {}).get("us_per_config")
     for m in rec["methods"].values():
         m["ratio_to_pin_crba_loop"] = m["us_per_config"] / ref if ref else None

@@ -115,3 +115,23 @@ def test_empty_batch_keeps_its_shapes():
     assert {k: v.shape for k, v in out.items()} == {
         "M": (0, 6, 6), "R": (0, 6, 6), "P": (0, 6, 6), "Mdot": (0, 6, 6), "dg": (0, 6, 6),
         "g": (0, 6), "V": (0,), "T": (0,)}
+
+
+@pytest.mark.parametrize("name", ["panda", "baxter"])
+def test_core_projects_mimic_joints(name, rng):
+    """With the mimic map G the core's terms are those of the whole tree projected, G^T X G and G^T g."""
+    from dynval.lagrange.mimic import project_matrix, project_vector
+
+    robot = dynval.load(name)
+    eng = robot.lagrangian
+    assert eng.G is not None
+    model, x, xd, g0, root = _states(robot, 9, rng)
+    kw = dict(derivatives=True, gravity_jacobian=True)
+    tree = composite.terms(composite.tables(model), x, xd, g0, root, **kw)
+    reduced = composite.terms(composite.tables(model, eng.G), x, xd, g0, root, **kw)
+    for k in ("M", "R", "P", "Mdot", "dg"):
+        expected = project_matrix(eng.G, tree[k])
+        np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)
+    np.testing.assert_allclose(reduced["g"], project_vector(eng.G, tree["g"]), rtol=1e-13, atol=1e-12)
+    np.testing.assert_array_equal(reduced["V"], tree["V"])
+    np.testing.assert_array_equal(reduced["T"], tree["T"])

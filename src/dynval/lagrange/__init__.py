@@ -33,6 +33,8 @@ from .floating import floating_model
 _CHUNK_ELEMENTS = 1_000_000
 #: quantities that need dM/dq contracted with qd (Christoffel symbols, dT/dq in Lagrange's equation) and Mdot
 _NEEDS_DM = frozenset({"C", "C qd", "Mdot", "h", "tau", "qdd"})
+#: quantities of the configuration alone (the core skips the velocity pass)
+_CONFIGURATION = frozenset({"M", "g", "V"})
 
 
 class LagrangianDynamics:
@@ -86,16 +88,17 @@ class LagrangianDynamics:
         quantities = check_quantities(quantities)
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
         N = q.shape[0]
-        step = max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))
+        # the configuration terms need no memory beyond their results: one chunk; else bound the temporaries
+        step = N if set(quantities) <= _CONFIGURATION else max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))
         parts = [self._chunk(q[s:s + step], qd[s:s + step], qdd[s:s + step], tau[s:s + step], quantities)
-                 for s in range(0, max(N, 1), step)]
-        return {k: np.concatenate([p[k] for p in parts]) for k in quantities}
+                 for s in range(0, max(N, 1), max(step, 1))]
+        return parts[0] if len(parts) == 1 else {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
     @cached_property
     def _tables(self):
         from . import composite  # compiles (or loads from numba's cache) on first use, not at import
 
-        return composite, composite.tables(self.tree)
+        return composite, composite.tables(self.tree, self.G)
 
     def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
         """The tree's coordinates x and rates xd (the chart's, delta = 0, for a floating base; mimic joints
@@ -117,18 +120,19 @@ class LagrangianDynamics:
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         G, wanted = self.G, set(quantities)
+        if wanted <= _CONFIGURATION:  # the configuration alone: no velocity pass
+            return {k: v for k, v in self._core(q)[2].items() if k in wanted}
+        # the core's terms are in the independent coordinates already (G^T X G, see .mimic)
         x, xd, t = self._core(q, qd, derivatives=bool(wanted & _NEEDS_DM))
         M, g = t["M"], t["g"]
         Mdot = t.get("Mdot")
-        h = dynamics.bias_force(xd, t["P"], Mdot, g) if wanted & {"h", "tau", "qdd"} else None
+        h = dynamics.bias_force(qd, t["P"], Mdot, g) if wanted & {"h", "tau", "qdd"} else None
         passive = xd * self._damping_x + x * self._stiffness_x
+        passive = passive if G is None else mimic.project_vector(G, passive)
         C = coriolis.coriolis_matrix(t["R"], t["P"]) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
-            h = None if h is None else h + floating.bias_chart_term(M, xd)
-            C = None if C is None else floating.coriolis_to_twist_basis(C, M, xd)
-        if G is not None:  # to the independent coordinates (see .mimic)
-            M, C, Mdot = (None if X is None else mimic.project_matrix(G, X) for X in (M, C, Mdot))
-            g, h, passive = (None if v is None else mimic.project_vector(G, v) for v in (g, h, passive))
+            h = None if h is None else h + floating.bias_chart_term(M, qd)
+            C = None if C is None else floating.coriolis_to_twist_basis(C, M, qd)
         out = {}
         for quantity in quantities:
             out[quantity] = {
@@ -176,7 +180,7 @@ class LagrangianDynamics:
         H = t["dg"]
         if self.floating:
             H = floating.gravity_jacobian_to_twist_basis(H, t["g"])
-        return unbatch(H if self.G is None else mimic.project_matrix(self.G, H), single)
+        return unbatch(H, single)
 
     def integrate(self, q, v):
         """q (+) v, (nq,) or (N, nq): joints q + v; a floating base's pose times exp(v_base) (own SE(3) exp)."""

@@ -49,7 +49,7 @@ import numpy as np
 
 from .. import spatial
 from ..model import Model
-from .composite_loops import core, joint_table
+from .composite_loops import SINCOS_LIMIT, core, joint_table, sincos
 from .kinematics import support_weights
 
 
@@ -60,7 +60,8 @@ class Tables:
     ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, 48) the joint and body constants (layout
     in the module source); the supporting pairs ``a <= b`` (a supports b, a == b included) as ``pair_a``,
     ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
-    ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool.
+    ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool; tree coordinate r is
+    ``gain[r]`` times independent coordinate ``column[r]`` (mimic joints; x = G q + b), ``nv`` of them.
     """
 
     parent: np.ndarray
@@ -70,11 +71,18 @@ class Tables:
     pair_chart: np.ndarray
     chart: int
     revolute: np.ndarray
+    column: np.ndarray
+    gain: np.ndarray
+    nv: int
 
 
-def tables(model: Model) -> Tables:
-    """The core's :class:`Tables` of ``model`` (any tree, a floating base's chart included)."""
+def tables(model: Model, G: np.ndarray | None = None) -> Tables:
+    """The core's :class:`Tables` of ``model`` (any tree, a floating base's chart included); with G (n, nv),
+    one nonzero per row (:meth:`dynval.model.Model.mimic_map`, the base's rows prepended), the terms come out
+    in the independent coordinates, ``M = G^T M_x G``, ``g = G^T g_x`` and likewise (:mod:`.mimic`)."""
     n = model.n
+    G = np.eye(n) if G is None else G
+    column = np.argmax(np.abs(G), axis=1).astype(np.int64)
     X_R, K = model.placement[:, :3, :3], spatial.skew(model.axes)
     joint = joint_table(rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
                         rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
@@ -86,7 +94,8 @@ def tables(model: Model) -> Tables:
     return Tables(parent=np.array([n if k < 0 else k for k in model.parent], dtype=np.int64), joint=joint,
                   pair_a=pair_a, pair_b=pair_b,
                   pair_chart=((pair_b < model.chart) & (pair_a != pair_b)).astype(float),
-                  chart=model.chart, revolute=model.revolute.copy())
+                  chart=model.chart, revolute=model.revolute.copy(), column=column,
+                  gain=G[np.arange(n), column].astype(float), nv=G.shape[1])
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, root=None,
@@ -111,9 +120,9 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     Returns
     -------
     dict
-        ``M`` (N, n, n) kg m^2, ``g`` (N, n) N m, ``V`` (N,) J; with qd ``T`` (N,) J; with ``derivatives``
-        ``R``, ``P``, ``Mdot`` (N, n, n) kg m^2/s; with ``gravity_jacobian`` ``dg`` (N, n, n), ``[:, j, l] =
-        dg_j/dq_l``.
+        ``M`` (N, nv, nv) kg m^2, ``g`` (N, nv) N m, ``V`` (N,) J; with qd ``T`` (N,) J; with ``derivatives``
+        ``R``, ``P``, ``Mdot`` (N, nv, nv) kg m^2/s; with ``gravity_jacobian`` ``dg`` (N, nv, nv), ``[:, j, l] =
+        dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices projected G^T X G with them.
     """
     N, n = q.shape
     pose = np.empty((12, N))  # the root's R (row-major) and p per sample
@@ -121,20 +130,27 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         pose[:9], pose[9:] = np.eye(3).reshape(9, 1), 0.0
     else:
         pose[:9], pose[9:] = root[0].reshape(N, 9).T, root[1].T
+    trig = np.empty((3, n, N))  # cos q, sin q (revolute) or 1, 0; the slide q (prismatic) or 0
     qT = q.T
-    rev = tab.revolute[:, None]
-    trig = np.empty((n, 3, N))  # cos q, sin q (revolute) or 1, 0; the slide q (prismatic) or 0
-    trig[:, 0] = np.where(rev, np.cos(qT), 1.0)
-    trig[:, 1] = np.where(rev, np.sin(qT), 0.0)
-    trig[:, 2] = np.where(rev, 0.0, qT)
+    if N and np.abs(q).max() >= SINCOS_LIMIT:  # beyond the compiled reduction's range: libm's
+        np.cos(qT, out=trig[0])
+        np.sin(qT, out=trig[1])
+    else:
+        trig[2] = qT
+        sincos(trig[2].reshape(-1), trig[0].reshape(-1), trig[1].reshape(-1))
+    trig[2] = 0.0
+    slides = ~tab.revolute
+    if slides.any():
+        trig[0, slides], trig[1, slides], trig[2, slides] = 1.0, 0.0, qT[slides]
     velocities = qd is not None
     rates = np.ascontiguousarray(qd.T) if velocities else np.zeros((n, 0))
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
     wanted = {"M": True, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
-    out = {k: np.zeros((N, n, n) if w else (0, n, n)) for k, w in wanted.items()}  # zero where no pair
-    out.update(g=np.empty((N, n)), V=np.empty(N), T=np.empty(N if velocities else 0))
-    core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, trig, rates, pose, a0,
-         derivatives, gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"],
-         out["dg"])
+    nv = tab.nv
+    out = {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}  # zero where no pair
+    out.update(g=np.zeros((N, nv)), V=np.empty(N), T=np.empty(N if velocities else 0))
+    core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, tab.column, tab.gain, trig, rates,
+         pose, a0, derivatives, gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"],
+         out["Mdot"], out["dg"])
     wanted.update(g=True, V=True, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}

@@ -34,6 +34,37 @@ _u = np.uint64  # array indices in the loops over samples: unsigned, so no negat
 
 
 # ----------------------------------------------------------------------------- spatial algebra on 6-tuples
+#: |x| below which sincos's reduction is exact enough (n pi/2 with n < 2^19: each n pio2_k exact)
+SINCOS_LIMIT = 2.0 ** 19
+_INVPIO2 = 6.36619772367581382433e-01  # 2 / pi
+# pi / 2 in three parts (fdlibm's pio2_1, pio2_2, pio2_3: 33 bits each), and the polynomial kernels of
+# fdlibm's __kernel_sin and __kernel_cos on |r| <= pi / 4 (Sun Microsystems, freely distributable)
+_PIO2 = (1.57079632673412561417e+00, 6.07710050630396597660e-11, 2.02226624871116645580e-21)
+_SIN_POLY = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
+      2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
+_COS_POLY = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
+      -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
+
+
+@nb.njit(**_JIT)
+def sincos(x, cos_out, sin_out):
+    """cos and sin of every element of x (1-d, |x| < SINCOS_LIMIT), in a loop the compiler vectorises (libm's
+    are scalar calls): x = n pi/2 + r by Cody-Waite reduction, |r| <= pi/4, the fdlibm polynomials for sin r
+    and cos r (within about 1 ulp), then the quadrant n mod 4."""
+    for k in range(x.shape[0]):
+        n = np.rint(x[k] * _INVPIO2)
+        r = ((x[k] - n * _PIO2[0]) - n * _PIO2[1]) - n * _PIO2[2]
+        z = r * r
+        S, C = _SIN_POLY, _COS_POLY
+        s = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))))
+        c = 1.0 - 0.5 * z + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))))
+        quadrant = np.int64(n) & 3
+        swap = (quadrant & 1) == 1
+        sin_k, cos_k = (c if swap else s), (s if swap else c)
+        sin_out[k] = -sin_k if (quadrant & 2) == 2 else sin_k
+        cos_out[k] = -cos_k if ((quadrant + 1) & 2) == 2 else cos_k
+
+
 def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, inertia, mass, revolute, armature):
     """The (n, 48) joint constants :func:`core` reads: joint i's rotation in its parent body as
     ``X_R Rot(a, q) = rotation + sin q rotation_sin + (1 - cos q) rotation_versin`` (each (n, 9), row-major),
@@ -168,7 +199,7 @@ def _body(D, W, i, k, J, trig, b0, K):
     k0, k1, k2 = J[i, _COM:_COM + 3]
     _stage(D, k, _R, 12, W, K)  # the parent's pose R_k, p_k (_P follows _R)
     for b in range(K):
-        c, s, d = trig[_u(i), 0, _u(b0 + b)], trig[_u(i), 1, _u(b0 + b)], trig[_u(i), 2, _u(b0 + b)]
+        c, s, d = trig[0, _u(i), _u(b0 + b)], trig[1, _u(i), _u(b0 + b)], trig[2, _u(i), _u(b0 + b)]
         u = 1.0 - c
         L = (A[0] + s * B[0] + u * C[0], A[1] + s * B[1] + u * C[1], A[2] + s * B[2] + u * C[2],
              A[3] + s * B[3] + u * C[3], A[4] + s * B[4] + u * C[4], A[5] + s * B[5] + u * C[5],
@@ -260,18 +291,23 @@ def _composite(D, parent, slot, width, K):
 
 
 @nb.njit(inline="always")
-def _scatter(O, rows, cols, b0, K, out, symmetric):
-    """out[b0 + b, rows[e], cols[e]] = O[e, b] (and the transposed entry when ``symmetric``), the block's samples."""
+def _scatter(O, rows, cols, column, gain, b0, K, out, mode):
+    """Add O[e, b] into out[b0 + b] at the independent coordinates of tree pair (rows[e], cols[e]): entry
+    (column[r], column[c]) gets gain[r] gain[c] O (mimic joints, x = G q + b: G^T X G; identity without).
+    ``mode`` 1 adds the transposed entry too (off the diagonal), 2 skips the diagonal pairs."""
     for b in range(K):
         for e in range(rows.shape[0]):
-            x = O[e * BLOCK + b]
-            out[b0 + b, rows[e], cols[e]] = x
-            if symmetric:
-                out[b0 + b, cols[e], rows[e]] = x
+            r, c = rows[e], cols[e]
+            if mode == 2 and r == c:
+                continue
+            x = O[e * BLOCK + b] * gain[r] * gain[c]
+            out[b0 + b, column[r], column[c]] += x
+            if mode == 1 and r != c:
+                out[b0 + b, column[c], column[r]] += x
 
 
 @nb.njit(inline="always")
-def _pairs(D, O, O2, pair_a, pair_b, pair_chart, slot_u, slot_h, b0, K, out):
+def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b0, K, out):
     """The contraction P of dM/dq with qd over the supporting pairs a <= b (module docstring), given
     U_j = sdot_j (D[:, slot_u]) and the subtree momenta H_j (D[:, slot_h]); or dg/dq, given U_j = a0 x s_j
     and H_j = Ic_j a0:
@@ -291,16 +327,17 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, slot_u, slot_h, b0, K, out):
             E = half * _dot(_crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
             O[e * BLOCK + b] = _dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
             O2[e * BLOCK + b] = _dot(Si, _get(D, j, _Z, b)) - E
-    _scatter(O, pair_b, pair_a, b0, K, out, False)
-    _scatter(O2, pair_a, pair_b, b0, K, out, False)  # a == b: the same number again
+    _scatter(O, pair_b, pair_a, column, gain, b0, K, out, 0)
+    _scatter(O2, pair_a, pair_b, column, gain, b0, K, out, 2)  # a == b: the same number again
 
 
 @nb.njit(**_JIT)
-def core(parent, J, pair_a, pair_b, pair_chart, chart, trig, qd, pose, a0, derivatives, gravity_jacobian,
+def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, pose, a0, derivatives, gravity_jacobian,
           M, g, Vpot, T, Rm, P, Mdot, dg):
     """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`) for the
-    samples of trig (n, 3, N) and qd (n, N) (n, 0 without velocities), root poses pose (12, N)."""
-    n, N = trig.shape[0], trig.shape[2]
+    samples of trig (3, n, N) and qd (n, N) (n, 0 without velocities), root poses pose (12, N), each
+    tree coordinate r counted in independent coordinate column[r] with gain[r] (zeroed outputs)."""
+    n, N = trig.shape[1], trig.shape[2]
     D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
     velocities = qd.shape[1] > 0
     O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
@@ -327,7 +364,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, trig, qd, pose, a0, deriv
                 D[_at(j, _GV, b)] = _dot(_get(D, j, _S, b), _get(D, j, _GA, b))
         for b in range(K):
             for j in range(n):
-                g[b0 + b, j] = D[_at(j, _GV, b)]
+                g[b0 + b, column[j]] += gain[j] * D[_at(j, _GV, b)]
         for b in range(K):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
             h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
             Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
@@ -335,15 +372,15 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, trig, qd, pose, a0, deriv
             i, j = pair_a[e], pair_b[e]
             for b in range(K):
                 O[e * BLOCK + b] = _dot(_get(D, i, _S, b), _get(D, j, _F, b))
-        _scatter(O, pair_a, pair_b, b0, K, M, True)
+        _scatter(O, pair_a, pair_b, column, gain, b0, K, M, 1)
         for i in range(n):
             for b in range(K):
-                M[b0 + b, i, i] += J[i, _ARMATURE]
+                M[b0 + b, column[i], column[i]] += gain[i] * gain[i] * J[i, _ARMATURE]
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(K):
                     _put(D, j, _U, b, _crm((a0[0], a0[1], a0[2], a0[3], a0[4], a0[5]), _get(D, j, _S, b)))
-            _pairs(D, O, O2, pair_a, pair_b, pair_chart, _U, _GA, b0, K, dg)
+            _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, K, dg)
         if not velocities:
             continue
         # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
@@ -402,6 +439,6 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, trig, qd, pose, a0, deriv
                 Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
                 O[e * BLOCK + b] = _dot(Si, _get(D, j, _G, b)) + _dot(_get(D, i, _SD, b), Fj)
                 O2[e * BLOCK + b] = _dot(Si, _get(D, j, _GT, b)) + _dot(_get(D, i, _SDT, b), Fj)
-        _scatter(O, pair_a, pair_b, b0, K, Rm, True)
-        _scatter(O2, pair_a, pair_b, b0, K, Mdot, True)
-        _pairs(D, O, O2, pair_a, pair_b, pair_chart, _SD, _HC, b0, K, P)
+        _scatter(O, pair_a, pair_b, column, gain, b0, K, Rm, 1)
+        _scatter(O2, pair_a, pair_b, column, gain, b0, K, Mdot, 1)
+        _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, K, P)

@@ -20,8 +20,11 @@ import numpy as np
 
 
 def project_matrix(G: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """G^T X G for X (N, nx, nx) and G (nx, nq): a matrix of the tree in the independent coordinates."""
-    return G.T @ X @ G
+    """G^T X G for X (N, nx, nx) and G (nx, nq): a matrix of the tree in the independent coordinates
+    (as two matrix products over the whole batch, (X G) then G^T (X G) = ((X G)^T G)^T)."""
+    N, nx, nq = len(X), G.shape[0], G.shape[1]
+    XG = (X.reshape(N * nx, nx) @ G).reshape(N, nx, nq)
+    return np.ascontiguousarray((XG.transpose(0, 2, 1).reshape(N * nq, nx) @ G).reshape(N, nq, nq).transpose(0, 2, 1))
 
 
 def project_vector(G: np.ndarray, x: np.ndarray) -> np.ndarray:
