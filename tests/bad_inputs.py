@@ -5,6 +5,8 @@ Each case builds its input in a temporary directory and states the expected outc
   (the CLI exits 2);
 - ``lint:CODE``: the file loads, ``dynval lint`` reports finding CODE;
 - ``blocked:CODE``: as lint, and ``dynval check`` / ``validate`` refuse it (exit 2);
+- ``unphysical:CODE``: ``dynval lint`` reports CODE, and ``dynval.load`` already refuses the file, with the
+  message ``dynval check`` gives (exit 2): no engine can compute with it;
 - ``accepted``: loads and validates.
 """
 
@@ -52,7 +54,7 @@ def base_joints(j2):
 class Case:
     id: str
     what: str
-    expect: str  # "refused", "lint:CODE", "blocked:CODE", "accepted"
+    expect: str  # "refused", "lint:CODE", "blocked:CODE", "unphysical:CODE", "accepted"
     message: str  # substring of the error message, or "" for lint/accepted
     make: Callable  # tmp_path -> str (URDF text) or a Path / name
 
@@ -182,8 +184,9 @@ CASES = [
          lambda tmp: urdf(extra='<transmission name="t1"><joint name="j1"/><actuator name="m">'
                                 '<drake:rotor_inertia value="nan"/></actuator></transmission>',
                           name='name="t" xmlns:drake="http://drake.mit.edu"')),
-    Case("negative-mass", "mass -1 kg (Pinocchio gives M = -4e60)", "blocked:negative-mass", "", with_link2(mass=-1)),
-    Case("indefinite-inertia", "an inertia with a negative principal moment", "blocked:inertia-not-psd", "",
+    Case("negative-mass", "mass -1 kg (Pinocchio gives M = -4e60)", "unphysical:negative-mass", "",
+         with_link2(mass=-1)),
+    Case("indefinite-inertia", "an inertia with a negative principal moment", "unphysical:inertia-not-psd", "",
          with_link2(izz=-0.005)),
     Case("massless-subtree", "a joint moving nothing with mass (M singular)", "blocked:massless-subtree", "",
          lambda tmp: urdf(links=base_links('<link name="l2"/>'))),

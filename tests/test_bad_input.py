@@ -33,6 +33,12 @@ def test_bad_input(case, tmp_path, deadline):
         assert case.message in message and "\n" not in message
         assert "root:" not in message  # no file content (e.g. /etc/passwd) leaks into the message
         return
+    if kind == "unphysical":  # the API refuses what check refuses, with its message, already at load
+        with pytest.raises(DynvalError, match="cannot be loaded: link ") as info:
+            dynval.load(path)
+        assert "\n" not in str(info.value)
+        assert code in {f.code for f in lint(path).findings}
+        return
     robot = dynval.load(path)
     report = lint(path)
     codes = {f.code for f in report.findings}

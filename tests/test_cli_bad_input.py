@@ -15,7 +15,7 @@ def test_bad_input_cli(case, tmp_path, capsys):
     with time_limit(10):
         path = target(case, tmp_path)
         kind, _, code = case.expect.partition(":")
-        if kind in ("refused", "blocked"):
+        if kind in ("refused", "blocked", "unphysical"):
             assert main(["check", path, "--samples", "5"]) == 2
             err = capsys.readouterr().err.strip().splitlines()
             assert len(err) == 1 and err[0].startswith("dynval: error: ") and "Traceback" not in err[0]
@@ -26,7 +26,7 @@ def test_bad_input_cli(case, tmp_path, capsys):
             except DynvalError:
                 expected = 2
             assert main(["lint", path]) == expected
-        elif kind in ("lint", "blocked"):
+        elif kind in ("lint", "blocked", "unphysical"):
             findings = lint(path).findings
             severity = next(f.severity for f in findings if f.code == code)
             assert main(["lint", path]) == (1 if any(f.severity == "error" for f in findings) else 0)

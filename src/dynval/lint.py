@@ -25,10 +25,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import tolerances as tol
 from .catalogue.resolve import default_floating_base, resolve_urdf
 from .errors import DynvalError, UnsupportedModelError
 from .lagrange import LagrangianDynamics
-from .model import build_model, parse_urdf, parse_xml
+from .model import XML_QUIRKS, build_model, parse_urdf, parse_xml, read_xml
 from .schema import Finding, check_document
 
 #: findings that make a model impossible to cross-check; dynval check refuses them
@@ -36,16 +37,11 @@ BLOCKING = frozenset({
     "negative-mass", "inertia-not-psd", "massless-subtree", "singular-mass-matrix", "too-many-joints",
     "no-moving-joints",
 })
+#: per-link findings no engine can compute with: :func:`dynval.load` refuses them (in a moving link) as check does
+UNPHYSICAL = frozenset({"negative-mass", "inertia-not-psd"})
 #: the Lagrangian engine costs ~n^4 per sample (tiago_dual, 101 joints: 1.4 s per sample):
 #: beyond this, dynval check refuses
 MAX_CHECK_JOINTS = 128
-#: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes the inertia indefinite
-PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
-#: principal-moment tolerance of the triangle inequality, relative to the largest moment
-TRIANGLE_RTOL = 1e-6
-#: smallest eigenvalue of M, relative to the largest, below which M counts as singular
-#: (about 50 machine epsilons: forward dynamics is then numerically meaningless)
-SINGULAR_RTOL = 1e-14
 SEVERITIES = ("error", "warning", "info")
 
 
@@ -123,15 +119,19 @@ def _link_findings(urdf) -> list[Finding]:
             continue
         el = f"link {link.name!r}"
         m = float(ine.mass or 0.0)
+        scale = _link_scale(link, offsets.get(link.name, []))
         I = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
         lam = np.linalg.eigvalsh(0.5 * (I + I.T))
+        noise = tol.INERTIA_NOISE_RTOL * max(m, 0.0) * max(scale, 0.1) ** 2 + tol.INERTIA_NOISE_ATOL
+        if np.max(np.abs(lam)) <= noise:  # rounding noise of a zero tensor: read as zero
+            lam = np.zeros(3)
         big = float(np.max(np.abs(lam)))
         if m < 0:
             out.append(Finding("error", "negative-mass", el, f"mass {m:g} kg < 0", m))
-        if lam[0] < -(PSD_RTOL * big + PSD_ATOL):
+        if lam[0] < -(tol.PSD_RTOL * big + tol.PSD_ATOL):
             out.append(Finding("error", "inertia-not-psd", el,
                                f"inertia has a negative principal moment {lam[0]:.4g} kg m^2", lam[0]))
-        elif big > 0 and lam[0] + lam[1] < lam[2] * (1 - TRIANGLE_RTOL):
+        elif big > 0 and lam[0] + lam[1] < lam[2] * (1 - tol.TRIANGLE_RTOL) - noise:
             out.append(Finding("error", "triangle-inequality", el,
                                f"principal moments {lam[0]:.4g} + {lam[1]:.4g} < {lam[2]:.4g} kg m^2", tuple(lam)))
         if m == 0 and big > 0:
@@ -139,7 +139,6 @@ def _link_findings(urdf) -> list[Finding]:
                                f"mass 0 kg but inertia up to {big:.4g} kg m^2", big))
         elif m > 0 and big == 0:
             out.append(Finding("info", "point-mass", el, f"point mass {m:g} kg (zero inertia)", m))
-        scale = _link_scale(link, offsets.get(link.name, []))
         com = 0.0 if ine.origin is None else float(np.linalg.norm(ine.origin[:3, 3]))
         if scale >= 0.01 and com > max(10 * scale, 0.05):
             out.append(Finding("warning", "com-far", el,
@@ -190,7 +189,7 @@ def _model_findings(model, rng, floating: bool = False) -> list[Finding]:
     M = engine.mass_matrix(q)
     eig = np.linalg.eigvalsh(M)
     worst = int(np.argmin(eig[:, 0] / np.maximum(eig[:, -1], np.finfo(float).tiny)))
-    if eig[worst, 0] <= SINGULAR_RTOL * eig[worst, -1]:
+    if eig[worst, 0] <= tol.SINGULAR_RTOL * eig[worst, -1]:
         weak = engine.joint_names[int(np.argmin(np.diag(M[worst])))]
         out.append(Finding("error", "singular-mass-matrix", f"joint {weak!r}",
                            f"M(q) is singular at q = {np.round(q[worst], 3).tolist()} (smallest eigenvalue "
@@ -208,8 +207,9 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     """
     name, path = resolve_urdf(target)
     floating = default_floating_base(path) if floating_base is None else bool(floating_base)
-    root = parse_xml(path)
-    report = LintReport(name, str(path), check_document(root))
+    root, quirks = read_xml(path)
+    report = LintReport(name, str(path), [Finding("warning", code, "document", f"{XML_QUIRKS[code]}; read as "
+                                                  "Pinocchio reads it") for code in quirks] + check_document(root))
     if report.errors:
         report.readable = False
         return report
@@ -238,10 +238,26 @@ def require_checkable(robot) -> LintReport:
     report = lint(robot.urdf_path, floating_base=robot.floating_base)
     report.target = robot.name
     if report.blocking:
-        first, more = report.blocking[0], len(report.blocking) - 1
-        extra = f" (+{more} more; see 'dynval lint')" if more else ""
-        raise UnsupportedModelError(f"{robot.name} cannot be checked: {first.element}: {first.message}{extra}")
+        raise _refusal(robot.name, report.blocking)
     return report
+
+
+def require_physical(robot) -> None:
+    """Raise :class:`~dynval.errors.UnsupportedModelError`, with :func:`require_checkable`'s message, when a
+    link that moves (not welded to a fixed root) has inertial data no engine can compute with
+    (:data:`UNPHYSICAL`: a negative mass, an indefinite inertia). :func:`dynval.load` calls it."""
+    findings = [f for f in _link_findings(parse_urdf(parse_xml(robot.urdf_path))) if f.code in UNPHYSICAL]
+    if not robot.floating_base:
+        welded = {f"link {name!r}" for name in robot.model.root_body.links}
+        findings = [f for f in findings if f.element not in welded]
+    if findings:
+        raise _refusal(robot.name, findings, "loaded")
+
+
+def _refusal(name: str, blocking: list, what: str = "checked") -> UnsupportedModelError:
+    first, more = blocking[0], len(blocking) - 1
+    extra = f" (+{more} more; see 'dynval lint')" if more else ""
+    return UnsupportedModelError(f"{name} cannot be {what}: {first.element}: {first.message}{extra}")
 
 
 def to_json(reports) -> str:

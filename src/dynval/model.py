@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -203,12 +204,46 @@ class Model:
 # --------------------------------------------------------------------------- parsing
 
 
+#: XML quirks Pinocchio's parser accepts and dynval too, each with its lint code: (code, what was wrong)
+XML_QUIRKS = {
+    "xml-leading-space": "blank space before the XML declaration (XML allows nothing there)",
+    "xml-version": "an XML declaration with a version other than 1.0 or 1.1 (read as 1.0)",
+    "xml-trailing-nul": "NUL bytes after the document",
+}
+_DECLARATION = re.compile(rb"""<\?xml\s+version\s*=\s*(["'])([^"']*)\1""")
+
+
+def normalise_xml(data: bytes) -> tuple[bytes, list[str]]:
+    """``data`` with the quirks of :data:`XML_QUIRKS` mended, and the codes of those it had. Only these
+    three: entity declarations, DTDs and everything else stay exactly as strict (:func:`parse_xml`)."""
+    quirks = []
+    stripped = data.lstrip()
+    if stripped is not data and len(stripped) != len(data) and stripped.startswith(b"<?xml"):
+        quirks.append("xml-leading-space")
+        data = stripped
+    body = data.rstrip(b"\x00\t\r\n ")
+    if b"\x00" in data[len(body):]:
+        quirks.append("xml-trailing-nul")
+        data = body
+    m = _DECLARATION.match(data)
+    if m and m.group(2) not in (b"1.0", b"1.1"):
+        quirks.append("xml-version")
+        data = data[:m.start(2)] + b"1.0" + data[m.end(2):]
+    return data, quirks
+
+
 def parse_xml(source: str | os.PathLike | bytes):
     """Parse URDF text or a file with a hardened parser; returns the lxml root element.
 
     Refuses entity declarations (billion laughs, XXE), DTD loading, network access
-    and files over ``MAX_URDF_BYTES``.
+    and files over ``MAX_URDF_BYTES``; accepts (and mends) the quirks of :data:`XML_QUIRKS`,
+    as Pinocchio does (:func:`read_xml` says which a file had).
     """
+    return read_xml(source)[0]
+
+
+def read_xml(source: str | os.PathLike | bytes):
+    """(root element, quirk codes): :func:`parse_xml` with the :data:`XML_QUIRKS` codes the file had."""
     from lxml import etree
 
     if isinstance(source, bytes):
@@ -227,14 +262,15 @@ def parse_xml(source: str | os.PathLike | bytes):
         raise URDFError(f"{where}: larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
     if b"<!ENTITY" in data:  # refuse before parsing: entity expansion, external entities (XXE)
         raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
+    data, quirks = normalise_xml(data)
     parser = etree.XMLParser(
         resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
         huge_tree=False, remove_comments=True, remove_pis=True,
     )
     try:
         root = etree.fromstring(data, parser=parser)
-    except etree.XMLSyntaxError as e:
-        raise URDFError(f"{where}: malformed XML: {e}") from None
+    except etree.XMLSyntaxError as e:  # e.msg: without lxml's "(<string>, line 1)"
+        raise URDFError(f"{where}: malformed XML: {e.msg}") from None
     dtd = root.getroottree().docinfo.internalDTD
     if dtd is not None and any(True for _ in dtd.iterentities()):
         raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
@@ -248,7 +284,7 @@ def parse_xml(source: str | os.PathLike | bytes):
         raise URDFError(f"{where}: root element is <{root.tag}>, expected <robot>")
     if not root.get("name"):
         raise URDFError(f"{where}: <robot> has no name attribute")
-    return root
+    return root, quirks
 
 
 def read_armature(root) -> dict[str, float]:

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -34,8 +35,14 @@ from . import tolerances as tol
 from .engine import QUANTITIES, terms_by_methods
 from .errors import InputError, UnsupportedModelError, URDFError
 from .inputs import batch_state, unbatch
-from .model import BASE_VELOCITY_NAMES
+from .model import BASE_VELOCITY_NAMES, normalise_xml
 from .xmlns import DRAKE_TAG
+
+
+def _xml_root(path):
+    """This module's own reading of the file (the standard library's parser, not dynval.model's), after the
+    XML quirks Pinocchio's parser accepts are mended (:func:`dynval.model.normalise_xml`)."""
+    return ET.fromstring(normalise_xml(Path(path).read_bytes())[0])
 
 
 def read_joint_extras(path) -> tuple[dict, dict, dict]:
@@ -47,7 +54,7 @@ def read_joint_extras(path) -> tuple[dict, dict, dict]:
     damping is ``<joint><dynamics damping=...>``; mimic is ``<joint><mimic joint= multiplier=>``.
     The file has already passed dynval's hardened parse (dynval.model) when a Robot exists.
     """
-    root = ET.parse(path).getroot()
+    root = _xml_root(path)
     damping, mimic = {}, {}
     for joint in root.findall("joint"):
         dyn = joint.find("dynamics")
@@ -103,7 +110,7 @@ class PinocchioDynamics:
         try:
             # mimic joints follow their sources (no coordinate of their own); a free-flyer comes first:
             # q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
-            own = ET.parse(robot.urdf_path).getroot().find("joint[@type='floating']") is not None
+            own = _xml_root(robot.urdf_path).find("joint[@type='floating']") is not None
             root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: a free-flyer
             self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
         except (RuntimeError, ValueError) as e:

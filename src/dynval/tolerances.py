@@ -37,6 +37,20 @@ FAMILY = {
     "T": "energy", "V": "energy",
 }
 
+# ---------------------------------------------------------------- lint (dynval.lint)
+#: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes an inertia indefinite
+PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
+#: principal-moment tolerance of the triangle inequality, relative to the largest moment
+TRIANGLE_RTOL = 1e-6
+#: an inertia's noise floor: INERTIA_NOISE_RTOL * m * L^2 (the link's mass, its geometry scale L, at least
+#: 0.1 m) plus INERTIA_NOISE_ATOL kg m^2. An inertia no larger than that is rounding noise of a zero tensor
+#: (iCub's products of 1e-18 ... 1e-35 beside zero moments), read as zero; the floor is also the slack of
+#: the triangle inequality
+INERTIA_NOISE_RTOL, INERTIA_NOISE_ATOL = 1e-9, 1e-20
+#: smallest eigenvalue of M, relative to the largest, below which M counts as singular
+#: (about 50 machine epsilons: forward dynamics is then numerically meaningless)
+SINGULAR_RTOL = 1e-14
+
 # ---------------------------------------------------------------- state space and simulation
 #: solve_ivp tolerances of dynval.simulation.simulate and dynval.step_response.step_response (DOP853);
 #: state units are rad, m, rad/s, m/s (and J for the dissipated-energy state)

@@ -1,0 +1,84 @@
+"""The corpus of quirky URDF files under tests/quirks/: Pinocchio reads each, so dynval accepts each, and
+``dynval lint`` and ``dynval check`` give the same verdict (both pass), lint naming the quirk by its code.
+
+Each file is the Pelican's URDF (``dynval urdf pelican``) with one quirk: an XML declaration of version
+0.0 (26 of pybullet_data's URDFs), a blank line before the declaration, a trailing NUL byte, a 1 µg
+link with an indefinite inertia welded to the fixed root (example-robot-data's tiago antenna).
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dynval
+from dynval.lint import lint
+
+QUIRKS = Path(__file__).parent / "quirks"
+CORPUS = {
+    "xml_version_0.urdf": "xml-version",
+    "blank_line_before_declaration.urdf": "xml-leading-space",
+    "trailing_nul.urdf": "xml-trailing-nul",
+    "welded_bad_inertia.urdf": "inertia-not-psd",
+}
+
+
+def dynval_cli(*args):
+    return subprocess.run([sys.executable, "-m", "dynval", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_the_corpus_is_complete():
+    assert sorted(p.name for p in QUIRKS.glob("*.urdf")) == sorted(CORPUS)
+
+
+@pytest.mark.parametrize("name", sorted(CORPUS))
+def test_lint_names_the_quirk_as_a_warning(name):
+    report = lint(QUIRKS / name)
+    found = [f for f in report.findings if f.code == CORPUS[name]]
+    assert [f.severity for f in found] == ["warning"], report.to_text()
+    assert report.passed, report.to_text()
+
+
+@pytest.mark.parametrize("name", sorted(CORPUS))
+def test_lint_and_check_agree_through_the_cli(name):
+    path = str(QUIRKS / name)
+    linted = dynval_cli("lint", path)
+    assert linted.returncode == 0 and CORPUS[name] in linted.stdout, linted.stdout + linted.stderr
+    checked = dynval_cli("check", path, "--samples", "20", "-q")
+    assert checked.returncode == 0 and "PASS" in checked.stdout, checked.stdout + checked.stderr
+    assert "Traceback" not in checked.stderr
+
+
+def test_quirky_files_give_the_plain_files_dynamics():
+    """The mended file is the same robot: M at a configuration equals the Pelican's own."""
+    plain = dynval.load("pelican").lagrangian.mass_matrix([0.3, -0.4])
+    for name in ("xml_version_0.urdf", "blank_line_before_declaration.urdf", "trailing_nul.urdf"):
+        assert (dynval.load(QUIRKS / name).lagrangian.mass_matrix([0.3, -0.4]) == plain).all()
+
+
+def test_malformed_xml_is_one_line_without_lxml_location(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text((QUIRKS / "xml_version_0.urdf").read_text().replace("</robot>", "</robt>"))
+    result = dynval_cli("check", str(bad))
+    assert result.returncode == 2
+    err = result.stderr.strip().splitlines()
+    assert len(err) == 1 and "malformed XML" in err[0] and "(<string>" not in err[0], result.stderr
+
+
+@pytest.mark.parametrize("inertia, codes", [
+    ('ixx="0" ixy="0" ixz="2.4e-35" iyy="0" iyz="0" izz="0"', {"point-mass"}),  # noise on a zero tensor
+    ('ixx="0" ixy="1e-18" ixz="0" iyy="0" iyz="0" izz="0"', {"point-mass"}),
+    ('ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"', {"point-mass"}),  # the exact zero it stands for
+    ('ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.005"', {"triangle-inequality"}),  # a real violation
+])
+def test_noise_level_inertia_is_read_as_zero(inertia, codes, tmp_path):
+    """Products of inertia at rounding level (iCub: 1e-18 ... 1e-35) are no triangle-inequality error; they are
+    judged against the link's own mass and size (tolerances.INERTIA_NOISE_RTOL)."""
+    import re
+
+    text = (QUIRKS / "xml_version_0.urdf").read_text()
+    path = tmp_path / "noise.urdf"
+    path.write_text(re.sub(r'<inertia [^>]*/>', f"<inertia {inertia}/>", text, count=2))
+    found = {f.code for f in lint(path).findings if f.element.startswith("link")}
+    assert codes <= found and not ({"triangle-inequality", "inertia-not-psd"} - codes) & found, found
