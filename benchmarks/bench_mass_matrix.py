@@ -394,7 +394,7 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     for _ in range(repeat):  # round robin: every method sees the same state of caches and allocator
         for method, (run, _err) in runs.items():
             times[method] += timed_runs(run, 1)
-    for method, (run, err) in runs.items():
+    for method, (_run, err) in runs.items():
         rec["methods"][method] = {"us_per_config": statistics.median(times[method]) / n_configs * 1e6,
                                   "max_rel_error": err, "seconds": times[method]}
     ref = rec["methods"].get(REFERENCE, {}).get("us_per_config")

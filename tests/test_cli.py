@@ -180,6 +180,13 @@ def test_report_repr_is_one_line():
     assert "\n" not in text and text.startswith("Report('pendulum', passed=True, checks=") and len(text) < 120
 
 
+def test_report_passed_and_failures_are_alike():
+    """Both are properties: report.passed a bool, report.failures the failing rows (none here)."""
+    report = dynval.validate("pendulum", samples=10)
+    assert report.passed is True and report.failures == []
+    assert all(isinstance(getattr(type(report), name), property) for name in ("passed", "failures"))
+
+
 def test_xacro_input_says_to_run_xacro(tmp_path, capsys):
     path = tmp_path / "arm.urdf"
     path.write_text('<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="m" '
@@ -200,3 +207,16 @@ def test_set_is_refused_with_a_sweep(capsys):
     """Workers load robots by name, so --set cannot reach them: refused, not dropped."""
     assert main(["check", "pelican", "--set", "m2=3", "--jobs", "1"]) == 2
     assert "--set cannot be combined with --zoo, --jobs or --executor" in capsys.readouterr().err
+
+
+def test_files_are_named_by_file_name(tmp_path):
+    """Two files of the same <robot name> are told apart in the report: by file name, the robot name beside."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "p7.urdf"
+    assert main(["urdf", "pelican", "-o", str(path)]) == 0
+    out = subprocess.run([sys.executable, "-m", "dynval", "check", "pelican", str(path), "-q", "--samples", "20"],
+                         capture_output=True, text=True).stdout.splitlines()
+    assert out[0].startswith("pelican: PASS") and out[1].startswith("p7.urdf (pelican): PASS"), out
+    assert dynval.load(path).name == "p7.urdf (pelican)"

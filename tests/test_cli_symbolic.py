@@ -84,7 +84,7 @@ def test_check_model_catches_c21_with_the_wrong_velocity(tmp_path, capsys):
     js = tmp_path / "r.json"
     assert main(["check-model", "pelican", str(model), "--samples", "100", "--json", str(js)]) == 1
     out = capsys.readouterr().out
-    assert "FAIL (C qd [both], C [both], Mdot - 2C skew [model])" in out
+    assert "FAIL (C qd [model vs pinocchio], C [model vs pinocchio], Mdot - 2C skew [model])" in out
     assert '"passed": false' in js.read_text()
 
 

@@ -32,7 +32,7 @@ def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None, damp
 
 
 def failing(report):
-    return {c.quantity for c in report.failures()}
+    return {c.quantity for c in report.failures}
 
 
 def test_correct_engine_passes():
@@ -98,7 +98,7 @@ def test_wrong_christoffel_partials_fail_the_lagrangian_properties(monkeypatch):
     original = coriolis.coriolis_matrix  # C = 1/2 (R + P - P^T) from dM/dq contracted with qd
     monkeypatch.setattr(coriolis, "coriolis_matrix", lambda R, P: original(1.5 * R, 1.5 * P))
     report = validate("anthropomorphic3", samples=50, seed=0)
-    bad = {(c.quantity, c.engine) for c in report.failures()}
+    bad = {(c.quantity, c.engine) for c in report.failures}
     assert {("C", "both"), ("C qd", "both"), ("Mdot - 2C skew", "lagrangian"), ("h = C qd + g", "lagrangian")} <= bad
     assert not {c for c in bad if c[1] == "pinocchio"}
     # the fault reached C only: the quantities of the other routes still agree with Pinocchio

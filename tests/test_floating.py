@@ -161,7 +161,7 @@ def test_a_fault_in_the_base_inertia_is_caught(floating_arm):
     faulty = dataclasses.replace(m, root_body=dataclasses.replace(m.root_body, mass=m.root_body.mass * 1.01))
     candidate = LagrangianDynamics(faulty, floating_arm.gravity, floating_arm.stiffness, floating=True)
     report = dynval.validate(floating_arm, samples=50, candidate=candidate)
-    failed = {c.quantity for c in report.failures()}
+    failed = {c.quantity for c in report.failures}
     assert {"M", "g", "tau", "T", "V"} <= failed
     assert report.check("M").worst_entry.split(", ")[0].startswith("base_v")
 

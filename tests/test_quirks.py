@@ -82,3 +82,36 @@ def test_noise_level_inertia_is_read_as_zero(inertia, codes, tmp_path):
     path.write_text(re.sub(r'<inertia [^>]*/>', f"<inertia {inertia}/>", text, count=2))
     found = {f.code for f in lint(path).findings if f.element.startswith("link")}
     assert codes <= found and not ({"triangle-inequality", "inertia-not-psd"} - codes) & found, found
+
+
+def _arm(tmp_path, link2: str, extra_links: str = "", extra_joints: str = "") -> Path:
+    """A one-joint arm: base, joint j1 (revolute), link2 as given."""
+    path = tmp_path / "arm.urdf"
+    path.write_text(
+        '<?xml version="1.0"?><robot name="arm"><link name="base"/>' + link2 + extra_links
+        + '<joint name="j1" type="revolute"><parent link="base"/><child link="l2"/><axis xyz="0 1 0"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>' + extra_joints + "</robot>")
+    return path
+
+
+def test_com_far_is_measured_against_the_geometry(tmp_path):
+    """Drake's Pendulum: arm_com at the centre of its own sphere, 0.5 m from the link origin."""
+    sphere = ('<link name="l2"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/><inertia ixx="0.001" ixy="0" '
+              'ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>{geometry}</link>')
+    ball = '<visual><origin xyz="0 0 -0.5"/><geometry><sphere radius="0.025"/></geometry></visual>'
+    assert "com-far" not in {f.code for f in lint(_arm(tmp_path, sphere.format(geometry=ball))).findings}
+    small = '<visual><geometry><sphere radius="0.025"/></geometry></visual>'  # geometry at the origin: far
+    assert "com-far" in {f.code for f in lint(_arm(tmp_path, sphere.format(geometry=small))).findings}
+
+
+def test_geometry_without_inertial_is_a_warning_in_a_moving_chain(tmp_path):
+    massive = ('<link name="l2"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" '
+               'izz="0.01"/></inertial></link>')
+    shell = '<link name="{name}"><visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual></link>'
+    moving = _arm(tmp_path, massive, shell.format(name="tip"),
+                  '<joint name="jt" type="fixed"><parent link="l2"/><child link="tip"/></joint>')
+    found = [f for f in lint(moving).findings if f.code == "no-inertial"]
+    assert [(f.severity, f.element) for f in found] == [("warning", "link 'tip'")]
+    welded = _arm(tmp_path, massive, shell.format(name="plate"),
+                  '<joint name="jp" type="fixed"><parent link="base"/><child link="plate"/></joint>')
+    assert "no-inertial" not in {f.code for f in lint(welded).findings}  # welded to the fixed root: no effect

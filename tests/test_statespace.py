@@ -404,3 +404,18 @@ def test_failed_integration_is_a_one_line_error():
     robot = dynval.load("pelican")
     with pytest.raises(DynvalError, match="integration with the .* engine failed"):
         simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)
+
+
+def test_simulation_figure_plots_the_energy_drift(pelican_regular, tmp_path):
+    """The energy panel shows E - E(0) (J) per engine beside the balance W_in - W_diss, not absolute energies
+    such as 26.5677453775 J whose drift is invisible."""
+    from dynval import plots
+
+    fig = plots.plot_simulation(pelican_regular, dynval.load("pelican"), tmp_path / "sim.png")
+    assert (tmp_path / "sim.png").stat().st_size > 0
+    ax_e = fig.axes[1]
+    assert "E - E(0)" in ax_e.get_ylabel()
+    for line, engine in zip(ax_e.get_lines(), pelican_regular.trajectories):
+        energy = pelican_regular.trajectories[engine].energy
+        np.testing.assert_allclose(line.get_ydata(), energy - energy[0], rtol=0, atol=0)
+        assert line.get_ydata()[0] == 0.0 and np.abs(energy).max() > 1.0

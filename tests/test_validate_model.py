@@ -54,11 +54,15 @@ def test_kellys_closed_form_passes():
     report = validate_model_pelican(M=M, C=C, g=g, tau=tau)
     assert isinstance(report, Report) and report.passed, str(report)
     assert [(c.quantity, c.engine) for c in report.checks] == [
-        ("M", "both"), ("C qd", "both"), ("g", "both"), ("tau", "both"), ("C", "both"),
+        ("M", VS), ("C qd", VS), ("g", VS), ("tau", VS), ("C", VS),
         ("M symmetric", "model"), ("M positive definite", "model"), ("Mdot - 2C skew", "model")]
     assert report.check("M").max_rel < 1e-14 and report.check("tau").max_rel < 1e-14
     skew = report.check("Mdot - 2C skew", "model")
     assert f"step {tolerances.MODEL_MDOT_STEP:g} s" in skew.note and skew.max_abs < 1e-9
+
+
+#: the engine label of the model-against-Pinocchio rows: what was compared, not "both"
+VS = "model vs pinocchio"
 
 
 def validate_model_pelican(**functions):
@@ -68,8 +72,8 @@ def validate_model_pelican(**functions):
 def test_c21_with_the_wrong_velocity_is_caught():
     report = validate_model_pelican(M=M, C=C_c21_wrong_velocity, g=g)
     assert not report.passed
-    failed = {(c.quantity, c.engine) for c in report.failures()}
-    assert failed == {("C qd", "both"), ("C", "both"), ("Mdot - 2C skew", "model")}
+    failed = {(c.quantity, c.engine) for c in report.failures}
+    assert failed == {("C qd", VS), ("C", VS), ("Mdot - 2C skew", "model")}
     assert report.check("C").worst_entry == "q2, q1"  # the wrong entry, by joint names
     assert report.check("M").passed and report.check("g").passed
     # with C alone, the skew test uses Pinocchio's Mdot

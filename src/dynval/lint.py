@@ -9,7 +9,8 @@ and per model:
   inequality ``I1 + I2 >= I3`` (errors);
 - CoM far outside the link's geometry scale, or a radius of gyration implausible for
   that scale (the 100x typo) (warnings), where the scale is the farthest child-joint
-  origin or primitive collision/visual geometry of the link;
+  origin or point of the link's primitive collision/visual geometry (its origin offset included);
+- a link with geometry but no ``<inertial>`` (warning: it is taken as massless);
 - a moving joint whose whole subtree is massless, or M(q) singular at sampled
   configurations (errors: forward dynamics is undefined).
 
@@ -91,18 +92,23 @@ def _jsonable(v):
 
 
 def _link_scale(link, child_offsets) -> float:
-    """Farthest child-joint origin or primitive geometry extent of a yourdfpy link, in m."""
+    """How far the link reaches from its origin, in m: its farthest child-joint origin, or the farthest point
+    of its primitive collision/visual geometry (the geometry's own origin offset plus its extent)."""
     scale = max(child_offsets, default=0.0)
     for item in list(link.collisions) + list(link.visuals):
         g = item.geometry
         if g is None:
             continue
+        extent = 0.0
         if g.box is not None and g.box.size is not None:
-            scale = max(scale, float(np.linalg.norm(g.box.size)) / 2)
+            extent = float(np.linalg.norm(g.box.size)) / 2
         if g.cylinder is not None:
-            scale = max(scale, math.hypot(g.cylinder.radius or 0.0, (g.cylinder.length or 0.0) / 2))
+            extent = math.hypot(g.cylinder.radius or 0.0, (g.cylinder.length or 0.0) / 2)
         if g.sphere is not None:
-            scale = max(scale, g.sphere.radius or 0.0)
+            extent = g.sphere.radius or 0.0
+        if extent > 0:
+            offset = 0.0 if item.origin is None else float(np.linalg.norm(np.asarray(item.origin)[:3, 3]))
+            scale = max(scale, offset + extent)
     return scale
 
 
@@ -116,6 +122,9 @@ def _link_findings(urdf) -> list[Finding]:
     for link in urdf.links:
         ine = link.inertial
         if ine is None:
+            if (link.visuals or link.collisions) and any(j.child == link.name for j in urdf.joints):
+                out.append(Finding("warning", "no-inertial", f"link {link.name!r}",
+                                   "has geometry but no <inertial>: taken as massless (a forgotten <inertial>?)"))
             continue
         el = f"link {link.name!r}"
         m = float(ine.mass or 0.0)
@@ -224,7 +233,8 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     floating = floating or (floating_base is None and model.floating_joint is not None)
     if not floating:  # links welded to the fixed root never move: their inertia cannot change M, C or g
         welded = {f"link {name!r}" for name in model.root_body.links}
-        report.findings = [_welded(f) if f.element in welded and f.severity == "error" else f for f in report.findings]
+        report.findings = [_welded(f) if f.element in welded and f.severity == "error" else f for f in report.findings
+                           if not (f.code == "no-inertial" and f.element in welded)]
     if floating:
         report.findings.append(Finding("info", "floating-base", f"link {model.root!r}",
                                        "carries a free-flyer (nq = n + 7, nv = n + 6)"))

@@ -17,6 +17,8 @@ from .errors import DynvalError, ParameterError, one_line
 from .report import Report
 from .validate import comparisons, coriolis_row, engine_terms, properties, sample_states, scales_of, setup
 
+#: the engine label of validate_model's comparison rows (the user's model against Pinocchio)
+MODEL_COMPARISON = "model vs pinocchio"
 #: the functions :func:`validate_model` checks: name -> (arguments, result shape as text)
 MODEL_FUNCTIONS = {"M": (("q",), "(n, n)"), "C": (("q", "qd"), "(n, n)"), "g": (("q",), "(n,)"),
                    "tau": (("q", "qd", "qdd"), "(n,)")}
@@ -147,12 +149,13 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
         skew = dict(rtol=rtol, atol_factor=atol_factor,
                     note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
     report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
-                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
-    report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor)
+                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base, comparison=MODEL_COMPARISON)
+    report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor,
+                                 label=MODEL_COMPARISON)
     props = properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)
     if "C" in U:
         skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
         report.checks.append(coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales,
-                                          rtol, atol_factor))
+                                          rtol, atol_factor, label=MODEL_COMPARISON))
     report.checks += props
     return report

@@ -89,8 +89,9 @@ def step_csv(r) -> str:
     return csv_text(header, cols)
 
 
-def plot_simulation(sim, robot, path) -> None:
-    """Joint positions from both engines, total energy with its balance, and the engines' difference."""
+def plot_simulation(sim, robot, path):
+    """Joint positions from both engines, the energy's drift E - E(0) with its balance W_in - W_diss, and the
+    engines' difference; saved to ``path``, and returned (the Figure)."""
     fig = new_figure(8.0, 9.0)
     ax_q, ax_e, ax_d = fig.subplots(3, 1, sharex=True)
     units = ["rad" if rev else "m" for rev in robot.model.revolute]
@@ -101,15 +102,16 @@ def plot_simulation(sim, robot, path) -> None:
         for k, name in enumerate(sim.joint_names):
             ax_q.plot(sim.t, tr.q[:, k], ls=ls, color=colors[k], lw=1.4 if ls == "-" else 1.8,
                       label=f"{name} ({units[k]}), {e}")
-        ax_e.plot(sim.t, tr.energy, ls=ls, lw=1.4 if ls == "-" else 1.8, label=f"E = T + V + 1/2 K q^2, {e}")
+        ax_e.plot(sim.t, tr.energy - tr.energy[0], ls=ls, lw=1.4 if ls == "-" else 1.8,
+                  label=f"E - E(0), E = T + V + 1/2 K q^2, {e}")
     tr0 = sim.trajectories[engines[0]]
-    ax_e.plot(sim.t, tr0.energy[0] + tr0.input_work - tr0.dissipated, ":", color="k", lw=1.0,
-              label=f"E(0) + W_in - W_diss ({engines[0]})")
+    ax_e.plot(sim.t, tr0.input_work - tr0.dissipated, ":", color="k", lw=1.0,
+              label=f"W_in - W_diss ({engines[0]}): the balance E - E(0) must follow")
     ax_q.set_ylabel("joint position q (rad or m)")
     ax_q.set_title(f"{sim.robot}: both engines from q0 = [{', '.join(f'{v:.4g}' for v in sim.q0)}], "
                    f"tau = [{', '.join(f'{v:.4g}' for v in sim.tau)}] (N m or N)", fontsize=10)
     ax_q.legend(fontsize=7, ncol=2, loc="best")
-    ax_e.set_ylabel("total energy (J)")
+    ax_e.set_ylabel(f"energy drift E - E(0) (J)\nE(0) = {tr0.energy[0]:.6g} J")
     ax_e.legend(fontsize=7, loc="best")
     ax_e.ticklabel_format(axis="y", useOffset=False)
     if len(engines) == 2:
@@ -128,6 +130,7 @@ def plot_simulation(sim, robot, path) -> None:
     ax_d.set_xlabel("Time (s)")
     ax_q.set_xlim(sim.t[0], sim.t[-1])
     save_figure(fig, path)
+    return fig
 
 
 def simulation_csv(sim) -> str:

@@ -17,10 +17,10 @@ from .errors import ParameterError
 class Check:
     """One row of a report.
 
-    ``engine`` is "both" for a comparison (the candidate, i.e. the Lagrangian engine or
-    a user's model, against the Pinocchio reference) or the engine a property check ran
-    on (its ``name``: "pinocchio", "lagrangian", "symbolic", or "model" for
-    :func:`dynval.validate_model`). Errors are max-abs over entries and samples;
+    ``engine`` names a comparison's two sides, "both" (the Lagrangian engine against the Pinocchio
+    reference, :func:`dynval.validate`) or "model vs pinocchio" (a user's model,
+    :func:`dynval.validate_model`), or the engine a property check ran on (its ``name``: "pinocchio",
+    "lagrangian", "symbolic", or "model"). Errors are max-abs over entries and samples;
     ``max_rel`` divides by the sample's reference norm, or by the robot's scale
     of the quantity when that is larger (so that a reference near zero does not make
     rounding look like a 100 % error). ``worst_sample`` indexes the
@@ -46,7 +46,8 @@ class Report:
     ``lint`` holds one line per lint error of the robot that did not block the check
     (e.g. a triangle-inequality violation), so that callers can show it; ``notes`` what the
     report should say about how the robot was loaded (a base welded on request, mimic joints).
-    ``nq``, ``nv`` and ``floating_base`` describe the coordinates (0 when unknown).
+    ``nq``, ``nv`` and ``floating_base`` describe the coordinates (0 when unknown); ``comparison`` is
+    the engine label of the comparison rows ("both", or "model vs pinocchio" for a user's model).
     """
 
     robot: str
@@ -60,16 +61,19 @@ class Report:
     nq: int = 0
     nv: int = 0
     floating_base: bool = False
+    comparison: str = "both"
 
     @property
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
 
+    @property
     def failures(self) -> list[Check]:
         return [c for c in self.checks if not c.passed]
 
-    def check(self, quantity: str, engine: str = "both") -> Check:
-        """The row for ``quantity`` on ``engine``."""
+    def check(self, quantity: str, engine: str | None = None) -> Check:
+        """The row for ``quantity`` on ``engine`` (default: the comparison row, :attr:`comparison`)."""
+        engine = self.comparison if engine is None else engine
         for c in self.checks:
             if c.quantity == quantity and c.engine == engine:
                 return c
@@ -103,7 +107,7 @@ def _rows(report):
 
 def summary(report) -> str:
     """One line: robot, verdict, counts."""
-    bad = report.failures()
+    bad = report.failures
     verdict = "PASS" if not bad else "FAIL (" + ", ".join(f"{c.quantity} [{c.engine}]" for c in bad) + ")"
     return (f"{report.robot}: {verdict}  ({len(report.checks)} checks, {report.n_samples} samples"
             f" + {len(report.samples) - report.n_samples} poses, seed {report.seed})")

@@ -18,7 +18,7 @@ import numpy as np
 from . import catalogue
 from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .catalogue.resolve import default_floating_base, looks_like_path, write_urdf
+from .catalogue.resolve import default_floating_base, file_label, looks_like_path, write_urdf
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .lint import require_physical
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
@@ -184,7 +184,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     notes = []
     if usual and not floating:
         notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")
-    robot = Robot(label or model.name, path, model, source=source, floating_base=floating, notes=notes)
+    robot = Robot(label or file_label(path, model.name), path, model, source=source, floating_base=floating,
+                  notes=notes)
     require_physical(robot)
     if robot.mimic_joints:
         robot.notes.append("mimic joints (no coordinate of their own): "

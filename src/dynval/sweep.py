@@ -41,10 +41,10 @@ class SweepResult:
     lint: tuple = field(default_factory=tuple)
 
     def worst(self) -> dict[str, float]:
-        """{quantity: largest relative error} over the comparisons (engine "both") of the report."""
+        """{quantity: largest relative error} over the comparisons (engine report.comparison) of the report."""
         if self.report is None:
             return {}
-        return {c.quantity: c.max_rel for c in self.report.checks if c.engine == "both"}
+        return {c.quantity: c.max_rel for c in self.report.checks if c.engine == self.report.comparison}
 
     def to_dict(self) -> dict:
         out = {"robot": self.robot, "target": self.target, "nq": self.nq, "nv": self.nv,

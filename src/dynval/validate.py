@@ -236,8 +236,9 @@ def scales_of(P: dict, s: States) -> dict:
     }
 
 
-def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor) -> list[Check]:
-    """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has."""
+def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both") -> list[Check]:
+    """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
+    engine is ``label``."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     inflate = conditioning_inflation(reference["M"], rtol)
@@ -249,15 +250,15 @@ def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_fact
             extra["inflate"] = inflate
             if inflate.max() > 1.0:
                 extra["note"] = f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
-        out.append(compare(quantity, "both", candidate[quantity], reference[quantity], names,
+        out.append(compare(quantity, label, candidate[quantity], reference[quantity], names,
                            scales[tol.FAMILY[quantity]], **kw, **extra))
     return out
 
 
-def coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_factor) -> Check:
+def coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_factor, label: str = "both") -> Check:
     """The C matrices compared; C is not unique, so a difference passes when every
     engine's Mdot - 2C skew test (``skew_checks``) and the C qd comparison passed."""
-    c = compare("C", "both", C, C_ref, names, scales[tol.FAMILY["C"]], rtol=rtol, atol_factor=atol_factor)
+    c = compare("C", label, C, C_ref, names, scales[tol.FAMILY["C"]], rtol=rtol, atol_factor=atol_factor)
     if c.passed:
         return c
     skew_ok = bool(skew_checks) and all(p.passed for p in skew_checks)

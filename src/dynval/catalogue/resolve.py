@@ -63,6 +63,13 @@ def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
     raise UnknownRobotError(unknown_name_message(name, list(defs) + list(erd.ZOO)))
 
 
+def file_label(path: str | os.PathLike, robot_name: str) -> str:
+    """How reports name a robot loaded from a file: its file name, with the URDF's ``<robot name>`` beside it
+    when that differs from the file's stem (``p7.urdf (pelican)``; ``pelican.urdf``)."""
+    path = Path(path)
+    return path.name if path.stem == robot_name else f"{path.name} ({robot_name})"
+
+
 def default_floating_base(path: str | os.PathLike) -> bool:
     """Whether the URDF file at ``path`` gets a floating base by default: example-robot-data's choice
     (its loaders' free-flyer) for a file of its models directory, found by path; else False."""

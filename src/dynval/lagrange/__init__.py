@@ -121,7 +121,7 @@ class LagrangianDynamics:
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         G, wanted = self.G, set(quantities)
         if wanted <= _CONFIGURATION:  # the configuration alone: no velocity pass
-            return {k: v for k, v in self._core(q)[2].items() if k in wanted}
+            return {k: v for k, v in self._core(q, mass_matrix="M" in wanted)[2].items() if k in wanted}
         # the core's terms are in the independent coordinates already (G^T X G, see .mimic)
         x, xd, t = self._core(q, qd, derivatives=bool(wanted & _NEEDS_DM))
         M, g = t["M"], t["g"]

@@ -99,7 +99,7 @@ def tables(model: Model, G: np.ndarray | None = None) -> Tables:
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, root=None,
-          derivatives: bool = False, gravity_jacobian: bool = False) -> dict:
+          derivatives: bool = False, gravity_jacobian: bool = False, mass_matrix: bool = True) -> dict:
     """The terms of Lagrange's equation on a batch, from the compiled core.
 
     Parameters
@@ -116,6 +116,8 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         Also R, P and Mdot (needs qd).
     gravity_jacobian : bool
         Also dg/dq.
+    mass_matrix : bool
+        M too (default); False for g, V (and T) alone, without the (N, nv, nv) array.
 
     Returns
     -------
@@ -145,7 +147,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     velocities = qd is not None
     rates = np.ascontiguousarray(qd.T) if velocities else np.zeros((n, 0))
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
-    wanted = {"M": True, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
+    wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
     nv = tab.nv
     out = {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}  # zero where no pair
     out.update(g=np.zeros((N, nv)), V=np.empty(N), T=np.empty(N if velocities else 0))

@@ -368,14 +368,15 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
         for b in range(K):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
             h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
             Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
-        for e in range(pair_a.shape[0]):
-            i, j = pair_a[e], pair_b[e]
-            for b in range(K):
-                O[e * BLOCK + b] = _dot(_get(D, i, _S, b), _get(D, j, _F, b))
-        _scatter(O, pair_a, pair_b, column, gain, b0, K, M, 1)
-        for i in range(n):
-            for b in range(K):
-                M[b0 + b, column[i], column[i]] += gain[i] * gain[i] * J[i, _ARMATURE]
+        if M.shape[0] > 0:  # M asked for (an energy or g alone does not need it)
+            for e in range(pair_a.shape[0]):
+                i, j = pair_a[e], pair_b[e]
+                for b in range(K):
+                    O[e * BLOCK + b] = _dot(_get(D, i, _S, b), _get(D, j, _F, b))
+            _scatter(O, pair_a, pair_b, column, gain, b0, K, M, 1)
+            for i in range(n):
+                for b in range(K):
+                    M[b0 + b, column[i], column[i]] += gain[i] * gain[i] * J[i, _ARMATURE]
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(K):

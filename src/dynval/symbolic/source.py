@@ -17,7 +17,7 @@ from pathlib import Path
 
 from .. import catalogue
 from ..catalogue import example_robot_data as erd
-from ..catalogue.resolve import resolve_urdf
+from ..catalogue.resolve import file_label, resolve_urdf
 from ..errors import ParameterError, UnsupportedModelError
 from ..model import Model, load_model
 
@@ -29,7 +29,7 @@ class URDFSource:
     Attributes
     ----------
     name : str
-        The robot's name (the zoo name, or the URDF's ``<robot name>`` for a path).
+        The robot's name (the zoo name, or for a path its file name, :func:`~dynval.catalogue.resolve.file_label`).
     path : pathlib.Path
         The URDF file.
     model : dynval.model.Model
@@ -82,7 +82,7 @@ def from_name(name_or_path, params: dict) -> URDFSource:
                                     "handles fixed bases only (derive(dynval.load(name, floating_base=False)))")
     name, path = resolve_urdf(name)
     model = load_model(path)
-    if entry is None:  # a path: the robot is named by its URDF, as dynval.load names it
-        name = model.name
+    if entry is None:  # a path: named as dynval.load names it
+        name = file_label(path, model.name)
     gravity = (0.0, 0.0, -float(catalogue.STANDARD_GRAVITY))
     return URDFSource(name, path, model, (0.0,) * model.n, gravity)
