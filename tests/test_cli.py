@@ -220,3 +220,20 @@ def test_files_are_named_by_file_name(tmp_path):
                          capture_output=True, text=True).stdout.splitlines()
     assert out[0].startswith("pelican: PASS") and out[1].startswith("p7.urdf (pelican): PASS"), out
     assert dynval.load(path).name == "p7.urdf (pelican)"
+
+
+def test_show_and_urdf_work_for_zoo_models(capsys):
+    """What 'dynval list --zoo' lists, show and urdf accept (as check does); show prints the poses' values."""
+    from dynval.catalogue import example_robot_data as erd
+
+    assert main(["show", "ur5"]) == 0
+    out = capsys.readouterr().out
+    assert "DOF: nq = 6, nv = 6, fixed base; joint types: 6 revolute" in out
+    assert "masses (kg, total 20.99" in out and str(erd.urdf_path("ur5")) in out
+    assert main(["urdf", "ur5"]) == 0
+    assert capsys.readouterr().out == erd.urdf_path("ur5").read_text()
+    assert main(["show", "pelican"]) == 0
+    out = capsys.readouterr().out
+    assert "  folded       q1 = 0.3, q2 = -2.5" in out and "parameters:" in out
+    assert main(["urdf", "ur5", "--set", "m1=2"]) == 2
+    assert "apply to catalogue robots only" in capsys.readouterr().err

@@ -44,7 +44,20 @@ def test_equations_prints_the_lecture_steps(capsys):
 def test_equations_latex_set_and_output_file(tmp_path, capsys):
     assert main(["equations", "lecture_example1", "--latex", "--set", "phi=0"]) == 0
     out = capsys.readouterr().out
-    assert r"T = \frac{l_{2}^{2} m_{2} \dot{q}_{1}^{2}}{2}" in out and r"= \tau_{1}" in out and "% Step 4." in out
+    assert r"T &= \frac{l_{2}^{2} m_{2} \dot{q}_{1}^{2}}{2}" in out and r"&= \tau_{1}" in out and "% Step 4." in out
+    # paste-ready: every equation inside an align* environment, one per step, lines joined by \\
+    lines = out.splitlines()
+    inside = False
+    for line in lines:
+        if line == r"\begin{align*}":
+            assert not inside
+            inside = True
+        elif line == r"\end{align*}":
+            assert inside
+            inside = False
+        else:
+            assert inside == ("&=" in line), line
+    assert not inside and out.count(r"\begin{align*}") == out.count("% Step") + 4  # EOM, matrix, state space, linear
     path = tmp_path / "pelican.txt"
     assert main(["equations", "pelican", "-o", str(path)]) == 0
     text = path.read_text()

@@ -394,7 +394,7 @@ def test_render_prints_the_lecture_steps():
                   "l2**2*m2*qdd1*cos(phi)**2 = tau1", "State space (Eq 2.9)", "d/dt qd1 = tau1/(l2**2*m2*cos(phi)**2)"):
         assert piece in text, piece
     tex = symbolic.render(symbolic.derive("lecture_example1"), latex=True)
-    assert r"l_{2}^{2} m_{2} \ddot{q}_{1} \cos^{2}{\left(\phi \right)} = \tau_{1}" in tex
+    assert r"l_{2}^{2} m_{2} \ddot{q}_{1} \cos^{2}{\left(\phi \right)} &= \tau_{1}" in tex
     smd = symbolic.render(symbolic.derive("spring_mass_damper"))
     assert "A = [[0, 1], [-k/m, -b/m]]" in smd and "B = [[0], [p/m]]" in smd and "Q1 = -b*qd1" in smd
     assert "State space" not in symbolic.render(symbolic.derive("pelican"))

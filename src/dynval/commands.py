@@ -71,17 +71,29 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    d = catalogue.get(args.name)
+    """A catalogue robot (summary, source, parameters, named poses with their values), or a zoo model or URDF
+    file (source, DOF, base, joint types, body masses)."""
     robot = _load(args, args.name)
-    print(f"{d.name}: {d.summary}")
-    print(f"source: {d.source}")
+    d = catalogue.definitions().get(args.name)
+    print(f"{robot.name}: {d.summary if d else f'URDF robot {robot.model.name!r}'}")
+    print(f"source: {d.source if d else robot.source}")
     print(f"URDF: {robot.urdf_path}")
-    print(f"joints ({robot.nq}): {', '.join(f'{j.name} ({j.type})' for j in robot.model.joints)}")
-    print("parameters:")
-    for p in d.parameters:
-        print(f"  {p.name:<16} = {robot.params[p.name]:<12.6g} {p.unit:<8} {p.description}")
+    base = "floating (free-flyer)" if robot.floating_base else "fixed"
+    print(f"DOF: nq = {robot.nq}, nv = {robot.nv}, {base} base; joint types: {_joint_types(robot.model)}")
+    print(f"joints ({len(robot.model.joints)}): {', '.join(f'{j.name} ({j.type})' for j in robot.model.joints)}")
+    if robot.mimic_joints:
+        print("mimic joints: " + ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items()))
+    bodies = [robot.model.root_body, *robot.model.bodies]
+    print(f"masses (kg, total {sum(b.mass for b in bodies):.6g}): "
+          + ", ".join(f"{'+'.join(b.links)} {b.mass:.6g}" for b in bodies if b.links))
+    if d:
+        print("parameters:")
+        for p in d.parameters:
+            print(f"  {p.name:<16} = {robot.params[p.name]:<12.6g} {p.unit:<8} {p.description}")
     if robot.poses:
-        print("named poses: " + ", ".join(robot.poses))
+        print("named poses (q, rad or m):")
+        for pose, q in robot.poses.items():
+            print(f"  {pose:<12} " + ", ".join(f"{j} = {v:.6g}" for j, v in zip(robot.joint_names, q)))
     return 0
 
 
@@ -109,7 +121,10 @@ def cmd_urdf(args) -> int:
         return 0
     if not args.name:
         raise ParameterError("name a catalogue robot, or pass --all -o DIR")
-    text = catalogue.get(args.name).render(_parse_sets(args.set))
+    if args.name in catalogue.definitions():
+        text = catalogue.get(args.name).render(_parse_sets(args.set))
+    else:  # a zoo model (or a file): the URDF as dynval reads it, parameters are catalogue-only
+        text = Path(_load(args, args.name).urdf_path).read_text()
     if args.output:
         _write(args.output, text)
     else:

@@ -62,8 +62,8 @@ def render(eom, latex: bool = False) -> str:
 
     Each step (kinetic energy, potential energy, Lagrangian, Lagrange's equation) gives
     its expressions, then the equations of motion, their matrix form and, for one DOF,
-    the state-space form. ``latex=True`` writes the expressions in LaTeX (one
-    equation per line, headings as ``%`` comments).
+    the state-space form. ``latex=True`` writes paste-ready LaTeX: each step's equations in one
+    ``align*`` environment (amsmath), ``lhs &= rhs``, headings as ``%`` comments.
     """
     names = _names(eom)
 
@@ -79,9 +79,11 @@ def render(eom, latex: bool = False) -> str:
         return sp.latex(s, symbol_names=names) if latex else str(s)
 
     head = "% " if latex else ""
-    eq = (lambda lhs, rhs: f"{lhs} = {rhs}") if latex else (lambda lhs, rhs: f"  {lhs} = {rhs}")
+    eq = (lambda lhs, rhs: (lhs, rhs)) if latex else (lambda lhs, rhs: f"  {lhs} = {rhs}")  # LaTeX: see _aligned
     n = eom.n
     lines = [f"{head}Equations of motion of {eom.name}" + (f": {eom.summary}" if eom.summary else "")]
+    if latex:
+        lines.append(f"{head}paste-ready LaTeX: needs \\usepackage{{amsmath}} (align*)")
     if eom.source:
         lines.append(f"{head}source: {eom.source}")
     coords = ", ".join(f"q{i + 1}: joint {j!r} ({t}, {'m' if t == 'prismatic' else 'rad'})"
@@ -134,4 +136,19 @@ def render(eom, latex: bool = False) -> str:
         if "A" in ss:
             lines += [f"{head}linear (Eq 2.15): d/dt x = A x + B {sym(ss['input'])}",
                       eq("A", fx(ss["A"])), eq("B", fx(ss["B"]))]
-    return "\n".join(lines) + "\n"
+    return "\n".join(_aligned(lines) if latex else lines) + "\n"
+
+
+def _aligned(lines: list) -> list[str]:
+    """LaTeX lines: every run of (lhs, rhs) equations as one align* environment, ``lhs &= rhs \\``."""
+    out, run = [], []
+    for line in [*lines, ""]:
+        if isinstance(line, tuple):
+            run.append(line)
+            continue
+        if run:
+            out += [r"\begin{align*}"] + [f"  {lhs} &= {rhs}" + (r" \\" if k < len(run) - 1 else "")
+                                           for k, (lhs, rhs) in enumerate(run)] + [r"\end{align*}"]
+            run = []
+        out.append(line)
+    return out[:-1]
