@@ -40,8 +40,8 @@ BLOCKING = frozenset({
 })
 #: per-link findings no engine can compute with: :func:`dynval.load` refuses them (in a moving link) as check does
 UNPHYSICAL = frozenset({"negative-mass", "inertia-not-psd"})
-#: the Lagrangian engine costs ~n^4 per sample (tiago_dual, 101 joints: 1.4 s per sample):
-#: beyond this, dynval check refuses
+#: beyond this many joints dynval check refuses: each sample's terms are (n, n) matrices, and the Pinocchio
+#: adapter's Mdot alone takes nv + 1 RNEA derivatives per sample
 MAX_CHECK_JOINTS = 128
 SEVERITIES = ("error", "warning", "info")
 

@@ -125,8 +125,8 @@ def gravity_jacobian(robot, q, engine: str = "pinocchio") -> np.ndarray:
     """dg/dq, the Hessian of the gravitational potential V, (n, n) in N m/rad or N/m.
 
     The engine's own :meth:`~dynval.engine.Dynamics.gravity_jacobian`, analytic on both sides:
-    ``"lagrangian"`` from dynval's kinematics (with g_j = -sum_k m_k g0^T Jv[k, j], Spong et al.
-    Eq 7.56, and the Jacobian-column rates already used for dM/dq, :mod:`dynval.lagrange.gravity`);
+    ``"lagrangian"`` from dynval's compiled core (g_j = s_j . Ic_j a0, the partials of the joint twists
+    and composite inertias as for dM/dq, :mod:`dynval.lagrange.composite`);
     ``"pinocchio"`` from Pinocchio's computeGeneralizedGravityDerivatives.
 
     Parameters

@@ -6,9 +6,10 @@ Mdot - 2C is skew-symmetric. Contracted with qd, the three terms are
 
     C = 1/2 (R + P - P^T),   R_ij = sum_l dM_ij/dq_l qd_l,   P_ij = sum_l dM_il/dq_j qd_l,
 
-which the engine takes from :func:`~dynval.lagrange.mass_matrix.mass_matrix_partials_along` (analytic,
-O(n^3) per state); :func:`christoffel` of the whole tensor is the reference the tests compare it with.
-The skew check uses Mdot from the other route, :func:`~dynval.lagrange.mass_matrix.mass_matrix_rate`.
+which the engine takes from its compiled core (:mod:`.composite`: analytic, O(n d) per state for tree
+depth d; the numpy reference :func:`~dynval.lagrange.mass_matrix.mass_matrix_partials_along` computes the
+same); :func:`christoffel` of the whole tensor is the reference the tests compare them with. The skew
+check uses Mdot from the time route (the axes' own rates).
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 tau = M(q) qdd + Mdot qd - dT/dq + g(q) + B qd + K q   (lecture Eq 2.3 written out,
 with damping B and springs K as their own terms; equal to M qdd + C qd + g + ...).
 Forward dynamics solves M qdd = tau - h - B qd - K q by Cholesky (M symmetric
-positive definite). The functions here are arithmetic on the terms: M, dM/dq and
-Mdot come from :mod:`.mass_matrix`, g from :mod:`.gravity`.
+positive definite). The functions here are arithmetic on the terms, which come from the compiled
+core (:mod:`.composite`: M, dM/dq contracted with qd, Mdot, g).
 """
 
 from __future__ import annotations
@@ -20,9 +20,8 @@ def bias_force(qd: np.ndarray, P: np.ndarray, Mdot: np.ndarray, g: np.ndarray) -
 
         h = Mdot qd - 1/2 [qd^T (dM/dq_j) qd]_j + g = Mdot qd - 1/2 P^T qd + g,
 
-    with ``P_ij = sum_l dM_il/dq_j qd_l`` (N, n, n) from
-    :func:`~.mass_matrix.mass_matrix_partials_along`. ``Mdot`` (N, n, n) comes from the time route
-    (:func:`~.mass_matrix.mass_matrix_rate`); the Christoffel C (:mod:`.coriolis`) is not used here,
+    with ``P_ij = sum_l dM_il/dq_j qd_l`` (N, n, n) and ``Mdot`` (N, n, n) from the time route, both
+    from the compiled core (:mod:`.composite`); the Christoffel C (:mod:`.coriolis`) is not used here,
     so ``h = C qd + g`` is a check.
     """
     dT_dq = 0.5 * np.einsum("nij,ni->nj", P, qd)
