@@ -115,3 +115,17 @@ def test_geometry_without_inertial_is_a_warning_in_a_moving_chain(tmp_path):
     welded = _arm(tmp_path, massive, shell.format(name="plate"),
                   '<joint name="jp" type="fixed"><parent link="base"/><child link="plate"/></joint>')
     assert "no-inertial" not in {f.code for f in lint(welded).findings}  # welded to the fixed root: no effect
+
+
+def test_pinocchio_parser_noise_becomes_a_report_note(tmp_path):
+    """racecar_differential's mesh scale of four numbers: urdfdom prints "Error: Mesh scale ..." to the C++
+    stderr while the check passes. dynval captures it: nothing on stderr, a note in the report."""
+    text = (QUIRKS / "xml_version_0.urdf").read_text()
+    visual = '<visual><geometry><mesh filename="package://none/x.stl" scale="1 1 1 1"/></geometry></visual>'
+    path = tmp_path / "mesh_scale.urdf"
+    path.write_text(text.replace('<link name="link2">', '<link name="link2">' + visual, 1))
+    result = dynval_cli("check", str(path), "--samples", "20")
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    notes = [line for line in result.stdout.splitlines() if line.startswith("  note: Pinocchio's URDF parser")]
+    assert len(notes) == 2 and "Mesh scale was specified, but could not be parsed" in notes[0], result.stdout
+    assert "at line" not in result.stdout

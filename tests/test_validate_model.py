@@ -148,3 +148,23 @@ def test_bad_functions_give_one_line_errors_naming_them(kwargs, error, message):
     with pytest.raises(error, match=message) as info:
         dynval.validate_model("pelican", samples=5, seed=0, **kwargs)
     assert "\n" not in str(info.value)
+
+
+def test_a_failure_carries_its_worst_sample_state():
+    """The worst sample's q, qd, qdd, tau are in the report (text, Markdown, JSON): the failure reproduces from
+    them alone, without dynval's internals."""
+    import json
+
+    from dynval import report as rep
+
+    report = validate_model_pelican(M=M, C=C_c21_wrong_velocity, g=g)
+    row = report.check("C qd")
+    state = row.worst_state
+    assert set(state) == {"q", "qd", "qdd", "tau"}
+    q, qd = np.array(state["q"]), np.array(state["qd"])
+    reference = dynval.load("pelican").pinocchio.coriolis_matrix(q, qd) @ qd
+    assert np.abs(C_c21_wrong_velocity(q, qd) @ qd - reference).max() == pytest.approx(row.max_abs, rel=1e-12)
+    text = rep.to_text(report)
+    assert f"worst sample of C qd [{VS}] ({report.samples[row.worst_sample]}): q = [" in text
+    assert f"worst sample of C qd [{VS}]" in rep.to_markdown([report])
+    assert json.loads(rep.to_json([report]))["robots"][0]["checks"][1]["worst_state"]["q"] == state["q"]

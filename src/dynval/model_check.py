@@ -15,7 +15,16 @@ from . import tolerances as tol
 from .engine import Dynamics
 from .errors import DynvalError, ParameterError, one_line
 from .report import Report
-from .validate import comparisons, coriolis_row, engine_terms, properties, sample_states, scales_of, setup
+from .validate import (
+    comparisons,
+    coriolis_row,
+    engine_terms,
+    properties,
+    sample_states,
+    scales_of,
+    setup,
+    with_worst_states,
+)
 
 #: the engine label of validate_model's comparison rows (the user's model against Pinocchio)
 MODEL_COMPARISON = "model vs pinocchio"
@@ -157,5 +166,5 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
         skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
         report.checks.append(coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales,
                                           rtol, atol_factor, label=MODEL_COMPARISON))
-    report.checks += props
+    report.checks = with_worst_states(report.checks + props, s)
     return report

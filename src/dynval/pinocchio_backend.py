@@ -24,6 +24,10 @@ armature), nonlinear_effects is h = C qd + g.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
 from functools import partial
 from pathlib import Path
@@ -37,6 +41,30 @@ from .errors import InputError, UnsupportedModelError, URDFError
 from .inputs import batch_state, unbatch
 from .model import BASE_VELOCITY_NAMES, normalise_xml
 from .xmlns import DRAKE_TAG
+
+
+@contextlib.contextmanager
+def _stderr_of_cpp():
+    """Collect what C++ code writes to file descriptor 2 in the block (urdfdom prints its parse errors there,
+    past Python's sys.stderr); yields a list that holds the text afterwards."""
+    said: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            said.append(sink.read().decode(errors="replace"))
+
+
+def _parser_messages(said: list[str]) -> tuple[str, ...]:
+    """urdfdom's messages as one line each: "Error: <what>" (its "at line N in link.cpp" dropped)."""
+    lines = [line.strip() for text in said for line in text.splitlines()]
+    return tuple(" ".join(line.split()) for line in lines if line and not line.startswith("at line "))
 
 
 def _xml_root(path):
@@ -112,9 +140,13 @@ class PinocchioDynamics:
             # q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
             own = _xml_root(robot.urdf_path).find("joint[@type='floating']") is not None
             root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: a free-flyer
-            self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
+            with _stderr_of_cpp() as said:
+                self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
+        #: what Pinocchio's C++ URDF parser printed while building the model (urdfdom's "Error: ..." for an
+        #: element it skipped, e.g. a visual's mesh scale of four numbers), one line each; validate notes them
+        self.parser_messages = _parser_messages(said)
         self.data = self.model.createData()
         base = 6 if self.floating else 0
         if joints == "all":  # after the universe (and the free-flyer)

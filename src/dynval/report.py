@@ -37,6 +37,9 @@ class Check:
     worst_sample: int
     worst_entry: str = ""
     note: str = ""
+    #: the worst sample's state, {"q": [...], "qd": [...], "qdd": [...], "tau": [...]} (lists, dynval's
+    #: coordinates), so that a failure can be reproduced without dynval's internals
+    worst_state: dict | None = field(default=None, compare=False, hash=False)
 
 
 @dataclass
@@ -113,8 +116,19 @@ def summary(report) -> str:
             f" + {len(report.samples) - report.n_samples} poses, seed {report.seed})")
 
 
+def _worst_states(report) -> list[str]:
+    """One line per failing row: the worst sample's state, to reproduce it (``engine.terms(q, qd, qdd, tau)``)."""
+    out = []
+    for c in report.failures:
+        if c.worst_state:
+            sample = report.samples[c.worst_sample] if c.worst_sample < len(report.samples) else str(c.worst_sample)
+            out.append(f"worst sample of {c.quantity} [{c.engine}] ({sample}): "
+                       + ", ".join(f"{k} = {_vec(v)}" for k, v in c.worst_state.items()))
+    return out
+
+
 def to_text(report) -> str:
-    """A fixed-width table with a summary line on top."""
+    """A fixed-width table with a summary line on top, and the worst sample's state of each failing row."""
     rows = [_HEAD] + list(_rows(report))
     widths = [max(len(r[i]) for r in rows) for i in range(len(_HEAD) - 1)]
     lines = [summary(report)] + [f"  note: {note}" for note in report.notes]
@@ -122,6 +136,7 @@ def to_text(report) -> str:
         lines.append("  " + "  ".join(r[i].ljust(widths[i]) for i in range(len(widths))) + "  " + r[-1])
         if k == 0:
             lines.append("  " + "  ".join("-" * w for w in widths) + "  ------")
+    lines += [f"  {line}" for line in _worst_states(report)]
     return "\n".join(lines)
 
 
@@ -137,6 +152,8 @@ def to_markdown(reports) -> str:
         out.append("|" + "---|" * len(_HEAD))
         for r in _rows(report):
             out.append("| " + " | ".join(x.replace("|", "\\|") for x in r) + " |")
+        worst = _worst_states(report)
+        out += ([""] if worst else []) + [f"- {line}" for line in worst]
         out.append("")
     return "\n".join(out)
 

@@ -22,8 +22,8 @@ closed-form M, C, g and tau, given as plain numpy functions of one configuration
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,7 +37,7 @@ from .robot import Robot, load
 # ------------------------------------------------------------------ sampling
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class States:
     """Sampled inputs, each (N, n): q, qd, qdd, tau; ``labels`` names each sample;
     ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot)."""
@@ -270,6 +270,13 @@ def coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_fac
                      else "and Mdot = C + C^T or C qd fails, see below"))
 
 
+def with_worst_states(checks: list[Check], s: States) -> list[Check]:
+    """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists)."""
+    return [dataclasses.replace(c, worst_state={k: getattr(s, k)[c.worst_sample].tolist()
+                                                for k in ("q", "qd", "qdd", "tau")})
+            if 0 <= c.worst_sample < len(s.q) else c for c in checks]
+
+
 def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float = tol.RTOL,
              atol_factor: float = tol.ATOL_FACTOR, reference: Dynamics | None = None,
              candidate: Dynamics | None = None) -> Report:
@@ -315,12 +322,14 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     except DynvalError as e:
         raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
     scales = scales_of(P, s)
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
+    parser = [f"Pinocchio's URDF parser said (while building its model): {m}"
+              for m in getattr(reference, "parser_messages", ())]
+    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes) + parser,
                     nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
     report.checks += comparisons(L, P, names, scales, rtol, atol_factor)
     props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
     props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
     skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
     report.checks.append(coriolis_row(L["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
-    report.checks += props
+    report.checks = with_worst_states(report.checks + props, s)
     return report

@@ -1,0 +1,51 @@
+"""The pytest plugin (dynval.pytest_plugin, entry point pytest11): a passing and a broken URDF through
+``pytest --dynval`` in a subprocess (pytester), and a failing row's message."""
+
+import re
+
+import dynval
+from dynval import pytest_plugin
+from dynval.cli import main
+
+pytest_plugins = ["pytester"]
+
+# pytester's fixture restores sys.modules after each test; extension modules (manifold3d through trimesh,
+# pinocchio, numba's) cannot be imported twice in one process, so they are imported before any snapshot
+dynval.validate("pendulum", samples=2)
+
+
+def test_plugin_makes_one_test_per_row(pytester, tmp_path):
+    good = tmp_path / "pelican.urdf"
+    assert main(["urdf", "pelican", "-o", str(good)]) == 0
+    broken = tmp_path / "broken.urdf"
+    broken.write_text(re.sub(r'<mass value="[^"]+"/>', '<mass value="-1"/>', good.read_text(), count=1))
+    result = pytester.runpytest_subprocess("--dynval", str(good), "--dynval", str(broken), "--dynval-samples", "20",
+                                           "-v", "-p", "no:cacheprovider")
+    rows = len(dynval.validate(str(good), samples=20).checks)
+    result.assert_outcomes(passed=rows, failed=1)
+    out = result.stdout.str()
+    for row in ("pelican-M PASSED", "pelican-qdd PASSED", "pelican-M symmetric[pinocchio] PASSED",
+                "pelican-g = dV/dq (finite diff.)[lagrangian] PASSED", "broken-load FAILED"):
+        assert row in out, out
+    assert "cannot be loaded: link 'link1': mass -1 kg < 0" in out
+
+
+def test_plugin_reads_the_ini_option(pytester):
+    pytester.makeini("[pytest]\ndynval_robots =\n    pendulum\n")
+    result = pytester.runpytest_subprocess("--dynval-samples", "10", "-p", "no:cacheprovider")
+    result.assert_outcomes(passed=len(dynval.validate("pendulum", samples=10).checks))
+
+
+def test_a_failing_row_says_its_worst_sample():
+    """The failing row's message: summary, header, the row, its worst sample's state (a model with the c21 bug,
+    as no URDF makes the two engines disagree)."""
+    from dynval.report import to_text
+    from test_validate_model import C_c21_wrong_velocity, M, g
+
+    report = dynval.validate_model("pelican", samples=50, M=M, C=C_c21_wrong_velocity, g=g)
+    row = report.check("C qd")
+    text = pytest_plugin._row_text(to_text(report), row, report)
+    lines = text.splitlines()
+    assert lines[0].startswith("pelican: FAIL") and "quantity" in lines[1] and lines[2].strip().startswith("---")
+    assert lines[3].strip().startswith("C qd") and "FAIL" in lines[3]
+    assert lines[4].strip().startswith("worst sample of C qd [model vs pinocchio]") and "q = [" in lines[4]
