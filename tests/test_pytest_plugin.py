@@ -49,3 +49,24 @@ def test_a_failing_row_says_its_worst_sample():
     assert lines[0].startswith("pelican: FAIL") and "quantity" in lines[1] and lines[2].strip().startswith("---")
     assert lines[3].strip().startswith("C qd") and "FAIL" in lines[3]
     assert lines[4].strip().startswith("worst sample of C qd [model vs pinocchio]") and "q = [" in lines[4]
+
+
+def test_the_pre_commit_hook_lints_the_files_it_is_given(tmp_path):
+    """.pre-commit-hooks.yaml: dynval lint on the commit's URDF files (pre-commit appends them); exit 1 on a lint
+    error in any of them."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    hooks = yaml.safe_load((Path(__file__).resolve().parents[1] / ".pre-commit-hooks.yaml").read_text())
+    hook = next(h for h in hooks if h["id"] == "dynval-lint")
+    assert hook["entry"] == "dynval lint" and hook["language"] == "python" and re.search(hook["files"], "a/b.urdf")
+    good = tmp_path / "good.urdf"
+    assert main(["urdf", "pelican", "-o", str(good)]) == 0
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(re.sub(r'<mass value="[^"]+"/>', '<mass value="-1"/>', good.read_text(), count=1))
+    run = [sys.executable, "-m", "dynval", *hook["entry"].split()[1:]]
+    assert subprocess.run(run + [str(good)], capture_output=True).returncode == 0
+    assert subprocess.run(run + [str(good), str(bad)], capture_output=True).returncode == 1
