@@ -139,3 +139,36 @@ def test_bad_input_from_a_shell(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert "--plot" in p.stderr and not target.exists()
+
+
+def test_step_default_stays_near_the_operating_point():
+    """Pelican: a unit step would deflect a joint by 2.26 rad statically (link 2 overturns, 5 1/2 minutes of
+    integration); the default step keeps every joint within STEP_DEFLECTION_REVOLUTE, and the nonlinear
+    curves stay near the linear ones. The damper-spring-mass system keeps MATLAB's unit step (Fig 2.3)."""
+    from dynval import tolerances
+    from dynval.step_response import default_amplitude, linearize, step_response
+
+    pelican = dynval.load("pelican")
+    A, B, _, _ = linearize(pelican)
+    a = default_amplitude(pelican, A, B)
+    static = np.abs(np.linalg.solve(A, B)[:2]) * a
+    assert static.max() == pytest.approx(tolerances.STEP_DEFLECTION_REVOLUTE, rel=1e-12)
+    r = step_response(pelican, 5.0, points=201)
+    assert r.amplitude == a
+    for curves in r.nonlinear.values():
+        assert np.abs(curves - r.linear).max() < 0.05 * np.abs(r.linear).max()
+    smd = dynval.load("spring_mass_damper")
+    assert default_amplitude(smd, *linearize(smd)[:2]) == 1.0
+
+
+def test_step_prints_progress_when_stderr_is_not_a_tty(monkeypatch, capsys):
+    """Long work shows progress also in a log: one line now and then on stderr (Progress.EVERY)."""
+    from dynval import commands
+
+    monkeypatch.setattr(commands.Progress, "QUIET_FOR", 0.0)
+    monkeypatch.setattr(commands.Progress, "EVERY", 0.0)
+    monkeypatch.setattr("dynval.simulation.PROGRESS_EVERY", 0.0)
+    assert main(["step", "pelican", "--t-end", "2"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err and all(line.startswith("dynval: nonlinear step, ") and line.endswith(" s)") for line in err)
+    assert any("pinocchio, input 1/2" in line for line in err) and any("lagrangian, input 2/2" in line for line in err)

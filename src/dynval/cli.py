@@ -10,6 +10,7 @@ import argparse
 import os
 import sys
 
+from . import tolerances as tol
 from .commands import (
     cmd_check,
     cmd_check_model,
@@ -142,7 +143,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--t-end", type=float, metavar="S",
                    help="horizon in s (default: from the slowest mode; 250 s for spring_mass_damper)")
     s.add_argument("--q0", nargs="+", metavar="Q", help="operating point, one value per joint (rad or m; default 0)")
-    s.add_argument("--amplitude", type=float, default=1.0, help="step size in input units (default 1)")
+    s.add_argument("--amplitude", type=float, default=None,
+                   help="step size in input units (default 1, or less so that the linear model's static deflection "
+                        f"stays within {tol.STEP_DEFLECTION_REVOLUTE:g} rad or "
+                        f"{100 * tol.STEP_DEFLECTION_TRAVEL:g} %% of a joint's travel)")
     s.add_argument("--engine", choices=("pinocchio", "lagrangian"), default="pinocchio",
                    help="engine of the linear model (default pinocchio)")
     _set_option(s)

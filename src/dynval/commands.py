@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 from . import catalogue, plots
+from . import tolerances as tol
 from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError, one_line
 
@@ -143,13 +145,34 @@ def cmd_lint(args) -> int:
     return 0 if all(r.passed for r in reports) else 1
 
 
-def _progress(i: int, total: int, label: str) -> None:
-    if sys.stderr.isatty():
-        bar = "#" * int(30 * i / total)
-        sys.stderr.write(f"\r[{bar:<30}] {i}/{total} {label:<30}")
-        if i == total:
-            sys.stderr.write("\n")
+class Progress:
+    """Progress on stderr of work that takes more than QUIET_FOR seconds: on a terminal one line redrawn in
+    place; otherwise (a log, CI) one line every EVERY seconds. ``progress(done, total, label)``."""
+
+    QUIET_FOR, REDRAW, EVERY = 2.0, 0.2, 10.0
+
+    def __init__(self):
+        self.start = self.last = time.monotonic()
+        self.tty, self.drawn = sys.stderr.isatty(), False
+
+    def __call__(self, done: float, total: float, label: str = "") -> None:
+        now = time.monotonic()
+        if now - self.start < self.QUIET_FOR or now - self.last < (self.REDRAW if self.tty else self.EVERY):
+            return
+        self.last = now
+        share = min(max(done / total, 0.0), 1.0) if total else 0.0
+        line = f"{label}: {100 * share:.0f} % ({now - self.start:.0f} s)"
+        if self.tty:
+            sys.stderr.write(f"\r[{'#' * int(30 * share):<30}] {line:<60}")
+            self.drawn = True
+        else:
+            sys.stderr.write(f"dynval: {line}\n")
         sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.drawn:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
 
 
 def _lint_notes(report) -> None:
@@ -177,16 +200,13 @@ def cmd_check(args) -> int:
             raise ParameterError("--set cannot be combined with --zoo, --jobs or --executor")
         return _check_sweep(args, targets)
     robots = [_load(args, t) for t in targets]  # refuse unreadable input before any work (lint runs in validate)
-    reports = []
+    reports, progress = [], Progress()
     for i, robot in enumerate(robots):
-        _progress(i, len(robots), robot.name)
+        progress(i, len(robots), f"checking {robot.name} ({i + 1}/{len(robots)})")
         reports.append(validate(robot, samples=args.samples, seed=args.seed))
         _lint_notes(reports[-1])
-        _progress(i + 1, len(robots), robot.name)
-    for r in reports:
-        print(rep.summary(r) if args.quiet else rep.to_text(r))
-        if not args.quiet:
-            print()
+        print(rep.summary(reports[-1]) if args.quiet else rep.to_text(reports[-1]) + "\n", flush=True)
+    progress.close()
     ok = sum(r.passed for r in reports)
     print(f"{ok}/{len(reports)} robots passed")
     for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
@@ -320,8 +340,14 @@ def cmd_step(args) -> int:
     from .step_response import step_response
 
     robot, t_end, (q0,) = _experiment(args, "--q0")
-    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine)
+    progress = Progress()
+    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine, progress=progress)
+    progress.close()
     print(rep.step_text(r, robot))
+    if args.amplitude is None and r.amplitude != 1.0:
+        print(f"(step of {r.amplitude:.6g}, not 1: a unit step would take a joint's static deflection past "
+              f"{tol.STEP_DEFLECTION_REVOLUTE:g} rad or {100 * tol.STEP_DEFLECTION_TRAVEL:g} % of its travel, "
+              "far from the operating point; --amplitude chooses)")
     _write_outputs(args, lambda: plots.step_csv(r), lambda path: plots.plot_step(r, path))
     return 0
 
@@ -331,7 +357,9 @@ def cmd_simulate(args) -> int:
     from .simulation import simulate
 
     robot, t_end, (q0, qd0, tau) = _experiment(args, "--q0", "--qd0", "--tau")
-    sim = simulate(robot, q0, qd0, tau, t_end)
+    progress = Progress()
+    sim = simulate(robot, q0, qd0, tau, t_end, progress=progress)
+    progress.close()
     print(rep.simulation_text(sim, robot))
     _write_outputs(args, lambda: plots.simulation_csv(sim), lambda path: plots.plot_simulation(sim, robot, path))
     return 0

@@ -10,6 +10,7 @@ extra state. :func:`integrate` is also the nonlinear half of
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,16 +23,25 @@ from .statespace import ENGINES, check_engines, get_engine, total_energy
 
 #: solve_ivp method: explicit Runge-Kutta 8(5,3) with a 7th-order dense output
 METHOD = "DOP853"
+#: wall-clock seconds between two progress calls of an integration
+PROGRESS_EVERY = 0.5
 
 
-def integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarray, rtol: float, atol: float):
+def integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarray, rtol: float, atol: float,
+              progress=None):
     """solve_ivp of (q, qd, W_diss) with qdd from the engine's forward dynamics and
-    W_diss' = qd^T B qd; returns the (T, 2n + 1) samples at ``t`` and the RHS count."""
+    W_diss' = qd^T B qd; returns the (T, 2n + 1) samples at ``t`` and the RHS count. ``progress(t_now)``
+    is called with the simulated time reached, at most every PROGRESS_EVERY s of wall time."""
     dyn = get_engine(robot, engine)
     n = robot.nv
     damping = np.asarray(dyn.damping, dtype=float)
 
+    clock = [time.monotonic()]
+
     def rhs(_t, y):
+        if progress is not None and time.monotonic() - clock[0] >= PROGRESS_EVERY:
+            clock[0] = time.monotonic()
+            progress(float(_t))
         q, qd = y[:n], y[n:2 * n]
         qdd = dyn.forward_dynamics(q, qd, tau)
         return np.concatenate([qd, qdd, [qd @ (damping * qd)]])
@@ -97,7 +107,7 @@ class Simulation:
 
 
 def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=ENGINES, points: int = 1001,
-             rtol: float = tol.SIM_RTOL, atol: float = tol.SIM_ATOL) -> Simulation:
+             rtol: float = tol.SIM_RTOL, atol: float = tol.SIM_ATOL, progress=None) -> Simulation:
     """Integrate M qdd + C qd + g + B qd + K q = tau (constant tau) with each engine's
     forward dynamics (Pinocchio's ABA; the Lagrangian engine's Cholesky solve).
 
@@ -115,6 +125,8 @@ def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=
         Number of equally spaced samples on [0, t_end] (solve_ivp's dense output).
     rtol, atol : float
         solve_ivp tolerances (method DOP853); defaults ``tolerances.SIM_RTOL``, ``SIM_ATOL``.
+    progress : callable, optional
+        ``progress(done, total, label)`` while it integrates (simulated seconds, summed over the engines).
 
     Returns
     -------
@@ -138,7 +150,10 @@ def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=
     t = np.linspace(0.0, t_end, check_points(points))
     out = {}
     for e in engines:
-        y, nfev = integrate(robot, e, np.concatenate([q0, qd0]), tau, t, rtol, atol)
+        k = list(engines).index(e)
+        report = None if progress is None else (
+            lambda s, k=k, e=e: progress(k * t[-1] + s, len(engines) * t[-1], f"simulating, {e}"))
+        y, nfev = integrate(robot, e, np.concatenate([q0, qd0]), tau, t, rtol, atol, progress=report)
         q, qd = y[:, :n], y[:, n:2 * n]
         out[e] = Trajectory(e, q, qd, np.asarray(total_energy(robot, q, qd, e)), (q - q0) @ tau, y[:, 2 * n], nfev)
     return Simulation(robot.name, tuple(robot.joint_names), t, q0, qd0, tau, rtol, atol, out)

@@ -172,9 +172,34 @@ def _state_labels(robot) -> tuple:
     return tuple(labels)
 
 
-def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: float = 1.0, engine: str = "pinocchio",
-                  engines=ENGINES, points: int = 2001, rtol: float = tol.SIM_RTOL, atol: float = tol.SIM_ATOL,
-                  settling_fraction: float = tol.SETTLING_FRACTION) -> StepResponse:
+def default_amplitude(robot, A, B) -> float:
+    """The default step: MATLAB's 1, or smaller so that the linear model's static deflection -A^-1 B u of
+    every joint stays within ``tolerances.STEP_DEFLECTION_REVOLUTE`` rad (revolute) or
+    ``STEP_DEFLECTION_TRAVEL`` of the travel (prismatic with limits) of the operating point. Without a
+    static deflection (A singular: a joint without gravity or spring stiffness), 1.
+
+    >>> import dynval
+    >>> robot = dynval.load("pelican")
+    >>> A, B, _, _ = linearize(robot)
+    >>> round(default_amplitude(robot, A, B), 6)      # 1 N m would deflect a joint by 2.26 rad
+    0.022097
+    """
+    n = robot.nv
+    try:
+        deflection = np.abs(np.linalg.solve(A, B)[:n])  # (n, n_in) per unit input
+    except np.linalg.LinAlgError:
+        return 1.0
+    lo, hi = (np.array([getattr(j, k) for j in robot.model.joints[:n]], dtype=float) for k in ("lower", "upper"))
+    limit = np.where(robot.model.revolute[:n], tol.STEP_DEFLECTION_REVOLUTE,
+                     np.where(np.isfinite(hi - lo), tol.STEP_DEFLECTION_TRAVEL * (hi - lo), np.inf))
+    worst = np.max(deflection / limit[:, None]) if deflection.size else 0.0
+    return 1.0 if not worst > 1.0 else float(1.0 / worst)
+
+
+def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: float | None = None,
+                  engine: str = "pinocchio", engines=ENGINES, points: int = 2001, rtol: float = tol.SIM_RTOL,
+                  atol: float = tol.SIM_ATOL, settling_fraction: float = tol.SETTLING_FRACTION,
+                  progress=None) -> StepResponse:
     """Step response of the linearized model and of the nonlinear model (Algorithm 2.1, Fig 2.3).
 
     The linear model (:func:`linearize` of ``engine`` at x0 = (q0, 0), u0 the equilibrium
@@ -191,8 +216,9 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
         Horizon in s; default :func:`default_horizon` (250 s for Algorithm 2.1's values).
     q0 : array_like (n,), optional
         Operating point, rad or m; default zeros.
-    amplitude : float
-        Step size in input units (tau = p u; N m or N for p = 1); MATLAB's step: 1.
+    amplitude : float, optional
+        Step size in input units (tau = p u; N m or N for p = 1); default :func:`default_amplitude`
+        (MATLAB's 1 unless that would move the robot far from the operating point).
     engine : {"pinocchio", "lagrangian"}
         Engine of the linear model.
     engines : sequence of {"pinocchio", "lagrangian"}
@@ -203,6 +229,9 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
         solve_ivp tolerances.
     settling_fraction : float
         Settling band (default 2 %, see :class:`StepInfo`).
+    progress : callable, optional
+        ``progress(done, total, label)`` while the nonlinear model integrates (done, total in s of simulated
+        time, summed over engines and inputs).
 
     Returns
     -------
@@ -218,7 +247,8 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     """
     n = robot.nv
     q0 = np.zeros(n) if q0 is None else finite_vector(q0, "q0", n, robot.name)
-    amplitude = finite_float(amplitude, "amplitude")
+    if amplitude is not None:
+        amplitude = finite_float(amplitude, "amplitude")
     if not (0.0 < settling_fraction < 1.0):
         raise ParameterError(f"settling_fraction must lie in (0, 1), got {settling_fraction!r}")
     check_tolerances(rtol, atol)
@@ -227,6 +257,7 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     u0 = equilibrium_input(robot, q0, engine)
     model = linearize(robot, x0, u0, engine)
     A, B, C, D = model
+    amplitude = default_amplitude(robot, A, B) if amplitude is None else amplitude
     t_end = default_horizon(A) if t_end is None else check_horizon(t_end)
     t = np.linspace(0.0, t_end, check_points(points))
 
@@ -246,12 +277,17 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
 
     nonlinear = {}
     p = np.asarray(robot.input_gain, dtype=float)
+    runs = [(e, j) for e in engines for j in range(n_in)]
     for e in engines:
         curves = np.empty_like(linear)
         for j in range(n_in):
             u = u0.copy()
             u[j] += amplitude
-            y, _ = integrate(robot, e, x0, p * u, t, rtol, atol)
+            k = runs.index((e, j))
+            report = None if progress is None else (
+                lambda s, k=k, e=e, j=j: progress(k * t_end + s, len(runs) * t_end,
+                                                  f"nonlinear step, {e}, input {j + 1}/{n_in}"))
+            y, _ = integrate(robot, e, x0, p * u, t, rtol, atol, progress=report)
             curves[:, :, j] = y[:, :2 * n] - x0
         nonlinear[e] = curves
     inputs = tuple(f"u{j + 1} ({name})" for j, name in enumerate(robot.joint_names))

@@ -66,6 +66,11 @@ ENGINE_AGREEMENT_FACTOR = 100.0
 EQUILIBRIUM_RTOL = 1e-9
 #: an eigenvalue of A with |Re| <= EIGENVALUE_RTOL * max|eig| counts as on the imaginary axis
 EIGENVALUE_RTOL = 1e-9
+#: step_response's default step keeps the linear model's static deflection of every joint within
+#: STEP_DEFLECTION_REVOLUTE rad, or STEP_DEFLECTION_TRAVEL of a prismatic joint's travel, of the operating
+#: point (near where it was linearised); MATLAB's unit step when that is smaller
+STEP_DEFLECTION_REVOLUTE = 0.05
+STEP_DEFLECTION_TRAVEL = 0.1
 #: settling band of step_response: |y - y_final| <= SETTLING_FRACTION * max|y - y_final|
 #: (MATLAB stepinfo's default definition, 2 %)
 SETTLING_FRACTION = 0.02
