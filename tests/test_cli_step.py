@@ -142,23 +142,33 @@ def test_bad_input_from_a_shell(tmp_path):
 
 
 def test_step_default_stays_near_the_operating_point():
-    """Pelican: a unit step would deflect a joint by 2.26 rad statically (link 2 overturns, 5 1/2 minutes of
-    integration); the default step keeps every joint within STEP_DEFLECTION_REVOLUTE, and the nonlinear
+    """Pelican: a unit step swings q2 by 4.4 rad in 5 s (link 2 overturns, 5 1/2 minutes of integration);
+    the default step keeps every joint's linear response within STEP_DEFLECTION_REVOLUTE, and the nonlinear
     curves stay near the linear ones. The damper-spring-mass system keeps MATLAB's unit step (Fig 2.3)."""
     from dynval import tolerances
-    from dynval.step_response import default_amplitude, linearize, step_response
+    from dynval.step_response import step_response
 
-    pelican = dynval.load("pelican")
-    A, B, _, _ = linearize(pelican)
-    a = default_amplitude(pelican, A, B)
-    static = np.abs(np.linalg.solve(A, B)[:2]) * a
-    assert static.max() == pytest.approx(tolerances.STEP_DEFLECTION_REVOLUTE, rel=1e-12)
-    r = step_response(pelican, 5.0, points=201)
-    assert r.amplitude == a
+    r = step_response(dynval.load("pelican"), 5.0, points=201)
+    assert np.abs(r.linear[:, :2]).max() == pytest.approx(tolerances.STEP_DEFLECTION_REVOLUTE, rel=1e-12)
+    assert r.amplitude < 0.02
     for curves in r.nonlinear.values():
         assert np.abs(curves - r.linear).max() < 0.05 * np.abs(r.linear).max()
-    smd = dynval.load("spring_mass_damper")
-    assert default_amplitude(smd, *linearize(smd)[:2]) == 1.0
+    assert step_response(dynval.load("spring_mass_damper"), engines=()).amplitude == 1.0
+
+
+def test_default_horizon_ignores_rounding_and_far_slow_modes():
+    """SCARA (gravity along its axes): every eigenvalue of A is rounding noise, 10 s (not 1e23 s); ur5's nearly
+    free joint (1.9e-5 rad/s) beside 0.88 rad/s: at most HORIZON_FAST_PERIODS periods of the fast mode."""
+    import math
+
+    from dynval import tolerances
+    from dynval.step_response import default_horizon, linearize
+
+    assert default_horizon(linearize(dynval.load("scara")).A) == 10.0
+    A = linearize(dynval.load("ur5")).A
+    fastest = float(np.abs(np.linalg.eigvals(A)).max())
+    assert default_horizon(A) <= 2 * tolerances.HORIZON_FAST_PERIODS * 2 * math.pi / fastest
+    assert default_horizon(linearize(dynval.load("spring_mass_damper")).A) == 250.0
 
 
 def test_step_prints_progress_when_stderr_is_not_a_tty(monkeypatch, capsys):
@@ -172,3 +182,22 @@ def test_step_prints_progress_when_stderr_is_not_a_tty(monkeypatch, capsys):
     err = capsys.readouterr().err.splitlines()
     assert err and all(line.startswith("dynval: nonlinear step, ") and line.endswith(" s)") for line in err)
     assert any("pinocchio, input 1/2" in line for line in err) and any("lagrangian, input 2/2" in line for line in err)
+
+
+def test_step_figure_is_readable_and_selectable(tmp_path, capsys):
+    """Six joints: 72 panels (12 outputs x 6 inputs) by default before; now the diagonal (each input's own
+    joint), and --outputs / --inputs pick a grid."""
+    from dynval import plots
+    from dynval.step_response import step_response
+
+    r = step_response(dynval.load("puma560"), 0.5, engines=(), points=21)
+    fig = plots.plot_step(r, tmp_path / "d.png")
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 6
+    titles = [ax.get_title() for ax in fig.axes][:2]
+    assert titles == [f"From: In({j + 1}) {r.input_labels[j]}" for j in (0, 1)]
+    assert len(plots.plot_step(r, tmp_path / "g.png", outputs=[0, 7], inputs=[1]).axes) == 2
+    first = dynval.load("puma560").joint_names[0]
+    assert main(["step", "puma560", "--t-end", "0.5", "--plot", str(tmp_path / "c.png"), "--outputs", "x8", first,
+                 "--inputs", "u2"]) == 0
+    assert main(["step", "puma560", "--t-end", "0.5", "--plot", str(tmp_path / "c.png"), "--outputs", "x13"]) == 2
+    assert "--outputs 'x13': expected x1 ... x12 or a joint name" in capsys.readouterr().err

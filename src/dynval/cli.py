@@ -151,6 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="engine of the linear model (default pinocchio)")
     _set_option(s)
     s.add_argument("--plot", metavar="FILE.png", help="write the figure (Fig 2.3 layout)")
+    s.add_argument("--outputs", nargs="+", metavar="X",
+                   help="the figure's outputs: x1 ... x2n (positions, then velocities) or a joint name (its "
+                        "position); default all when the figure has at most 16 panels, else each input's own joint")
+    s.add_argument("--inputs", nargs="+", metavar="U", help="the figure's inputs: u1 ... un or a joint name")
     s.add_argument("--csv", metavar="FILE", help="write t, x1, x2, ... (linear model), then the nonlinear curves")
     _base_options(s)
     s.set_defaults(func=cmd_step)

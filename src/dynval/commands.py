@@ -335,6 +335,23 @@ def _write_outputs(args, csv, plot) -> None:
         plot(args.plot)
 
 
+def _step_selection(values, option: str, prefix: str, count: int, joint_names) -> list[int] | None:
+    """0-based indices from ``x3`` / ``u2`` / ``3`` (1-based) or joint names (a joint's position or input)."""
+    if values is None:
+        return None
+    out = []
+    for v in values:
+        text = v.removeprefix(prefix)
+        if text.isdigit() and 1 <= int(text) <= count:
+            out.append(int(text) - 1)
+        elif v in joint_names:
+            out.append(list(joint_names).index(v))
+        else:
+            raise ParameterError(f"{option} {v!r}: expected {prefix}1 ... {prefix}{count} or a joint name "
+                                 f"({', '.join(joint_names)})")
+    return out
+
+
 def cmd_step(args) -> int:
     from . import report as rep
     from .step_response import step_response
@@ -345,10 +362,12 @@ def cmd_step(args) -> int:
     progress.close()
     print(rep.step_text(r, robot))
     if args.amplitude is None and r.amplitude != 1.0:
-        print(f"(step of {r.amplitude:.6g}, not 1: a unit step would take a joint's static deflection past "
+        print(f"(step of {r.amplitude:.6g}, not 1: a unit step would take a joint's linear response past "
               f"{tol.STEP_DEFLECTION_REVOLUTE:g} rad or {100 * tol.STEP_DEFLECTION_TRAVEL:g} % of its travel, "
               "far from the operating point; --amplitude chooses)")
-    _write_outputs(args, lambda: plots.step_csv(r), lambda path: plots.plot_step(r, path))
+    outputs = _step_selection(args.outputs, "--outputs", "x", 2 * robot.nv, robot.joint_names)
+    inputs = _step_selection(args.inputs, "--inputs", "u", robot.nv, robot.joint_names)
+    _write_outputs(args, lambda: plots.step_csv(r), lambda path: plots.plot_step(r, path, outputs, inputs))
     return 0
 
 

@@ -34,40 +34,60 @@ def csv_text(header, columns) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot_step(r, path) -> None:
-    """Fig 2.3's layout: one row per output ("To: Out(i)"), one column per input."""
+#: above this many panels the default step figure shows each input's own joint only (the diagonal)
+MAX_STEP_PANELS = 16
+
+
+def step_panels(r, outputs=None, inputs=None) -> tuple[list[int], list[int], bool]:
+    """(output rows, input columns, grid) of a step figure: the chosen outputs and inputs (0-based) in a
+    grid; by default all of them when that is at most MAX_STEP_PANELS panels, else the diagonal (input j,
+    the position of joint j) as one column (grid False)."""
     n_out, n_in = r.linear.shape[1:]
-    fig = new_figure(6.4 + 3.2 * (n_in - 1), 1.2 + 2.4 * n_out)
-    axes = fig.subplots(n_out, n_in, sharex=True, squeeze=False)
+    if outputs is not None or inputs is not None or n_out * n_in <= MAX_STEP_PANELS:
+        return (list(range(n_out)) if outputs is None else list(outputs),
+                list(range(n_in)) if inputs is None else list(inputs), True)
+    return list(range(n_in)), list(range(n_in)), False
+
+
+def plot_step(r, path, outputs=None, inputs=None):
+    """Fig 2.3's layout: one row per output ("To: Out(i)"), one column per input (:func:`step_panels`
+    chooses them); saved to ``path`` and returned (the Figure)."""
+    rows, cols, grid = step_panels(r, outputs, inputs)
+    pairs = [(i, j) for i in rows for j in cols] if grid else list(zip(rows, cols))
+    shape = (len(rows), len(cols)) if grid else (len(pairs), 1)
+    fig = new_figure(6.4 + 3.2 * (shape[1] - 1), 1.2 + 2.4 * shape[0])
+    axes = fig.subplots(*shape, sharex=True, squeeze=False)
     styles = {"pinocchio": dict(ls="--", color="tab:orange", lw=1.2),
               "lagrangian": dict(ls=":", color="tab:green", lw=2.2)}
-    for i in range(n_out):
-        for j in range(n_in):
-            ax = axes[i, j]
-            ax.plot(r.t, r.linear[:, i, j], color="tab:blue", lw=1.6,
-                    label=f"linear model ({r.engine}), scipy.signal.step")
-            for e, y in r.nonlinear.items():
-                ax.plot(r.t, y[:, i, j], label=f"nonlinear model, solve_ivp + {e}", **styles[e])
-            info = r.info[i][j]
-            ax.plot([info.peak_time], [info.peak_value], "o", color="tab:red", ms=4, label="peak")
-            if info.final_value == info.final_value:
-                ax.axhline(info.final_value, color="0.4", ls="-.", lw=0.8, label="final value")
-            if info.settling_time == info.settling_time:
-                ax.axvline(info.settling_time, color="0.4", ls=":", lw=0.8,
-                           label=f"settling time ({100 * r.settling_fraction:g} %)")
-            ax.grid(True, lw=0.4, alpha=0.6)
-            ax.set_xlim(r.t[0], r.t[-1])
-            if j == 0:
-                ax.set_ylabel(f"To: Out({i + 1})\n{r.output_labels[i]}")
-            if i == 0 and n_in > 1:
-                ax.set_title(f"From: In({j + 1}) {r.input_labels[j]}", fontsize=9)
-            if i == n_out - 1:
-                ax.set_xlabel("Time (s)")
+    for k, (i, j) in enumerate(pairs):
+        row, col = (k // shape[1], k % shape[1])
+        ax = axes[row, col]
+        ax.plot(r.t, r.linear[:, i, j], color="tab:blue", lw=1.6, label=f"linear model ({r.engine}), scipy.signal.step")
+        for e, y in r.nonlinear.items():
+            ax.plot(r.t, y[:, i, j], label=f"nonlinear model, solve_ivp + {e}", **styles[e])
+        info = r.info[i][j]
+        ax.plot([info.peak_time], [info.peak_value], "o", color="tab:red", ms=4, label="peak")
+        if info.final_value == info.final_value:
+            ax.axhline(info.final_value, color="0.4", ls="-.", lw=0.8, label="final value")
+        if info.settling_time == info.settling_time:
+            ax.axvline(info.settling_time, color="0.4", ls=":", lw=0.8,
+                       label=f"settling time ({100 * r.settling_fraction:g} %)")
+        ax.grid(True, lw=0.4, alpha=0.6)
+        ax.set_xlim(r.t[0], r.t[-1])
+        if col == 0:
+            ax.set_ylabel(f"To: Out({i + 1})\n{r.output_labels[i]}")
+        if (row == 0 and len(cols) > 1 and grid) or not grid:
+            ax.set_title(f"From: In({j + 1}) {r.input_labels[j]}", fontsize=9)
+        if row == shape[0] - 1:
+            ax.set_xlabel("Time (s)")
+    n_in = r.linear.shape[2]
     axes[0, 0].legend(fontsize=7, loc="best")
     amp = f"step of {r.amplitude:g} on u" if n_in == 1 else f"step of {r.amplitude:g} on each input"
-    fig.suptitle(f"Step Response: {r.robot} ({amp}, tau = p u)")
+    shown = "" if grid else "; each input's own joint (--outputs, --inputs for the others)"
+    fig.suptitle(f"Step Response: {r.robot} ({amp}, tau = p u{shown})")
     fig.supylabel("Amplitude (output units)")
     save_figure(fig, path)
+    return fig
 
 
 def step_csv(r) -> str:

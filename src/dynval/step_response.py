@@ -87,24 +87,31 @@ def default_horizon(A) -> float:
 
     Asymptotically stable: 6 / (slowest decay rate), so e^-6 = 0.25 % of the slowest mode
     remains (for Algorithm 2.1: 6 / 0.025 = 240, shown as 0-250 s like Fig 2.3). Unstable:
-    5 / (fastest growth rate). Otherwise 5 periods of the slowest oscillation, else 10 s.
+    5 / (fastest growth rate). Otherwise 5 periods of the slowest oscillation, else 10 s. At most
+    ``tolerances.HORIZON_FAST_PERIODS`` periods of the fastest mode (2 pi / max|lambda|): when the modes
+    are that far apart (ur5: a nearly free joint with 1.9e-5 rad/s beside 0.88 rad/s) the slow one cannot
+    be shown beside the fast one, and integrating the nonlinear model over it would take hours.
 
     >>> import dynval
     >>> default_horizon(linearize(dynval.load("spring_mass_damper")).A)
     250.0
     """
-    lam = np.linalg.eigvals(np.asarray(A, dtype=float))
+    A = np.asarray(A, dtype=float)
+    lam = np.linalg.eigvals(A)
     big = float(np.max(np.abs(lam))) if lam.size else 0.0
+    tiny = tol.EIGENVALUE_RTOL * max(big, float(np.max(np.abs(A))) if A.size else 0.0)  # rounding of A's size
     re, im = lam.real, np.abs(lam.imag)
-    on_axis = np.abs(re) <= tol.EIGENVALUE_RTOL * big
-    if big > 0 and np.all(re < 0) and not np.any(on_axis):
+    on_axis = np.abs(re) <= tiny
+    if big > tiny and np.all(re < 0) and not np.any(on_axis):
         T = 6.0 / float(np.min(-re))
     elif np.any((re > 0) & ~on_axis):
         T = 5.0 / float(np.max(re[(re > 0) & ~on_axis]))
-    elif np.any(im > tol.EIGENVALUE_RTOL * big):
-        T = 5.0 * 2.0 * math.pi / float(np.min(im[im > tol.EIGENVALUE_RTOL * big]))
+    elif np.any(im > tiny):
+        T = 5.0 * 2.0 * math.pi / float(np.min(im[im > tiny]))
     else:
         T = 10.0
+    if big > tiny:
+        T = min(T, tol.HORIZON_FAST_PERIODS * 2.0 * math.pi / big)
     return _nice_ceil(T)
 
 
@@ -172,28 +179,25 @@ def _state_labels(robot) -> tuple:
     return tuple(labels)
 
 
-def default_amplitude(robot, A, B) -> float:
-    """The default step: MATLAB's 1, or smaller so that the linear model's static deflection -A^-1 B u of
-    every joint stays within ``tolerances.STEP_DEFLECTION_REVOLUTE`` rad (revolute) or
-    ``STEP_DEFLECTION_TRAVEL`` of the travel (prismatic with limits) of the operating point. Without a
-    static deflection (A singular: a joint without gravity or spring stiffness), 1.
+def default_amplitude(robot, unit: np.ndarray) -> float:
+    """The default step: MATLAB's 1, or smaller so that the linear model's response keeps every joint within
+    ``tolerances.STEP_DEFLECTION_REVOLUTE`` rad (revolute) or ``STEP_DEFLECTION_TRAVEL`` of its travel
+    (prismatic with limits) of the operating point over the horizon, near where it was linearised.
+    ``unit`` (T, 2n, n_in) is the linear response to unit steps (positions first); it covers overshoot, an
+    oscillation without damping and a joint without stiffness (whose deflection grows with t^2) alike.
 
     >>> import dynval
     >>> robot = dynval.load("pelican")
-    >>> A, B, _, _ = linearize(robot)
-    >>> round(default_amplitude(robot, A, B), 6)      # 1 N m would deflect a joint by 2.26 rad
-    0.022097
+    >>> r = step_response(robot, 5.0, engines=(), points=501)
+    >>> round(r.amplitude, 6), round(float(np.abs(r.linear[:, :2]).max()), 12)   # 1 N m: q2 would swing 4.4 rad
+    (0.01124, 0.05)
     """
     n = robot.nv
-    try:
-        deflection = np.abs(np.linalg.solve(A, B)[:n])  # (n, n_in) per unit input
-    except np.linalg.LinAlgError:
-        return 1.0
     lo, hi = (np.array([getattr(j, k) for j in robot.model.joints[:n]], dtype=float) for k in ("lower", "upper"))
     limit = np.where(robot.model.revolute[:n], tol.STEP_DEFLECTION_REVOLUTE,
                      np.where(np.isfinite(hi - lo), tol.STEP_DEFLECTION_TRAVEL * (hi - lo), np.inf))
-    worst = np.max(deflection / limit[:, None]) if deflection.size else 0.0
-    return 1.0 if not worst > 1.0 else float(1.0 / worst)
+    worst = float(np.max(np.abs(unit[:, :n, :]) / limit[None, :, None])) if unit.size else 0.0
+    return 1.0 if not worst > 1.0 else 1.0 / worst
 
 
 def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: float | None = None,
@@ -257,15 +261,16 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     u0 = equilibrium_input(robot, q0, engine)
     model = linearize(robot, x0, u0, engine)
     A, B, C, D = model
-    amplitude = default_amplitude(robot, A, B) if amplitude is None else amplitude
     t_end = default_horizon(A) if t_end is None else check_horizon(t_end)
     t = np.linspace(0.0, t_end, check_points(points))
 
     n_in = B.shape[1]
-    linear = np.empty((len(t), 2 * n, n_in))
+    unit = np.empty((len(t), 2 * n, n_in))  # the linear responses to unit steps
     for j in range(n_in):
         _, y = signal.step((A, B[:, [j]], C, D[:, [j]]), T=t)
-        linear[:, :, j] = amplitude * np.asarray(y).reshape(len(t), 2 * n)
+        unit[:, :, j] = np.asarray(y).reshape(len(t), 2 * n)
+    amplitude = default_amplitude(robot, unit) if amplitude is None else amplitude
+    linear = amplitude * unit
 
     stable = is_hurwitz(A)
     if stable:

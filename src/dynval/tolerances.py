@@ -71,6 +71,8 @@ EIGENVALUE_RTOL = 1e-9
 #: point (near where it was linearised); MATLAB's unit step when that is smaller
 STEP_DEFLECTION_REVOLUTE = 0.05
 STEP_DEFLECTION_TRAVEL = 0.1
+#: step_response's default horizon spans at most this many periods of the linear model's fastest mode
+HORIZON_FAST_PERIODS = 50
 #: settling band of step_response: |y - y_final| <= SETTLING_FRACTION * max|y - y_final|
 #: (MATLAB stepinfo's default definition, 2 %)
 SETTLING_FRACTION = 0.02
