@@ -237,3 +237,14 @@ def test_show_and_urdf_work_for_zoo_models(capsys):
     assert "  folded       q1 = 0.3, q2 = -2.5" in out and "parameters:" in out
     assert main(["urdf", "ur5", "--set", "m1=2"]) == 2
     assert "apply to catalogue robots only" in capsys.readouterr().err
+
+
+def test_a_widened_tolerance_is_said_in_the_text_report():
+    """ERD's human: cond(M) ~ 4e9 widens q̈'s tolerance; the passing row says so, and by how much."""
+    from dynval.report import WIDENED, to_text
+
+    report = dynval.validate("human", samples=40)
+    row = report.check("qdd")
+    assert row.passed and row.note.startswith(WIDENED)
+    line = next(line for line in to_text(report).splitlines() if line.strip().startswith("qdd "))
+    assert f"pass  ({WIDENED} up to " in line and "x for cond(M)" in line

@@ -97,13 +97,17 @@ class Report:
                 f"samples={self.n_samples} + {len(self.samples) - self.n_samples} poses, seed={self.seed})")
 
 
+#: how a row's note begins when its tolerance was widened (q̈ for an ill-conditioned M): shown even when it passes
+WIDENED = "tolerance widened"
+
 _HEAD = ("quantity", "engine", "max abs err", "max rel err", "rtol", "atol", "worst sample", "worst entry", "result")
 
 
 def _rows(report):
     for c in report.checks:
         sample = report.samples[c.worst_sample] if c.worst_sample < len(report.samples) else str(c.worst_sample)
-        show_note = c.note and (not c.passed or c.quantity == "C")  # C: say whether the factorisations differ
+        # failing rows, C (whether the factorisations differ) and widened tolerances say their note
+        show_note = c.note and (not c.passed or c.quantity == "C" or c.note.startswith(WIDENED))
         yield (c.quantity, c.engine, f"{c.max_abs:.2e}", f"{c.max_rel:.2e}", f"{c.rtol:.0e}", f"{c.atol:.1e}",
                sample, c.worst_entry, ("pass" if c.passed else "FAIL") + (f"  ({c.note})" if show_note else ""))
 

@@ -31,7 +31,7 @@ from . import tolerances as tol
 from .engine import Dynamics
 from .errors import DynvalError, ParameterError
 from .lint import require_checkable
-from .report import Check, Report
+from .report import WIDENED, Check, Report
 from .robot import Robot, load
 
 # ------------------------------------------------------------------ sampling
@@ -249,7 +249,7 @@ def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_fact
         if quantity == "qdd":
             extra["inflate"] = inflate
             if inflate.max() > 1.0:
-                extra["note"] = f"tolerance widened up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
+                extra["note"] = f"{WIDENED} up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
         out.append(compare(quantity, label, candidate[quantity], reference[quantity], names,
                            scales[tol.FAMILY[quantity]], **kw, **extra))
     return out
