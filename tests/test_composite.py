@@ -135,3 +135,19 @@ def test_core_projects_mimic_joints(name, rng):
     np.testing.assert_allclose(reduced["g"], project_vector(eng.G, tree["g"]), rtol=1e-13, atol=1e-12)
     np.testing.assert_array_equal(reduced["V"], tree["V"])
     np.testing.assert_array_equal(reduced["T"], tree["T"])
+
+
+def test_compiled_sincos_is_libms_to_two_ulp(rng):
+    """The core's own sin/cos (Cody-Waite reduction, fdlibm polynomials) against numpy's (libm) over joint
+    angles and far beyond, within 2 ulp of 1; beyond SINCOS_LIMIT the core falls back to numpy's."""
+    from dynval.lagrange.composite_loops import SINCOS_LIMIT, sincos
+
+    x = np.concatenate([rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e5, 1e5, 20000), [0.0, np.pi / 4, -np.pi]])
+    c, s = np.empty_like(x), np.empty_like(x)
+    sincos(x, c, s)
+    np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=2 * np.spacing(1.0))
+    np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=2 * np.spacing(1.0))
+    pend = dynval.load("pendulum").lagrangian  # a continuous joint: any angle
+    big = np.array([[SINCOS_LIMIT * 3.0 + 0.5]])
+    np.testing.assert_allclose(pend.gravity(big), pend.gravity(np.array([[np.remainder(big[0, 0], 2 * np.pi)]])),
+                               rtol=1e-6, atol=1e-9)
