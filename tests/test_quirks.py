@@ -129,3 +129,22 @@ def test_pinocchio_parser_noise_becomes_a_report_note(tmp_path):
     notes = [line for line in result.stdout.splitlines() if line.startswith("  note: Pinocchio's URDF parser")]
     assert len(notes) == 2 and "Mesh scale was specified, but could not be parsed" in notes[0], result.stdout
     assert "at line" not in result.stdout
+
+
+@pytest.mark.parametrize("change, expected", [
+    ((('<child link="link2"/>', '<child link="link2x"/>'),), {"missing-link", "negative-mass"}),
+    ((('type="revolute"', 'type="hinge"'),), {"unknown-joint-type", "negative-mass"}),
+    ((('lower="-3.141592653589793" upper="3.141592653589793"', 'lower="1" upper="-1"'),),
+     {"reversed-limits", "negative-mass"}),
+])
+def test_lint_reports_every_finding_and_no_knock_on(change, expected, tmp_path):
+    """A structural error no longer hides the physics (negative-mass) nor adds what only follows from it
+    (root-count, an unreachable link)."""
+    text = (QUIRKS / "xml_version_0.urdf").read_text().replace('<mass value="2.0458"/>', '<mass value="-1"/>')
+    for old, new in change:
+        assert old in text
+        text = text.replace(old, new, 1)
+    path = tmp_path / "broken.urdf"
+    path.write_text(text)
+    codes = [f.code for f in lint(path).findings if f.severity == "error"]
+    assert set(codes) == expected and len(codes) == len(expected), codes

@@ -219,8 +219,12 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     root, quirks = read_xml(path)
     report = LintReport(name, str(path), [Finding("warning", code, "document", f"{XML_QUIRKS[code]}; read as "
                                                   "Pinocchio reads it") for code in quirks] + check_document(root))
-    if report.errors:
+    if report.errors:  # a document error: still every link's physics that can be read, in the same run
         report.readable = False
+        try:
+            report.findings += _link_findings(parse_urdf(root))
+        except DynvalError:
+            pass
         return report
     urdf = parse_urdf(root)
     report.findings += _link_findings(urdf)

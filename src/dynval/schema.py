@@ -192,10 +192,10 @@ def check_document(root) -> list[Finding]:
             c.add("error", "duplicate-joint", element, "is defined twice")
         joints[name] = joint
         jtype = joint.get("type")
-        if jtype not in URDF_JOINT_TYPES:
+        known = jtype in URDF_JOINT_TYPES
+        if not known:  # its links are still connected (no knock-on root-count); its own rules are not checked
             c.add("error", "unknown-joint-type", element, f"type {jtype!r} is not a URDF joint type", jtype)
-            continue
-        if jtype not in SUPPORTED_JOINT_TYPES:
+        elif jtype not in SUPPORTED_JOINT_TYPES:
             c.add("error", "unsupported-joint-type", element,
                   f"type {jtype!r} is not supported (revolute, continuous, prismatic, fixed, floating)", jtype)
         ends = {}
@@ -214,7 +214,8 @@ def check_document(root) -> list[Finding]:
                       f"has two parent joints ({parent_of[ends['child']]!r}, {name!r}): closed loops are not supported")
             else:
                 parent_of[ends["child"]] = name
-        _check_joint(c, joint, element, jtype)
+        if known:
+            _check_joint(c, joint, element, jtype)
     roots = [n for n in links if n not in parent_of]
     for name, joint in joints.items():  # a free-flyer: the only joint of the root link, as Pinocchio builds it
         parent = joint.find("parent")
@@ -225,10 +226,12 @@ def check_document(root) -> list[Finding]:
         if parent.get("link") != roots[0] or len(from_root) != 1:
             c.add("error", "unsupported-joint-type", f"joint {name!r}",
                   f"a floating joint is supported as the root link's only joint (a free-flyer), not below {roots[0]!r}")
-    if links and len(roots) != 1:
+    dangling = any(j.find(end) is not None and j.find(end).get("link") not in links
+                   for j in joints.values() for end in ("parent", "child"))
+    if links and len(roots) != 1 and not dangling:  # a missing link's joint leaves a root: a knock-on, not reported
         c.add("error", "root-count", f"robot {root.get('name')!r}",
               f"must have exactly one root link, found {len(roots)}: {roots[:5]}", len(roots))
-    elif links:  # everything reachable from the root? (a cycle leaves links unreachable)
+    elif links and not dangling:  # everything reachable from the root? (a cycle leaves links unreachable)
         children = {}
         for joint in joints.values():
             p, ch = joint.find("parent"), joint.find("child")
