@@ -248,3 +248,28 @@ def test_a_widened_tolerance_is_said_in_the_text_report():
     assert row.passed and row.note.startswith(WIDENED)
     line = next(line for line in to_text(report).splitlines() if line.strip().startswith("qdd "))
     assert f"pass  ({WIDENED} up to " in line and "x for cond(M)" in line
+
+
+def test_check_plot_shows_how_close_to_the_limit(tmp_path):
+    """check --plot: one robot, per-sample error over tolerance for every row; several robots, a heat map
+    robot x row of log10 of the worst sample's (the JSON carries it as error_over_tolerance)."""
+    import json
+
+    import numpy as np
+
+    from dynval import plots
+
+    one, two = dynval.validate("pelican", samples=50), dynval.validate("pendulum", samples=50)
+    fig = plots.plot_check([one], tmp_path / "one.png")
+    rows = [c for c in one.checks if c.ratios is not None]
+    assert len(fig.axes[0].get_lines()) == len(rows) + 1  # a strip per row, and the tolerance line
+    strip = fig.axes[0].get_lines()[0].get_xdata()
+    np.testing.assert_array_equal(strip, np.maximum(rows[0].ratios, 1e-12))
+    assert max(rows[0].ratios) == rows[0].margin < 1.0
+    heat = plots.plot_check([one, two], tmp_path / "two.png").axes[0].get_images()[0].get_array()
+    assert heat.shape == (2, len(rows))
+    assert heat[1, 0] == pytest.approx(np.log10(max(two.check("M").margin, 1e-12)))
+    data = json.loads(dynval.report.to_json([one]))["robots"][0]["checks"][0]
+    assert "ratios" not in data and data["error_over_tolerance"] == pytest.approx(one.checks[0].margin)
+    assert main(["check", "pelican", "--samples", "20", "-q", "--plot", str(tmp_path / "cli.png")]) == 0
+    assert (tmp_path / "cli.png").stat().st_size > 10_000

@@ -53,6 +53,8 @@ def _report_options(s) -> None:
     _base_options(s)
     s.add_argument("--json", metavar="FILE", help="also write the report(s) as JSON")
     s.add_argument("--markdown", metavar="FILE", help="also write the report(s) as Markdown")
+    s.add_argument("--plot", metavar="FILE.png", help="also draw how close to its tolerance each row passes: per "
+                                                      "sample for one robot, a robot x row heat map for several")
     s.add_argument("-q", "--quiet", action="store_true", help="one summary line per robot")
 
 

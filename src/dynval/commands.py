@@ -212,6 +212,8 @@ def cmd_check(args) -> int:
     for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
         if path:
             _write(path, render(reports))
+    if args.plot:
+        plots.plot_check(reports, args.plot)
     return 0 if ok == len(reports) else 1
 
 
@@ -267,6 +269,9 @@ def _check_sweep(args, targets) -> int:
         _write(args.json, rep.sweep_json(results))
     if args.markdown:
         _write(args.markdown, rep.to_markdown([r.report for r in results if r.report is not None]))
+    checked = [r.report for r in results if r.report is not None]
+    if args.plot and checked:
+        plots.plot_check(checked, args.plot)
     failed = ok < len(checked)
     unchecked = len(checked) < len(results) and not args.zoo  # the zoo lists what cannot be checked, with why
     return 1 if failed or unchecked else 0
@@ -459,4 +464,6 @@ def cmd_check_model(args) -> int:
     for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
         if path:
             _write(path, render([report]))
+    if args.plot:
+        plots.plot_check([report], args.plot)
     return 0 if report.passed else 1

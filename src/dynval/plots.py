@@ -163,3 +163,48 @@ def simulation_csv(sim) -> str:
         header.append(f"E_{e}")
         cols.append(tr.energy)
     return csv_text(header, cols)
+
+
+#: ratios below this (exact agreement) are drawn at it on the log axis
+_RATIO_FLOOR = 1e-12
+
+
+def plot_check(reports, path):
+    """``dynval check --plot``: how close to its limit each row passes. One robot: each row's per-sample
+    error over its tolerance (log scale, 1 = the tolerance), one strip per row; several robots: a
+    robot x row heat map of the worst sample's error over tolerance (log10). Saved to ``path`` and returned."""
+    rows = [(c.quantity, c.engine) for c in reports[0].checks if c.ratios is not None]
+    label = [q if e in ("both", "model vs pinocchio") else f"{q} [{e}]" for q, e in rows]
+    if len(reports) == 1:
+        r = reports[0]
+        checks = {(c.quantity, c.engine): c for c in r.checks}
+        fig = new_figure(8.0, 1.2 + 0.32 * len(rows))
+        ax = fig.subplots()
+        for k, key in enumerate(rows):
+            y = np.maximum(np.asarray(checks[key].ratios, dtype=float), _RATIO_FLOOR)
+            jitter = (np.arange(len(y)) % 7 - 3) * 0.04
+            ax.plot(y, k + jitter, ".", ms=2, alpha=0.5, color="tab:red" if not checks[key].passed else "tab:blue")
+        ax.axvline(1.0, color="k", lw=1.0, ls="--", label="tolerance (error = atol + rtol |reference|)")
+        ax.set_xscale("log")
+        ax.set_yticks(range(len(rows)), label, fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlabel(f"error / tolerance per sample (below {_RATIO_FLOOR:g}: drawn at it)")
+        ax.set_title(f"{r.robot}: {'PASS' if r.passed else 'FAIL'}, {len(r.samples)} samples, seed {r.seed}",
+                     fontsize=10)
+        ax.legend(fontsize=7, loc="lower right")
+        ax.grid(True, axis="x", lw=0.4, alpha=0.6)
+    else:
+        grid = np.full((len(reports), len(rows)), np.nan)
+        for i, r in enumerate(reports):
+            margins = {(c.quantity, c.engine): c.margin for c in r.checks}
+            for j, key in enumerate(rows):
+                grid[i, j] = np.log10(max(margins.get(key, np.nan), _RATIO_FLOOR))
+        fig = new_figure(2.0 + 0.32 * len(rows), 2.0 + 0.3 * len(reports))
+        ax = fig.subplots()
+        image = ax.imshow(grid, aspect="auto", cmap="RdYlGn_r", vmin=-12, vmax=2)
+        ax.set_xticks(range(len(rows)), label, rotation=90, fontsize=7)
+        ax.set_yticks(range(len(reports)), [r.robot for r in reports], fontsize=7)
+        fig.colorbar(image, ax=ax, label="log10(error / tolerance)")
+        ax.set_title("dynval check: worst sample's error over tolerance per row (> 0 fails)", fontsize=10)
+    save_figure(fig, path)
+    return fig

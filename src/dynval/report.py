@@ -40,6 +40,13 @@ class Check:
     #: the worst sample's state, {"q": [...], "qd": [...], "qdd": [...], "tau": [...]} (lists, dynval's
     #: coordinates), so that a failure can be reproduced without dynval's internals
     worst_state: dict | None = field(default=None, compare=False, hash=False)
+    #: each sample's error over its bound (N,), 1 at the tolerance (``dynval check --plot``); not in the JSON
+    ratios: object = field(default=None, compare=False, hash=False, repr=False)
+
+    @property
+    def margin(self) -> float:
+        """The worst sample's error over its tolerance (< 1 passes; nan when the row has no per-sample bound)."""
+        return float(max(self.ratios)) if self.ratios is not None and len(self.ratios) else float("nan")
 
 
 @dataclass
@@ -87,7 +94,7 @@ class Report:
         return {"robot": self.robot, "passed": self.passed, "nq": self.nq, "nv": self.nv,
                 "floating_base": self.floating_base, "joint_names": list(self.joint_names),
                 "n_samples": self.n_samples, "seed": self.seed, "samples": self.samples,
-                "checks": [asdict(c) for c in self.checks], "lint": list(self.lint), "notes": list(self.notes)}
+                "checks": [_row_dict(c) for c in self.checks], "lint": list(self.lint), "notes": list(self.notes)}
 
     def __str__(self) -> str:
         return to_text(self)
@@ -95,6 +102,13 @@ class Report:
     def __repr__(self) -> str:
         return (f"Report({self.robot!r}, passed={self.passed}, checks={len(self.checks)}, "
                 f"samples={self.n_samples} + {len(self.samples) - self.n_samples} poses, seed={self.seed})")
+
+
+def _row_dict(c: Check) -> dict:
+    """A row for the JSON: its fields, the per-sample ratios as their maximum ``error_over_tolerance``."""
+    row = {k: v for k, v in asdict(c).items() if k != "ratios"}
+    row["error_over_tolerance"] = None if c.ratios is None else c.margin
+    return row
 
 
 #: how a row's note begins when its tolerance was widened (q̈ for an ill-conditioned M): shown even when it passes

@@ -139,7 +139,7 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
     denom = np.maximum(ref, floor)
     rel = err / np.where(denom > 0, denom, 1.0)
     return Check(quantity, engine, float(err.max()), float(rel.max()), rtol, atol,
-                 bool(np.all(err <= bound)), worst, entry, note)
+                 bool(np.all(err <= bound)), worst, entry, note, ratios=ratio)
 
 
 def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
@@ -263,11 +263,9 @@ def coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_fac
         return c
     skew_ok = bool(skew_checks) and all(p.passed for p in skew_checks)
     cqd_ok = cqd_check is not None and cqd_check.passed
-    return Check(c.quantity, c.engine, c.max_abs, c.max_rel, c.rtol, c.atol, skew_ok and cqd_ok,
-                 c.worst_sample, c.worst_entry,
-                 "C matrices differ (a different factorisation); " + (
-                     "both satisfy Mdot = C + C^T and agree on C qd" if skew_ok and cqd_ok
-                     else "and Mdot = C + C^T or C qd fails, see below"))
+    return dataclasses.replace(c, passed=skew_ok and cqd_ok, note="C matrices differ (a different factorisation); " + (
+        "both satisfy Mdot = C + C^T and agree on C qd" if skew_ok and cqd_ok
+        else "and Mdot = C + C^T or C qd fails, see below"))
 
 
 def with_worst_states(checks: list[Check], s: States) -> list[Check]:
