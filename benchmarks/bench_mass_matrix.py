@@ -80,7 +80,7 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from common import dynval, machine_info, write_json  # noqa: E402
-from dynval.lagrange import floating, mimic  # noqa: E402
+from dynval.lagrange import mimic  # noqa: E402
 from dynval.lagrange.kinematics import State  # noqa: E402
 from dynval.lagrange.mass_matrix import mass_matrix  # noqa: E402
 from dynval.validate import sample_states  # noqa: E402
@@ -176,27 +176,18 @@ def setup_dynval_batched(robot, Q):
 
 
 def setup_dynval_reference(robot, Q):
-    """The numpy reference path of the engine's M: the tree's coordinates as the engine forms them (mimic
-    joints filled in, a floating base's chart at delta = 0 with its pose as the root), CoM Jacobians, G^T M G."""
+    """The numpy reference path of the engine's M: the tree's coordinates as the engine forms them
+    (``tree_state``: mimic joints filled in, a floating base's chart with its pose as the root), CoM
+    Jacobians, G^T M G; in chunks of 500 configurations."""
     engine, chunk = robot.lagrangian, 500
-    x, _, _ = engine._core(Q[:1])  # only to know the tree coordinates' layout; not timed below
 
     def run():
         parts = []
         for start in range(0, len(Q), chunk):
-            q = Q[start:start + chunk]
-            joints = q[:, 7:] if engine.floating else q
-            if engine.G is not None:
-                joints = joints @ engine.G[engine.tree.n - engine.model.n:, engine.nv - joints.shape[1]:].T \
-                    + engine._mimic_offset
-            root = None
-            if engine.floating:
-                joints = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
-                root = floating.base_pose(q)
-            M = mass_matrix(engine.tree, joints, state=State(engine.tree, joints, None, root))
+            x, _, root = engine.tree_state(Q[start:start + chunk])
+            M = mass_matrix(engine.tree, x, state=State(engine.tree, x, None, root))
             parts.append(M if engine.G is None else mimic.project_matrix(engine.G, M))
         return np.concatenate(parts)
-    assert x.shape[1] == engine.tree.n
     return run, (lambda M: M)
 
 

@@ -20,10 +20,12 @@ import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
 
+from dynval.pinocchio_backend import crba_forward_dynamics, rnea_mass_matrix_rate
 from dynval.validate import sample_states
 
 #: adapter method -> (the state arrays it takes, the result kind "vv" / "v" / "s")
@@ -37,24 +39,14 @@ ADAPTER_METHODS = {
 _PROJECTED = {"coriolis_matrix", "mass_matrix_derivative", "gravity_jacobian", "kinetic_energy", "potential_energy"}
 
 
-def _rnea_mdot(model, data):
-    """The adapter's Mdot: nv + 1 computeRNEADerivatives per state."""
-    zero, unit = np.zeros(model.nv), np.eye(model.nv)
-
-    def f(q, v):
-        base = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
-        return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v for e in unit]).T
-    return f
-
-
 def _raw_call(method, model, data, mimic_solve=False):
     """The bare Pinocchio call of one state behind ``method``."""
     if method == "forward_dynamics" and mimic_solve:
-        return lambda q, v, u: np.linalg.solve(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
+        return partial(crba_forward_dynamics, model, data)
     return {
         "mass_matrix": lambda q: pin.crba(model, data, q),
         "coriolis_matrix": lambda q, v: pin.computeCoriolisMatrix(model, data, q, v),
-        "mass_matrix_derivative": _rnea_mdot(model, data),
+        "mass_matrix_derivative": partial(rnea_mass_matrix_rate, model, data),  # the adapter's own loop
         "gravity": lambda q: pin.computeGeneralizedGravity(model, data, q),
         "gravity_jacobian": lambda q: pin.computeGeneralizedGravityDerivatives(model, data, q),
         "nonlinear_effects": lambda q, v: pin.nonLinearEffects(model, data, q, v),

@@ -32,27 +32,18 @@ def _reference(model, x, xd, gravity_vector, root):
 
 
 def _states(robot, N, rng):
-    """N random states in the engine's coordinates, mapped to the tree's (x, xd, root) as the engine does."""
+    """N random states in the engine's coordinates, as the engine's tree sees them (x, xd, root)."""
     eng = robot.lagrangian
     q = rng.uniform(-1.5, 1.5, (N, eng.nq))
     if eng.floating:
         q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     qd = rng.uniform(-2.0, 2.0, (N, eng.nv))
-    x, xd, _ = eng._core(q, qd)  # the tree's coordinates; the root pose is rebuilt below
-    root = None
-    if eng.floating:
-        from dynval.lagrange import floating
-
-        root = floating.base_pose(q)
-        X = robot.model.floating_origin
-        if X is not None:
-            root = (X[:3, :3] @ root[0], X[:3, 3] + root[1] @ X[:3, :3].T)
-    return eng.tree, x, xd, eng.gravity_vector, root
+    return (eng.tree, *eng.tree_state(q, qd), eng.gravity_vector)
 
 
 def assert_core_matches_reference(robot, rng, N=BLOCK + 3):
     """Every term on N states (more than one block, the last one partial) to 1e-12 of its family's size."""
-    model, x, xd, g0, root = _states(robot, N, rng)
+    model, x, xd, root, g0 = _states(robot, N, rng)
     core = composite.terms(composite.tables(model), x, xd, g0, root, derivatives=True, gravity_jacobian=True)
     ref = _reference(model, x, xd, g0, root)
     assert set(core) == set(ref)
@@ -97,7 +88,7 @@ def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
 def test_configuration_terms_alone_equal_the_full_call(rng):
     """Without qd the core returns M, g, V (no T, R, P, Mdot), the same numbers as with qd."""
     robot = dynval.load("panda")
-    model, x, xd, g0, root = _states(robot, 7, rng)
+    model, x, xd, root, g0 = _states(robot, 7, rng)
     tab = composite.tables(model)
     alone = composite.terms(tab, x, None, g0, root)
     full = composite.terms(tab, x, xd, g0, root, derivatives=True)
@@ -125,7 +116,7 @@ def test_core_projects_mimic_joints(name, rng):
     robot = dynval.load(name)
     eng = robot.lagrangian
     assert eng.G is not None
-    model, x, xd, g0, root = _states(robot, 9, rng)
+    model, x, xd, root, g0 = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
     tree = composite.terms(composite.tables(model), x, xd, g0, root, **kw)
     reduced = composite.terms(composite.tables(model, eng.G), x, xd, g0, root, **kw)

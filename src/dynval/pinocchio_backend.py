@@ -29,7 +29,7 @@ import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from functools import partial
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -330,7 +330,7 @@ class PinocchioDynamics:
         """qdd = aba(q, qd, tau - B qd - K q); with mimic joints (which pin 4.1's ABA refuses) M qdd = u - h from
         crba and nonLinearEffects."""
         (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
-        fn = _solve_crba_nle if self.unmimicked is not None else pin.aba
+        fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
         return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
 
     def kinetic_energy(self, q, qd):
@@ -353,17 +353,25 @@ class PinocchioDynamics:
         derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
         if self.unmimicked is not None:
             return self._project("mass_matrix_derivative", q, qd)
-        return self._call(_mass_matrix_rate, "vv", q=q, qd=qd)
+        return self._call(rnea_mass_matrix_rate, "vv", q=q, qd=qd)
 
 
-def _solve_crba_nle(model, data, q, v, u):
+def crba_forward_dynamics(model, data, q, v, u):
     """qdd of one state from M qdd = u - h, crba and nonLinearEffects (for a model ABA refuses)."""
     return np.linalg.solve(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
 
 
-def _mass_matrix_rate(model, data, q, v):
+def rnea_mass_matrix_rate(model, data, q, v):
     """Mdot of one state: column j of dM/dq_l is d(rnea)/dq at a = e_j minus at a = 0, contracted with v."""
-    zero = np.zeros(model.nv)
+    zero, unit = _zero_and_unit(model.nv)
     base = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
-    return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v
-                     for e in np.eye(model.nv)]).T
+    return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v for e in unit]).T
+
+
+@lru_cache(maxsize=32)
+def _zero_and_unit(nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """The zero vector and the unit vectors of R^nv, made once per size (read-only)."""
+    zero, unit = np.zeros(nv), np.eye(nv)
+    zero.setflags(write=False)
+    unit.setflags(write=False)
+    return zero, unit

@@ -100,23 +100,28 @@ class LagrangianDynamics:
 
         return composite, composite.tables(self.tree, self.G)
 
-    def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
-        """The tree's coordinates x and rates xd (the chart's, delta = 0, for a floating base; mimic joints
-        filled in) and the core's terms of them (:func:`.composite.terms`; ``wanted`` its flags)."""
+    def tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, tuple | None]:
+        """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (mimic joints
+        filled in; a floating base's chart coordinates at delta = 0) and the root frame's pose per sample
+        (R (N, 3, 3), p (N, 3); None for a fixed base), as :func:`.composite.terms` takes them."""
         joints = q[:, 7:] if self.floating else q
         if self.G is not None:
             joints = joints @ self.G[self.tree.n - self.model.n:, self.nv - joints.shape[1]:].T + self._mimic_offset
             qd = None if qd is None else qd @ self.G.T
-        root = None
-        if self.floating:
-            joints = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
-            R, p = floating.base_pose(q)
-            X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
-            if X is not None:
-                R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
-            root = (R, p)
+        if not self.floating:
+            return joints, qd, None
+        x = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
+        R, p = floating.base_pose(q)
+        X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
+        if X is not None:
+            R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
+        return x, qd, (R, p)
+
+    def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
+        """:meth:`tree_state` and the core's terms of it (:func:`.composite.terms`; ``wanted`` its flags)."""
+        x, xd, root = self.tree_state(q, qd)
         composite, tables = self._tables
-        return joints, qd, composite.terms(tables, joints, qd, self.gravity_vector, root, **wanted)
+        return x, xd, composite.terms(tables, x, xd, self.gravity_vector, root, **wanted)
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         G, wanted = self.G, set(quantities)

@@ -121,6 +121,11 @@ def _apply(D, k, slot, x, b):
 
 
 @nb.njit(inline="always")
+def _plus(x, y):
+    return x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]
+
+
+@nb.njit(inline="always")
 def _get(D, k, slot, b):
     return (D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)],
             D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)])
@@ -133,28 +138,10 @@ def _put(D, k, slot, b, x):
 
 
 @nb.njit(inline="always")
-def _add(D, k, slot, b, x):
-    D[_at(k, slot, b)] += x[0]
-    D[_at(k, slot + 1, b)] += x[1]
-    D[_at(k, slot + 2, b)] += x[2]
-    D[_at(k, slot + 3, b)] += x[3]
-    D[_at(k, slot + 4, b)] += x[4]
-    D[_at(k, slot + 5, b)] += x[5]
-
-
-@nb.njit(inline="always")
 def _nine(J, i, slot):
     """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
     x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
     return x0, x1, x2, x3, x4, x5, x6, x7, x8
-
-
-@nb.njit(inline="always")
-def _get9(J, i, slot, b):
-    """The nine slots of row i at sample b of the workspace, as a tuple."""
-    return (J[_at(i, slot, b)], J[_at(i, slot + 1, b)], J[_at(i, slot + 2, b)], J[_at(i, slot + 3, b)],
-            J[_at(i, slot + 4, b)], J[_at(i, slot + 5, b)], J[_at(i, slot + 6, b)], J[_at(i, slot + 7, b)],
-            J[_at(i, slot + 8, b)])
 
 
 @nb.njit(inline="always")
@@ -317,8 +304,8 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
     with ``E_ab = 1/2 (s_a x s_b) . H_b`` between two chart coordinates, else 0."""
     for j in range(D.shape[0] // (_ND * BLOCK) - 1):
         for b in range(K):
-            x, y = _crf(_get(D, j, _S, b), _get(D, j, slot_h, b)), _apply(D, j, _IC, _get(D, j, slot_u, b), b)
-            _put(D, j, _Z, b, (x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]))
+            _put(D, j, _Z, b, _plus(_crf(_get(D, j, _S, b), _get(D, j, slot_h, b)),
+                                    _apply(D, j, _IC, _get(D, j, slot_u, b), b)))
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         half = 0.5 * pair_chart[e]
@@ -343,6 +330,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
     O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
     W = np.empty(12 * BLOCK)  # scratch: a parent's row (see _stage)
     base = chart - 1
+    gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
     for b0 in range(0, N, BLOCK):
         K = min(BLOCK, N - b0)
         for e in range(12):
@@ -360,7 +348,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
         for j in range(n):
             for b in range(K):
                 _put(D, j, _F, b, _apply(D, j, _IC, _get(D, j, _S, b), b))
-                _put(D, j, _GA, b, _apply(D, j, _IC, (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5]), b))
+                _put(D, j, _GA, b, _apply(D, j, _IC, gravity, b))
                 D[_at(j, _GV, b)] = _dot(_get(D, j, _S, b), _get(D, j, _GA, b))
         for b in range(K):
             for j in range(n):
@@ -380,7 +368,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(K):
-                    _put(D, j, _U, b, _crm((a0[0], a0[1], a0[2], a0[3], a0[4], a0[5]), _get(D, j, _S, b)))
+                    _put(D, j, _U, b, _crm(gravity, _get(D, j, _S, b)))
             _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, K, dg)
         if not velocities:
             continue
@@ -407,10 +395,9 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
             _stage(D, base, _V, 6, W, K)
         for j in range(chart):
             for b in range(K):
-                Sj, Vb = _get(D, j, _S, b), _get6(W, b)
-                _put(D, j, _SD, b, _crm((0.5 * Vb[0], 0.5 * Vb[1], 0.5 * Vb[2], 0.5 * Vb[3], 0.5 * Vb[4],
-                                         0.5 * Vb[5]), Sj))
-                _put(D, j, _SDT, b, _crm(Vb, Sj))
+                x = _crm(_get6(W, b), _get(D, j, _S, b))
+                _put(D, j, _SD, b, (0.5 * x[0], 0.5 * x[1], 0.5 * x[2], 0.5 * x[3], 0.5 * x[4], 0.5 * x[5]))
+                _put(D, j, _SDT, b, x)
         for j in range(chart, n):
             _stage(D, parent[j], _V, 6, W, K)
             for b in range(K):
@@ -430,10 +417,8 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, trig, qd, p
         for j in range(n):
             for b in range(K):
                 x = _apply(D, j, _ID, _get(D, j, _S, b), b)
-                y = _apply(D, j, _IC, _get(D, j, _SD, b), b)
-                t = _apply(D, j, _IC, _get(D, j, _SDT, b), b)
-                _put(D, j, _G, b, (x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]))
-                _put(D, j, _GT, b, (x[0] + t[0], x[1] + t[1], x[2] + t[2], x[3] + t[3], x[4] + t[4], x[5] + t[5]))
+                _put(D, j, _G, b, _plus(x, _apply(D, j, _IC, _get(D, j, _SD, b), b)))
+                _put(D, j, _GT, b, _plus(x, _apply(D, j, _IC, _get(D, j, _SDT, b), b)))
         for e in range(pair_a.shape[0]):
             i, j = pair_a[e], pair_b[e]
             for b in range(K):
