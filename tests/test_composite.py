@@ -32,19 +32,26 @@ def _reference(model, x, xd, gravity_vector, root):
 
 
 def _states(robot, N, rng):
-    """N random states in the engine's coordinates, as the engine's tree sees them (x, xd, root)."""
+    """N random states in the engine's coordinates: (tree, the core's q and qd, the reference's x and root,
+    gravity)."""
     eng = robot.lagrangian
     q = rng.uniform(-1.5, 1.5, (N, eng.nq))
     if eng.floating:
         q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     qd = rng.uniform(-2.0, 2.0, (N, eng.nv))
-    return (eng.tree, *eng.tree_state(q, qd), eng.gravity_vector)
+    x, _, root = eng.tree_state(q, qd)
+    return (eng.tree, *eng.core_state(q, qd), x, root, eng.gravity_vector)
+
+
+def _terms(robot, tab, q, qd, g0, **kw):
+    """composite.terms as the engine calls it (a URDF floating joint's origin as the placement)."""
+    return composite.terms(tab, q, qd, g0, robot.lagrangian.model.floating_origin, **kw)
 
 
 def assert_core_matches_reference(robot, rng, N=BLOCK + 3):
     """Every term on N states (more than one block, the last one partial) to 1e-12 of its family's size."""
-    model, x, xd, root, g0 = _states(robot, N, rng)
-    core = composite.terms(composite.tables(model), x, xd, g0, root, derivatives=True, gravity_jacobian=True)
+    model, q, xd, x, root, g0 = _states(robot, N, rng)
+    core = _terms(robot, composite.tables(model), q, xd, g0, derivatives=True, gravity_jacobian=True)
     ref = _reference(model, x, xd, g0, root)
     assert set(core) == set(ref)
     # rounding scales: of the inertial terms, their largest entry; of the gravity terms, the weight times the
@@ -88,10 +95,10 @@ def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
 def test_configuration_terms_alone_equal_the_full_call(rng):
     """Without qd the core returns M, g, V (no T, R, P, Mdot), the same numbers as with qd."""
     robot = dynval.load("panda")
-    model, x, xd, root, g0 = _states(robot, 7, rng)
+    model, q, xd, _, _, g0 = _states(robot, 7, rng)
     tab = composite.tables(model)
-    alone = composite.terms(tab, x, None, g0, root)
-    full = composite.terms(tab, x, xd, g0, root, derivatives=True)
+    alone = _terms(robot, tab, q, None, g0)
+    full = _terms(robot, tab, q, xd, g0, derivatives=True)
     assert set(alone) == {"M", "g", "V"}
     assert set(full) == {"M", "g", "V", "T", "R", "P", "Mdot"}
     for k in alone:
@@ -116,10 +123,10 @@ def test_core_projects_mimic_joints(name, rng):
     robot = dynval.load(name)
     eng = robot.lagrangian
     assert eng.G is not None
-    model, x, xd, root, g0 = _states(robot, 9, rng)
+    model, q, xd, _, _, g0 = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
-    tree = composite.terms(composite.tables(model), x, xd, g0, root, **kw)
-    reduced = composite.terms(composite.tables(model, eng.G), x, xd, g0, root, **kw)
+    tree = _terms(robot, composite.tables(model), q, xd, g0, **kw)
+    reduced = _terms(robot, composite.tables(model, eng.G), q, xd, g0, **kw)
     for k in ("M", "R", "P", "Mdot", "dg"):
         expected = project_matrix(eng.G, tree[k])
         np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)
@@ -130,15 +137,17 @@ def test_core_projects_mimic_joints(name, rng):
 
 def test_compiled_sincos_is_libms_to_two_ulp(rng):
     """The core's own sin/cos (Cody-Waite reduction, fdlibm polynomials) against numpy's (libm) over joint
-    angles and far beyond, within 2 ulp of 1; beyond SINCOS_LIMIT the core falls back to numpy's."""
-    from dynval.lagrange.composite_loops import SINCOS_LIMIT, sincos
+    angles and far beyond, within 2 ulp of 1; a block holding an angle beyond SINCOS_LIMIT falls back to numpy's
+    (that block only: the others keep the compiled reduction)."""
+    from dynval.lagrange.sincos import SINCOS_LIMIT, cos_sin_array
 
     x = np.concatenate([rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e5, 1e5, 20000), [0.0, np.pi / 4, -np.pi]])
     c, s = np.empty_like(x), np.empty_like(x)
-    sincos(x, c, s)
+    cos_sin_array(x, c, s)
     np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=2 * np.spacing(1.0))
     np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=2 * np.spacing(1.0))
     pend = dynval.load("pendulum").lagrangian  # a continuous joint: any angle
-    big = np.array([[SINCOS_LIMIT * 3.0 + 0.5]])
-    np.testing.assert_allclose(pend.gravity(big), pend.gravity(np.array([[np.remainder(big[0, 0], 2 * np.pi)]])),
-                               rtol=1e-6, atol=1e-9)
+    angles = rng.uniform(-7.0, 7.0, (2 * BLOCK + 3, 1))
+    angles[BLOCK + 5] = SINCOS_LIMIT * 2.0**20 + 0.5  # in the second block; the compiled reduction would be wrong
+    weight = pend.gravity([np.pi / 2])[0]  # g(q) = m g l sin q
+    np.testing.assert_allclose(pend.gravity(angles)[:, 0], weight * np.sin(angles[:, 0]), rtol=1e-13, atol=1e-13)

@@ -66,7 +66,7 @@ class LagrangianDynamics:
         self.model = model
         self.floating = bool(floating)
         self.tree = floating_model(model) if self.floating else model  # the tree Lagrange's equations see
-        base = self.tree.n - model.n
+        self._base = base = self.tree.n - model.n  # the chart's coordinates, 0 without a floating base
         G, self._mimic_offset = model.mimic_map()  # the joints from the independent ones, G q + b
         self.G = None if G.shape[1] == model.n else np.block([[np.eye(base), np.zeros((base, G.shape[1]))],
                                                                [np.zeros((model.n, base)), G]])  # with the base
@@ -91,6 +91,10 @@ class LagrangianDynamics:
         with kinematics, Jacobians, dM/dq and Mdot computed once per chunk of states."""
         quantities = check_quantities(quantities)
         (q, qd, qdd, tau), _ = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd, tau=tau)
+        return self._terms(q, qd, qdd, tau, quantities)
+
+    def _terms(self, q, qd, qdd, tau, quantities) -> dict:
+        """:meth:`terms` of checked (N, nq), (N, nv) arrays."""
         N = q.shape[0]
         # the configuration terms need no memory beyond their results: one chunk; else bound the temporaries
         step = N if set(quantities) <= _CONFIGURATION else max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))
@@ -104,29 +108,37 @@ class LagrangianDynamics:
 
         return composite, composite.tables(self.tree, self.G)
 
-    def tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, tuple | None]:
-        """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (mimic joints
-        filled in; a floating base's chart coordinates at delta = 0) and the root frame's pose per sample
-        (R (N, 3, 3), p (N, 3); None for a fixed base), as :func:`.composite.terms` takes them."""
-        joints = q[:, 7:] if self.floating else q
-        if self.G is not None:  # x = G q + b (mimic joints filled in), xd = G qd
-            base = self.tree.n - self.model.n
-            joints = joints[:, self._x_column[base:] - base] * self._x_gain[base:] + self._mimic_offset
+    def core_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None]:
+        """(q_tree, xd): states q (N, nq), qd (N, nv) as the compiled core reads them (:func:`.composite.terms`):
+        mimic joints filled in, x = G q + b, xd = G qd; a floating base's free-flyer pose kept in front
+        (quaternions checked), the chart's six coordinates being 0 at each sample."""
+        if self.floating:
+            floating.check_quaternions(q)
+        if self.G is not None:
+            base, pose = self._base, q[:, :floating.NQ_BASE] if self.floating else q[:, :0]
+            joints = q[:, pose.shape[1]:][:, self._x_column[base:] - base] * self._x_gain[base:] + self._mimic_offset
+            q = np.concatenate([pose, joints], axis=1)
             qd = None if qd is None else qd[:, self._x_column] * self._x_gain
+        return q, qd
+
+    def tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, tuple | None]:
+        """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (:meth:`core_state`,
+        a floating base's chart coordinates written out as zeros) and the root frame's pose per sample
+        (R (N, 3, 3), p (N, 3); None for a fixed base), as the numpy reference modules take them."""
+        x, xd = self.core_state(q, qd)
         if not self.floating:
-            return joints, qd, None
-        x = np.concatenate([np.zeros((len(q), floating.NV_BASE)), joints], axis=1)
-        R, p = floating.base_pose(q)
+            return x, xd, None
+        R, p = floating.base_pose(x)
         X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
         if X is not None:
             R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
-        return x, qd, (R, p)
+        return np.concatenate([np.zeros((len(x), floating.NV_BASE)), x[:, floating.NQ_BASE:]], axis=1), xd, (R, p)
 
     def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
-        """:meth:`tree_state` and the core's terms of it (:func:`.composite.terms`; ``wanted`` its flags)."""
-        x, xd, root = self.tree_state(q, qd)
+        """:meth:`core_state` and the core's terms of it (:func:`.composite.terms`; ``wanted`` its flags)."""
+        x, xd = self.core_state(q, qd)
         composite, tables = self._tables
-        return x, xd, composite.terms(tables, x, xd, self.gravity_vector, root, **wanted)
+        return x, xd, composite.terms(tables, x, xd, self.gravity_vector, self.model.floating_origin, **wanted)
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         G, wanted = self.G, set(quantities)
@@ -138,7 +150,8 @@ class LagrangianDynamics:
         M, g = t["M"], t["g"]
         Mdot = t.get("Mdot")
         h = dynamics.bias_force(qd, t["P"], Mdot, g) if wanted & {"h", "tau", "qdd"} else None
-        passive = xd * self._damping_x + x * self._stiffness_x
+        passive = xd * self._damping_x
+        passive[:, self._base:] += x[:, x.shape[1] - self.model.n:] * self._stiffness_x[self._base:]  # K q, joints
         passive = passive if G is None else mimic.project_vector(G, passive)
         C = coriolis.coriolis_matrix(t["R"], t["P"]) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
@@ -161,7 +174,7 @@ class LagrangianDynamics:
         full = dict(zip(arrays, rows))
         zeros = np.broadcast_to(np.zeros(self.nv), (rows[0].shape[0], self.nv))  # no memory per sample
         args = [full.get(k, zeros) for k in ("q", "qd", "qdd", "tau")]
-        return unbatch(self.terms(*args, (quantity,))[quantity], single)
+        return unbatch(self._terms(*args, (quantity,))[quantity], single)
 
     # ------------------------------------------------------------ the interface, one quantity each
     def passive_forces(self, q, qd):

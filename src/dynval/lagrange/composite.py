@@ -49,7 +49,7 @@ import numpy as np
 
 from .. import spatial
 from ..model import Model
-from .composite_loops import SINCOS_LIMIT, core, joint_table
+from .composite_loops import core, joint_table
 from .kinematics import support_weights
 
 
@@ -109,7 +109,7 @@ def tables(model: Model, G: np.ndarray | None = None) -> Tables:
                   pair_armature=np.where(diagonal, gain[pair_a] ** 2 * model.armature[pair_a], 0.0))
 
 
-def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, root=None,
+def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
           derivatives: bool = False, gravity_jacobian: bool = False, mass_matrix: bool = True,
           gravity_terms: bool = True) -> dict:
     """The terms of Lagrange's equation on a batch, from the compiled core.
@@ -118,12 +118,17 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     ----------
     tab : Tables
         :func:`tables` of the tree.
-    q, qd : ndarray (N, n)
-        Tree coordinates (rad or m) and rates (rad/s or m/s); ``qd`` None for the configuration terms only.
+    q : ndarray (N, n), or (N, n + 1) with a floating base's chart
+        Tree coordinates (rad or m). With a chart (``tab.chart`` = 6) the free-flyer's pose comes first,
+        position (m) and unit quaternion (x, y, z, w), then the coordinates of the joints beyond the chart,
+        whose six coordinates are 0 at the sample (:mod:`.floating`).
+    qd : ndarray (N, n) or None
+        Tree rates (rad/s or m/s; a chart's first, the base twist); None for the configuration terms only.
     gravity : ndarray (3,)
         Gravitational acceleration in world axes, m/s^2.
-    root : tuple, optional
-        (R (N, 3, 3), p (N, 3)), the root frame's pose in the world per sample (a floating base).
+    placement : ndarray (4, 4), optional
+        The root frame's pose in the world (a fixed root), or the frame the free-flyer moves in (a URDF
+        floating joint's origin); default the identity.
     derivatives : bool
         Also R, P and Mdot (needs qd).
     gravity_jacobian : bool
@@ -141,16 +146,14 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         (N, nv, nv), ``[:, j, l] = dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices
         projected G^T X G with them.
     """
-    N, n = q.shape
-    if root is None:  # the root's R (row-major) and p: the identity for every sample
-        pose = np.concatenate([np.eye(3).reshape(9, 1), np.zeros((3, 1))])
-    else:  # per sample
-        pose = np.empty((12, N))
-        pose[:9], pose[9:] = root[0].reshape(N, 9).T, root[1].T
-    qT = np.ascontiguousarray(q.T, dtype=float)  # joint by joint, so that the core reads its samples in a row
-    libm = bool(N and np.abs(qT).max() >= SINCOS_LIMIT)  # beyond the compiled reduction's range: libm's
+    N, columns = q.shape[0], tab.parent.shape[0] + (1 if tab.chart else 0)
+    if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
+        raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
+    X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
     velocities = qd is not None
-    rates = np.ascontiguousarray(qd.T) if velocities else np.zeros((n, 0))
+    # read in place when already C-ordered float (a user's batch is), so that only the results take memory
+    q = np.ascontiguousarray(q, dtype=float)
+    rates = np.ascontiguousarray(qd, dtype=float) if velocities else np.zeros((N, 0))
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
     wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
     nv = tab.nv
@@ -158,7 +161,8 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
     core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, tab.column, tab.gain,
-         tab.pair_entry, tab.pair_weight, tab.pair_armature, qT, tab.revolute, libm, rates, pose, a0, derivatives,
-         gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
+         tab.pair_entry, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
+         np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives, gravity_jacobian,
+         out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}

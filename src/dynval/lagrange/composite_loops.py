@@ -12,6 +12,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .sincos import SINCOS_LIMIT, cos_sin
+
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
@@ -33,64 +35,71 @@ _A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE, _NJ = 0, 9,
 _u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
 
 
-# ----------------------------------------------------------------------------- spatial algebra on 6-tuples
-#: |x| below which sincos's reduction is exact enough (n pi/2 with n < 2^19: each n pio2_k exact)
-SINCOS_LIMIT = 2.0 ** 19
-_INVPIO2 = 6.36619772367581382433e-01  # 2 / pi
-# pi / 2 in three parts (fdlibm's pio2_1, pio2_2, pio2_3: 33 bits each), and the polynomial kernels of
-# fdlibm's __kernel_sin and __kernel_cos on |r| <= pi / 4 (Sun Microsystems, freely distributable)
-_PIO2 = (1.57079632673412561417e+00, 6.07710050630396597660e-11, 2.02226624871116645580e-21)
-_SIN_POLY = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
-      2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
-_COS_POLY = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
-      -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
+# ----------------------------------------------------------------------------- joint functions and the root
+@nb.njit(inline="always")
+def _coordinate_column(i, chart):
+    """The column of tree coordinate i in the core's q: i without a floating base; with one (chart = 6), the
+    free-flyer's 7 columns (position, quaternion) come first and the chart's six coordinates are not in q."""
+    return i + 1 if chart else i
 
 
 @nb.njit(inline="always")
-def _sincos(x):
-    """(cos x, sin x) for |x| < SINCOS_LIMIT, branch-free so that a loop of them vectorises (libm's are scalar
-    calls): x = n pi/2 + r by Cody-Waite reduction, |r| <= pi/4, the fdlibm polynomials for sin r and cos r
-    (within about 1 ulp), then the quadrant n mod 4."""
-    n = np.rint(x * _INVPIO2)
-    r = ((x - n * _PIO2[0]) - n * _PIO2[1]) - n * _PIO2[2]
-    z = r * r
-    S, C = _SIN_POLY, _COS_POLY
-    s = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))))
-    c = 1.0 - 0.5 * z + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))))
-    quadrant = np.int64(n) & 3
-    swap = (quadrant & 1) == 1
-    sin_k, cos_k = (c if swap else s), (s if swap else c)
-    return (-cos_k if ((quadrant + 1) & 2) == 2 else cos_k), (-sin_k if (quadrant & 2) == 2 else sin_k)
-
-
-@nb.njit(**_JIT)
-def sincos(x, cos_out, sin_out):
-    """cos and sin of every element of x (1-d, |x| < SINCOS_LIMIT), by :func:`_sincos` (the core computes
-    them block by block, :func:`_trig`; this batch form is what the tests hold to libm)."""
-    for k in range(x.shape[0]):
-        cos_out[k], sin_out[k] = _sincos(x[k])
-
-
-@nb.njit(inline="always")
-def _trig(qT, revolute, libm, b0, K, T):
+def _trig(q, chart, revolute, b0, K, T):
     """The block's joint functions into T[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos q, sin q, 0 for a revolute
-    joint and 1, 0, q for a prismatic one, q = qT[i, b0 + b]; libm's cos and sin when ``libm`` (an angle beyond
-    SINCOS_LIMIT somewhere in the batch)."""
-    n = qT.shape[0]
+    joint and 1, 0, q for a prismatic one, q = q_i at sample b0 + b (a chart coordinate is 0 at every sample);
+    libm's cos and sin for a joint whose block holds an angle of SINCOS_LIMIT or more."""
+    n = revolute.shape[0]
     for i in range(n):
-        if revolute[i] and not libm:
+        ci, si, di = _u(i * BLOCK), _u((n + i) * BLOCK), _u((2 * n + i) * BLOCK)
+        if i < chart:
             for b in range(K):
-                c, s = _sincos(qT[_u(i), _u(b0 + b)])
-                T[_u(i * BLOCK + b)], T[_u((n + i) * BLOCK + b)], T[_u((2 * n + i) * BLOCK + b)] = c, s, 0.0
-        elif revolute[i]:
+                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, 0.0
+            continue
+        col = _u(_coordinate_column(i, chart))
+        if not revolute[i]:
             for b in range(K):
-                v = qT[_u(i), _u(b0 + b)]
-                T[_u(i * BLOCK + b)], T[_u((n + i) * BLOCK + b)], T[_u((2 * n + i) * BLOCK + b)] = \
-                    np.cos(v), np.sin(v), 0.0
+                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, q[_u(b0 + b), col]
+            continue
+        far = 0.0
+        for b in range(K):
+            far = max(far, abs(q[_u(b0 + b), col]))
+        if far < SINCOS_LIMIT:
+            for b in range(K):
+                c, s = cos_sin(q[_u(b0 + b), col])
+                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = c, s, 0.0
         else:
             for b in range(K):
-                T[_u(i * BLOCK + b)], T[_u((n + i) * BLOCK + b)] = 1.0, 0.0
-                T[_u((2 * n + i) * BLOCK + b)] = qT[_u(i), _u(b0 + b)]
+                v = q[_u(b0 + b), col]
+                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = np.cos(v), np.sin(v), 0.0
+
+
+@nb.njit(inline="always")
+def _root(D, n, q, chart, placement, b0, K):
+    """The block's root row n: pose R (row-major) and origin p. Without a floating base, the root frame's
+    placement (12,) (R then p) at every sample; with one, the placement times the free-flyer's pose: origin
+    q[:, 0:3] and rotation ``(w^2 - |u|^2) 1 + 2 u u^T + 2 w [u]x`` of the unit quaternion q[:, 3:7] = (u, w)."""
+    X = (placement[0], placement[1], placement[2], placement[3], placement[4], placement[5], placement[6],
+         placement[7], placement[8])
+    x0, x1, x2 = placement[9], placement[10], placement[11]
+    if not chart:
+        for e in range(12):
+            for b in range(K):
+                D[_at(n, _R + e, b)] = placement[e]  # _P follows _R
+        return
+    for b in range(K):
+        r = _u(b0 + b)
+        p0, p1, p2, u0, u1, u2, w = q[r, 0], q[r, 1], q[r, 2], q[r, 3], q[r, 4], q[r, 5], q[r, 6]
+        d = w * w - (u0 * u0 + u1 * u1 + u2 * u2)
+        Q = (d + 2.0 * u0 * u0, 2.0 * (u0 * u1 - w * u2), 2.0 * (u0 * u2 + w * u1),
+             2.0 * (u1 * u0 + w * u2), d + 2.0 * u1 * u1, 2.0 * (u1 * u2 - w * u0),
+             2.0 * (u2 * u0 - w * u1), 2.0 * (u2 * u1 + w * u0), d + 2.0 * u2 * u2)
+        for i in range(3):
+            a, c, e = X[3 * i], X[3 * i + 1], X[3 * i + 2]
+            D[_at(n, _R + 3 * i, b)] = a * Q[0] + c * Q[3] + e * Q[6]
+            D[_at(n, _R + 3 * i + 1, b)] = a * Q[1] + c * Q[4] + e * Q[7]
+            D[_at(n, _R + 3 * i + 2, b)] = a * Q[2] + c * Q[5] + e * Q[8]
+        o = _rotate(X, p0, p1, p2)
+        D[_at(n, _P, b)], D[_at(n, _P + 1, b)], D[_at(n, _P + 2, b)] = x0 + o[0], x1 + o[1], x2 + o[2]
 
 
 def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, inertia, mass, revolute, armature):
@@ -107,6 +116,7 @@ def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, i
     return J
 
 
+# ----------------------------------------------------------------------------- spatial algebra on 6-tuples
 @nb.njit(inline="always")
 def _dot(x, y):
     return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5]
@@ -368,14 +378,14 @@ def _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b
 
 
 @nb.njit(**_JIT)
-def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry, pair_weight, pair_armature, qT,
-          revolute, libm, qd, pose, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
+def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry, pair_weight, pair_armature, q,
+          revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
     """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`; M, g and Vpot
-    empty when not asked for) for the tree coordinates qT (n, N) (``revolute`` (n,) bool; ``libm``: cos and
-    sin by libm, see :func:`_trig`), qd (n, N) (n, 0 without velocities), root poses pose (12, N) (or
-    (12, 1), one for all), each
-    tree coordinate r counted in independent coordinate column[r] with gain[r] (zeroed outputs)."""
-    n, N = qT.shape
+    empty when not asked for; zeroed) on the states q (N, n), with a floating base (N, n + 1) (see
+    :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, n) (N, 0 without velocities), the root
+    frame's placement (12,) (see :func:`_root`), each tree coordinate r counted in independent coordinate
+    column[r] with gain[r]."""
+    n, N = revolute.shape[0], q.shape[0]
     gravity_terms = g.shape[0] > 0
     D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
     velocities = qd.shape[1] > 0
@@ -386,11 +396,8 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
     gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
     for b0 in range(0, N, BLOCK):
         K = min(BLOCK, N - b0)
-        moving_root = pose.shape[1] > 1  # else one pose for every sample (a fixed base: the identity)
-        for e in range(12):
-            for b in range(K):
-                D[_at(n, _R + e, b)] = pose[_u(e), _u(b0 + b if moving_root else 0)]  # _P follows _R
-        _trig(qT, revolute, libm, b0, K, TR)
+        _root(D, n, q, chart, placement, b0, K)
+        _trig(q, chart, revolute, b0, K, TR)
         for i in range(n):  # kinematics and body inertias, outward
             _body(D, W, i, parent[i], J, TR, n, K)
         # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
@@ -431,7 +438,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
             armature = J[i, _ARMATURE]
             _stage(D, parent[i], _V, 6, W, K)
             for b in range(K):
-                r = qd[_u(i), _u(b0 + b)]
+                r = qd[_u(b0 + b), _u(i)]
                 Vk, Si = _get6(W, b), _get(D, i, _S, b)
                 Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
                       Vk[5] + Si[5] * r)

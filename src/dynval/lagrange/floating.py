@@ -69,17 +69,22 @@ def floating_model(model: Model) -> Model:
                                placement=placement, root_body=zero, chart=NV_BASE)
 
 
-def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(R (N, 3, 3), p (N, 3)) of the base from configurations q (N, 7 + n); refuses a quaternion
-    whose norm differs from 1 by more than tolerances.QUATERNION_ATOL."""
+def check_quaternions(q: np.ndarray) -> None:
+    """Refuse configurations q (N, 7 + n) whose base quaternion q[:, 3:7] has a norm that differs from 1 by
+    more than tolerances.QUATERNION_ATOL (one line naming the first such sample)."""
     quat = q[:, 3:7]
-    norm = np.linalg.norm(quat, axis=1)
+    norm = np.sqrt(np.einsum("na,na->n", quat, quat))
     bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
     if np.any(bad):
         k = int(np.argmax(bad))
         raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); sample {k} has "
                          f"norm {norm[k]:.12g} (normalise it)")
-    return spatial.quaternion_to_matrix(quat), q[:, :3]
+
+
+def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(R (N, 3, 3), p (N, 3)) of the base from configurations q (N, 7 + n) (:func:`check_quaternions`)."""
+    check_quaternions(q)
+    return spatial.quaternion_to_matrix(q[:, 3:7]), q[:, :3]
 
 
 def ad(v: np.ndarray) -> np.ndarray:
