@@ -32,15 +32,17 @@ def _reference(model, x, xd, gravity_vector, root):
 
 
 def _states(robot, N, rng):
-    """N random states in the engine's coordinates: (tree, the core's q and qd, the reference's x and root,
-    gravity)."""
+    """N random states (q, qd) in the engine's coordinates and the tree's: (tree, the core's input for the
+    tree's own table (mimic joints as joints of their own; a floating base's pose in front), the tree's rates,
+    the reference's x and root, gravity, q, qd)."""
     eng = robot.lagrangian
     q = rng.uniform(-1.5, 1.5, (N, eng.nq))
     if eng.floating:
         q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     qd = rng.uniform(-2.0, 2.0, (N, eng.nv))
-    x, _, root = eng.tree_state(q, qd)
-    return (eng.tree, *eng.core_state(q, qd), x, root, eng.gravity_vector)
+    x, xd, root = eng.tree_state(q, qd)
+    x_core = np.concatenate([q[:, :7], x[:, 6:]], axis=1) if eng.floating else x
+    return eng.tree, x_core, xd, x, root, eng.gravity_vector, q, qd
 
 
 def _terms(robot, tab, q, qd, g0, **kw):
@@ -50,8 +52,8 @@ def _terms(robot, tab, q, qd, g0, **kw):
 
 def assert_core_matches_reference(robot, rng, N=BLOCK + 3):
     """Every term on N states (more than one block, the last one partial) to 1e-12 of its family's size."""
-    model, q, xd, x, root, g0 = _states(robot, N, rng)
-    core = _terms(robot, composite.tables(model), q, xd, g0, derivatives=True, gravity_jacobian=True)
+    model, x_core, xd, x, root, g0, _, _ = _states(robot, N, rng)
+    core = _terms(robot, composite.tables(model), x_core, xd, g0, derivatives=True, gravity_jacobian=True)
     ref = _reference(model, x, xd, g0, root)
     assert set(core) == set(ref)
     # rounding scales: of the inertial terms, their largest entry; of the gravity terms, the weight times the
@@ -95,10 +97,10 @@ def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
 def test_configuration_terms_alone_equal_the_full_call(rng):
     """Without qd the core returns M, g, V (no T, R, P, Mdot), the same numbers as with qd."""
     robot = dynval.load("panda")
-    model, q, xd, _, _, g0 = _states(robot, 7, rng)
+    model, x_core, xd, _, _, g0, _, _ = _states(robot, 7, rng)
     tab = composite.tables(model)
-    alone = _terms(robot, tab, q, None, g0)
-    full = _terms(robot, tab, q, xd, g0, derivatives=True)
+    alone = _terms(robot, tab, x_core, None, g0)
+    full = _terms(robot, tab, x_core, xd, g0, derivatives=True)
     assert set(alone) == {"M", "g", "V"}
     assert set(full) == {"M", "g", "V", "T", "R", "P", "Mdot"}
     for k in alone:
@@ -117,16 +119,17 @@ def test_empty_batch_keeps_its_shapes():
 
 @pytest.mark.parametrize("name", ["panda", "baxter"])
 def test_core_projects_mimic_joints(name, rng):
-    """With the mimic map G the core's terms are those of the whole tree projected, G^T X G and G^T g."""
+    """With the mimic map (G, b) the core reads the independent coordinates, x = G q + b, and its terms are
+    those of the whole tree at x projected, G^T X G and G^T g."""
     from dynval.lagrange.mimic import project_matrix, project_vector
 
     robot = dynval.load(name)
     eng = robot.lagrangian
     assert eng.G is not None
-    model, q, xd, _, _, g0 = _states(robot, 9, rng)
+    model, x_core, xd, _, _, g0, q, qd = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
-    tree = _terms(robot, composite.tables(model), q, xd, g0, **kw)
-    reduced = _terms(robot, composite.tables(model, eng.G), q, xd, g0, **kw)
+    tree = _terms(robot, composite.tables(model), x_core, xd, g0, **kw)
+    reduced = _terms(robot, eng._tables[1], q, qd, g0, **kw)
     for k in ("M", "R", "P", "Mdot", "dg"):
         expected = project_matrix(eng.G, tree[k])
         np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)

@@ -9,9 +9,11 @@ model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
 
 Per-state sharing: :meth:`LagrangianDynamics.terms` runs the compiled core (:mod:`.composite`) once per
 batch: one pass computes the kinematics, M, dM/dq contracted with qd (never the whole tensor), Mdot, g,
-T and V of every state, O(n d) per state for tree depth d; the dynamics are arithmetic on those terms
-(:mod:`.dynamics`, :mod:`.coriolis`), then the floating base's and mimic joints' changes of coordinates
-(:mod:`.floating`, :mod:`.mimic`). Each single-quantity method is ``terms`` with one name. The numpy
+T and V of every state, O(n d) per state for tree depth d. The core reads the states as given (mimic
+joints filled in, x = G q + b, and its terms projected, G^T X G: :mod:`.mimic`; a floating base's pose
+turned into the root pose); the dynamics are arithmetic on those terms (:mod:`.dynamics`, :mod:`.coriolis`),
+then the floating base's change of velocity basis (:mod:`.floating`). Each single-quantity method is
+``terms`` with one name. The numpy
 modules :mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity` and :mod:`.energy` compute the same
 terms from CoM Jacobians; they are the reference the tests compare the core with, not used here.
 """
@@ -26,7 +28,7 @@ from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, floating, mimic, regressor
+from . import coriolis, dynamics, floating, regressor
 from .floating import floating_model
 
 # batch chunk so that the (N, n, n) terms of one chunk stay around 40 MB together
@@ -84,6 +86,8 @@ class LagrangianDynamics:
         self.damping = self._damping_x @ squares
         self.stiffness = self._stiffness_x @ squares
         self.armature = self.tree.armature @ squares
+        self._offset = np.concatenate([np.zeros(base), self._mimic_offset])  # x = G q + b, the base's rows too
+        self._preload = self._stiffness_x * self._offset @ (np.eye(self.nv) if self.G is None else self.G)  # G^T K b
 
     # ------------------------------------------------------------ all quantities of a batch
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
@@ -106,53 +110,49 @@ class LagrangianDynamics:
     def _tables(self):
         from . import composite  # compiles (or loads from numba's cache) on first use, not at import
 
-        return composite, composite.tables(self.tree, self.G)
-
-    def core_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None]:
-        """(q_tree, xd): states q (N, nq), qd (N, nv) as the compiled core reads them (:func:`.composite.terms`):
-        mimic joints filled in, x = G q + b, xd = G qd; a floating base's free-flyer pose kept in front
-        (quaternions checked), the chart's six coordinates being 0 at each sample."""
-        if self.floating:
-            floating.check_quaternions(q)
-        if self.G is not None:
-            base, pose = self._base, q[:, :floating.NQ_BASE] if self.floating else q[:, :0]
-            joints = q[:, pose.shape[1]:][:, self._x_column[base:] - base] * self._x_gain[base:] + self._mimic_offset
-            q = np.concatenate([pose, joints], axis=1)
-            qd = None if qd is None else qd[:, self._x_column] * self._x_gain
-        return q, qd
+        return composite, composite.tables(self.tree, self.G, self._offset)
 
     def tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, tuple | None]:
-        """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (:meth:`core_state`,
-        a floating base's chart coordinates written out as zeros) and the root frame's pose per sample
-        (R (N, 3, 3), p (N, 3); None for a fixed base), as the numpy reference modules take them."""
-        x, xd = self.core_state(q, qd)
+        """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (mimic joints filled
+        in, x = G q + b, xd = G qd; a floating base's chart coordinates at delta = 0) and the root frame's pose
+        per sample (R (N, 3, 3), p (N, 3); None for a fixed base), as the numpy reference modules take them
+        (the compiled core reads q itself, :meth:`_core`)."""
+        pose = q[:, :floating.NQ_BASE] if self.floating else q[:, :0]
+        x = q[:, pose.shape[1]:]
+        if self.G is not None:
+            base = self._base
+            x = x[:, self._x_column[base:] - base] * self._x_gain[base:] + self._mimic_offset
+            qd = None if qd is None else qd[:, self._x_column] * self._x_gain
         if not self.floating:
-            return x, xd, None
-        R, p = floating.base_pose(x)
+            return x, qd, None
+        R, p = floating.base_pose(pose)
         X = self.model.floating_origin  # a URDF floating joint's origin: the free-flyer moves in that frame
         if X is not None:
             R, p = X[:3, :3] @ R, X[:3, 3] + p @ X[:3, :3].T
-        return np.concatenate([np.zeros((len(x), floating.NV_BASE)), x[:, floating.NQ_BASE:]], axis=1), xd, (R, p)
+        return np.concatenate([np.zeros((len(x), floating.NV_BASE)), x], axis=1), qd, (R, p)
 
-    def _core(self, q, qd=None, **wanted) -> tuple[np.ndarray, np.ndarray | None, dict]:
-        """:meth:`core_state` and the core's terms of it (:func:`.composite.terms`; ``wanted`` its flags)."""
-        x, xd = self.core_state(q, qd)
+    def _core(self, q, qd=None, **wanted) -> dict:
+        """The compiled core's terms (:func:`.composite.terms`; ``wanted`` its flags) of states q (N, nq),
+        qd (N, nv) (None without rates): the core reads the independent coordinates and the free-flyer's pose."""
+        if self.floating:
+            floating.check_quaternions(q)
         composite, tables = self._tables
-        return x, xd, composite.terms(tables, x, xd, self.gravity_vector, self.model.floating_origin, **wanted)
+        return composite.terms(tables, q, qd, self.gravity_vector, self.model.floating_origin, **wanted)
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
-        G, wanted = self.G, set(quantities)
+        wanted = set(quantities)
         if wanted <= _CONFIGURATION:  # the configuration alone: no velocity pass
-            t = self._core(q, mass_matrix="M" in wanted, gravity_terms=bool(wanted & {"g", "V"}))[2]
+            t = self._core(q, mass_matrix="M" in wanted, gravity_terms=bool(wanted & {"g", "V"}))
             return {k: v for k, v in t.items() if k in wanted}
         # the core's terms are in the independent coordinates already (G^T X G, see .mimic)
-        x, xd, t = self._core(q, qd, derivatives=bool(wanted & _NEEDS_DM))
+        t = self._core(q, qd, derivatives=bool(wanted & _NEEDS_DM))
         M, g = t["M"], t["g"]
         Mdot = t.get("Mdot")
         h = dynamics.bias_force(qd, t["P"], Mdot, g) if wanted & {"h", "tau", "qdd"} else None
-        passive = xd * self._damping_x
-        passive[:, self._base:] += x[:, x.shape[1] - self.model.n:] * self._stiffness_x[self._base:]  # K q, joints
-        passive = passive if G is None else mimic.project_vector(G, passive)
+        # G^T (B_x G qd + K_x (G q + b)): diagonal B and K (one entry per row of G), and the springs' preload
+        passive = qd * self.damping
+        joints = slice(self._base, None)
+        passive[:, joints] += q[:, self.nq - self.nv + self._base:] * self.stiffness[joints] + self._preload[joints]
         C = coriolis.coriolis_matrix(t["R"], t["P"]) if wanted & {"C", "C qd"} else None
         if self.floating:  # from the chart to Pinocchio's velocity basis (see .floating)
             h = None if h is None else h + floating.bias_chart_term(M, qd)
@@ -200,7 +200,7 @@ class LagrangianDynamics:
     def gravity_jacobian(self, q):
         """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:mod:`.composite`)."""
         (q,), single = batch_state(self.nq, self.nv, q=q)
-        _, _, t = self._core(q, gravity_jacobian=True)
+        t = self._core(q, gravity_jacobian=True)
         H = t["dg"]
         if self.floating:
             H = floating.gravity_jacobian_to_twist_basis(H, t["g"])

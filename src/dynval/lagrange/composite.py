@@ -61,10 +61,11 @@ class Tables:
     in the module source); the supporting pairs ``a <= b`` (a supports b, a == b included) as ``pair_a``,
     ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
     ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool; tree coordinate r is
-    ``gain[r]`` times independent coordinate ``column[r]`` (mimic joints; x = G q + b), ``nv`` of them;
-    per pair, ``pair_entry`` (P, 2) the flat indices of its entry of an (nv, nv) matrix and of the mirrored
-    one (-1 on the diagonal), ``pair_weight`` gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a
-    diagonal pair (else 0), so that M is written in one pass per sample.
+    ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x = G q + b; the
+    same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair, ``pair_entry`` (P, 2) the
+    flat indices of its entry of an (nv, nv) matrix and of the mirrored one (-1 on the diagonal),
+    ``pair_weight`` gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0), so
+    that M is written in one pass per sample.
     """
 
     parent: np.ndarray
@@ -76,16 +77,18 @@ class Tables:
     revolute: np.ndarray
     column: np.ndarray
     gain: np.ndarray
+    offset: np.ndarray
     nv: int
     pair_entry: np.ndarray
     pair_weight: np.ndarray
     pair_armature: np.ndarray
 
 
-def tables(model: Model, G: np.ndarray | None = None) -> Tables:
+def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None = None) -> Tables:
     """The core's :class:`Tables` of ``model`` (any tree, a floating base's chart included); with G (n, nv),
-    one nonzero per row (:meth:`dynval.model.Model.mimic_map`, the base's rows prepended), the terms come out
-    in the independent coordinates, ``M = G^T M_x G``, ``g = G^T g_x`` and likewise (:mod:`.mimic`)."""
+    one nonzero per row, and offset b (n,) (:meth:`dynval.model.Model.mimic_map`, the base's rows prepended)
+    the core reads the independent coordinates q, x = G q + b, and gives the terms in them,
+    ``M = G^T M_x G``, ``g = G^T g_x`` and likewise (:mod:`.mimic`)."""
     n = model.n
     G = np.eye(n) if G is None else G
     column = np.argmax(np.abs(G), axis=1).astype(np.int64)
@@ -104,7 +107,8 @@ def tables(model: Model, G: np.ndarray | None = None) -> Tables:
     return Tables(parent=np.array([n if k < 0 else k for k in model.parent], dtype=np.int64), joint=joint,
                   pair_a=pair_a, pair_b=pair_b,
                   pair_chart=((pair_b < model.chart) & ~diagonal).astype(float),
-                  chart=model.chart, revolute=model.revolute.copy(), column=column, gain=gain, nv=nv,
+                  chart=model.chart, revolute=model.revolute.copy(), column=column, gain=gain,
+                  offset=np.zeros(n) if offset is None else np.asarray(offset, dtype=float), nv=nv,
                   pair_entry=entry, pair_weight=gain[pair_a] * gain[pair_b],
                   pair_armature=np.where(diagonal, gain[pair_a] ** 2 * model.armature[pair_a], 0.0))
 
@@ -118,12 +122,12 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     ----------
     tab : Tables
         :func:`tables` of the tree.
-    q : ndarray (N, n), or (N, n + 1) with a floating base's chart
-        Tree coordinates (rad or m). With a chart (``tab.chart`` = 6) the free-flyer's pose comes first,
-        position (m) and unit quaternion (x, y, z, w), then the coordinates of the joints beyond the chart,
-        whose six coordinates are 0 at the sample (:mod:`.floating`).
-    qd : ndarray (N, n) or None
-        Tree rates (rad/s or m/s; a chart's first, the base twist); None for the configuration terms only.
+    q : ndarray (N, nv), or (N, nv + 1) with a floating base's chart
+        Independent coordinates (rad or m; ``tab.column``). With a chart (``tab.chart`` = 6) the free-flyer's
+        pose comes first, position (m) and unit quaternion (x, y, z, w), then the joints' coordinates; the
+        chart's six coordinates are 0 at the sample (:mod:`.floating`).
+    qd : ndarray (N, nv) or None
+        Their rates (rad/s or m/s; a chart's first, the base twist); None for the configuration terms only.
     gravity : ndarray (3,)
         Gravitational acceleration in world axes, m/s^2.
     placement : ndarray (4, 4), optional
@@ -146,7 +150,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         (N, nv, nv), ``[:, j, l] = dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices
         projected G^T X G with them.
     """
-    N, columns = q.shape[0], tab.parent.shape[0] + (1 if tab.chart else 0)
+    N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
     if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
         raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
     X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
@@ -161,7 +165,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
     core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, tab.column, tab.gain,
-         tab.pair_entry, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
+         tab.offset, tab.pair_entry, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
          np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives, gravity_jacobian,
          out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)

@@ -4,7 +4,8 @@ Each loop runs over the samples b of a block for one body (or one supporting pai
 vectorises it; the block's quantities live in one flat workspace D with compile-time strides
 (:func:`_at`), and a loop that needs another body's row (the parent's) reads a copy (:func:`_stage`), so
 that no loop touches two rows of D whose distance the compiler cannot see. The sums are those of
-:mod:`.composite`'s docstring, in its symbols; spatial vectors are 6-tuples (angular part first).
+:mod:`.composite`'s docstring, in its symbols; spatial vectors are 6-tuples, angular part first
+(:mod:`.spatial_tuples`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import numba as nb
 import numpy as np
 
 from .sincos import SINCOS_LIMIT, cos_sin
+from .spatial_tuples import crf, crm, cross3, dot, plus, rotate
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
@@ -37,17 +39,17 @@ _u = np.uint64  # array indices in the loops over samples: unsigned, so no negat
 
 # ----------------------------------------------------------------------------- joint functions and the root
 @nb.njit(inline="always")
-def _coordinate_column(i, chart):
-    """The column of tree coordinate i in the core's q: i without a floating base; with one (chart = 6), the
-    free-flyer's 7 columns (position, quaternion) come first and the chart's six coordinates are not in q."""
-    return i + 1 if chart else i
+def _coordinate_column(column, chart):
+    """The column of independent coordinate ``column`` in the core's q: itself without a floating base; with
+    one (chart = 6), the free-flyer's 7 columns (position, quaternion) stand for the chart's six."""
+    return column + 1 if chart else column
 
 
 @nb.njit(inline="always")
-def _trig(q, chart, revolute, b0, K, T):
-    """The block's joint functions into T[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos q, sin q, 0 for a revolute
-    joint and 1, 0, q for a prismatic one, q = q_i at sample b0 + b (a chart coordinate is 0 at every sample);
-    libm's cos and sin for a joint whose block holds an angle of SINCOS_LIMIT or more."""
+def _trig(q, chart, revolute, column, gain, offset, b0, K, T):
+    """The block's joint functions into T[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
+    joint and 1, 0, x for a prismatic one, x = gain_i q_column_i + offset_i at sample b0 + b (a chart coordinate
+    is 0 at every sample); libm's cos and sin for a joint whose block holds an angle of SINCOS_LIMIT or more."""
     n = revolute.shape[0]
     for i in range(n):
         ci, si, di = _u(i * BLOCK), _u((n + i) * BLOCK), _u((2 * n + i) * BLOCK)
@@ -55,21 +57,21 @@ def _trig(q, chart, revolute, b0, K, T):
             for b in range(K):
                 T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, 0.0
             continue
-        col = _u(_coordinate_column(i, chart))
+        col, a, c0 = _u(_coordinate_column(column[i], chart)), gain[i], offset[i]
         if not revolute[i]:
             for b in range(K):
-                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, q[_u(b0 + b), col]
+                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
             continue
         far = 0.0
         for b in range(K):
-            far = max(far, abs(q[_u(b0 + b), col]))
+            far = max(far, abs(a * q[_u(b0 + b), col] + c0))
         if far < SINCOS_LIMIT:
             for b in range(K):
-                c, s = cos_sin(q[_u(b0 + b), col])
+                c, s = cos_sin(a * q[_u(b0 + b), col] + c0)
                 T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = c, s, 0.0
         else:
             for b in range(K):
-                v = q[_u(b0 + b), col]
+                v = a * q[_u(b0 + b), col] + c0
                 T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = np.cos(v), np.sin(v), 0.0
 
 
@@ -98,7 +100,7 @@ def _root(D, n, q, chart, placement, b0, K):
             D[_at(n, _R + 3 * i, b)] = a * Q[0] + c * Q[3] + e * Q[6]
             D[_at(n, _R + 3 * i + 1, b)] = a * Q[1] + c * Q[4] + e * Q[7]
             D[_at(n, _R + 3 * i + 2, b)] = a * Q[2] + c * Q[5] + e * Q[8]
-        o = _rotate(X, p0, p1, p2)
+        o = rotate(X, p0, p1, p2)
         D[_at(n, _P, b)], D[_at(n, _P + 1, b)], D[_at(n, _P + 2, b)] = x0 + o[0], x1 + o[1], x2 + o[2]
 
 
@@ -116,35 +118,7 @@ def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, i
     return J
 
 
-# ----------------------------------------------------------------------------- spatial algebra on 6-tuples
-@nb.njit(inline="always")
-def _dot(x, y):
-    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5]
-
-
-@nb.njit(inline="always")
-def _cross3(a0, a1, a2, b0, b1, b2):
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
-@nb.njit(inline="always")
-def _crm(x, y):
-    """Motion cross product x x y of twists (w, v): (wx x wy, wx x vy + vx x wy)."""
-    w = _cross3(x[0], x[1], x[2], y[0], y[1], y[2])
-    u = _cross3(x[0], x[1], x[2], y[3], y[4], y[5])
-    t = _cross3(x[3], x[4], x[5], y[0], y[1], y[2])
-    return w[0], w[1], w[2], u[0] + t[0], u[1] + t[1], u[2] + t[2]
-
-
-@nb.njit(inline="always")
-def _crf(x, f):
-    """Force cross product x x* f of a twist x = (w, v) and a wrench f = (n, f): (w x n + v x f, w x f)."""
-    a = _cross3(x[0], x[1], x[2], f[0], f[1], f[2])
-    c = _cross3(x[3], x[4], x[5], f[3], f[4], f[5])
-    d = _cross3(x[0], x[1], x[2], f[3], f[4], f[5])
-    return a[0] + c[0], a[1] + c[1], a[2] + c[2], d[0], d[1], d[2]
-
-
+# ----------------------------------------------------------------------------- the workspace's rows
 @nb.njit(inline="always")
 def _apply(D, k, slot, x, b):
     """The spatial inertia in D[k, slot:slot + 10, b] (m, h, Ibar xx yy zz xy xz yz) times twist x:
@@ -152,15 +126,10 @@ def _apply(D, k, slot, x, b):
     m, h0, h1, h2 = D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)]
     xx, yy, zz = D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)], D[_at(k, slot + 6, b)]
     xy, xz, yz = D[_at(k, slot + 7, b)], D[_at(k, slot + 8, b)], D[_at(k, slot + 9, b)]
-    hv = _cross3(h0, h1, h2, x[3], x[4], x[5])
-    hw = _cross3(h0, h1, h2, x[0], x[1], x[2])
+    hv = cross3(h0, h1, h2, x[3], x[4], x[5])
+    hw = cross3(h0, h1, h2, x[0], x[1], x[2])
     return (xx * x[0] + xy * x[1] + xz * x[2] + hv[0], xy * x[0] + yy * x[1] + yz * x[2] + hv[1],
             xz * x[0] + yz * x[1] + zz * x[2] + hv[2], m * x[3] - hw[0], m * x[4] - hw[1], m * x[5] - hw[2])
-
-
-@nb.njit(inline="always")
-def _plus(x, y):
-    return x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]
 
 
 @nb.njit(inline="always")
@@ -189,12 +158,6 @@ def _at(k, slot, b):
     return _u((k * _ND + slot) * BLOCK + b)
 
 
-@nb.njit(inline="always")
-def _rotate(R, x, y, z):
-    """R (x, y, z) for a row-major 9-tuple R."""
-    return (R[0] * x + R[1] * y + R[2] * z, R[3] * x + R[4] * y + R[5] * z, R[6] * x + R[7] * y + R[8] * z)
-
-
 # ----------------------------------------------------------------------------- the core, one block at a time
 @nb.njit(inline="always")
 def _stage(D, k, slot, width, W, K):
@@ -213,9 +176,10 @@ def _get6(W, b):
 
 
 @nb.njit(inline="always")
-def _body(D, W, i, k, J, T, n, K):
+def _body(D, W, i, k, J, T, n, K, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
-    ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)."""
+    ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)
+    (:func:`_inertias`): with ``rates`` into their slots, else the spatial inertia alone, into Ic's slot."""
     m, r_ = J[i, _MASS], J[i, _REV]
     A, B, C = _nine(J, i, _A), _nine(J, i, _B), _nine(J, i, _CC)
     I = _nine(J, i, _INERTIA)
@@ -237,42 +201,56 @@ def _body(D, W, i, k, J, T, n, K):
             D[_at(i, _R + 3 * r, b)] = x * L[0] + y * L[3] + w * L[6]
             D[_at(i, _R + 3 * r + 1, b)] = x * L[1] + y * L[4] + w * L[7]
             D[_at(i, _R + 3 * r + 2, b)] = x * L[2] + y * L[5] + w * L[8]
-        z0, z1, z2 = _rotate(Rk, a0, a1, a2)  # z = R_k (X_R a)
-        o = _rotate(Rk, o0, o1, o2)  # p_i = p_k + R_k X_p + z d
+        z0, z1, z2 = rotate(Rk, a0, a1, a2)  # z = R_k (X_R a)
+        o = rotate(Rk, o0, o1, o2)  # p_i = p_k + R_k X_p + z d
         p0, p1, p2 = pk[0] + o[0] + z0 * d, pk[1] + o[1] + z1 * d, pk[2] + o[2] + z2 * d
         D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)] = p0, p1, p2
-        pz = _cross3(p0, p1, p2, z0, z1, z2)
+        pz = cross3(p0, p1, p2, z0, z1, z2)
         t_ = 1.0 - r_
         _put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
                            r_ * pz[2] + t_ * z2))
-    for b in range(K):  # body i's CoM and inertias, from its own pose only
-        p0, p1, p2 = D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]
-        R00, R01, R02 = D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)]
-        R10, R11, R12 = D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)], D[_at(i, _R + 5, b)]
-        R20, R21, R22 = D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)]
-        c0 = p0 + R00 * k0 + R01 * k1 + R02 * k2
-        c1 = p1 + R10 * k0 + R11 * k1 + R12 * k2
-        c2 = p2 + R20 * k0 + R21 * k1 + R22 * k2
-        D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c0, c1, c2
-        Y00 = R00 * I[0] + R01 * I[3] + R02 * I[6]  # Y = R I, then Y R^T
-        Y01 = R00 * I[1] + R01 * I[4] + R02 * I[7]
-        Y02 = R00 * I[2] + R01 * I[5] + R02 * I[8]
-        Y10 = R10 * I[0] + R11 * I[3] + R12 * I[6]
-        Y11 = R10 * I[1] + R11 * I[4] + R12 * I[7]
-        Y12 = R10 * I[2] + R11 * I[5] + R12 * I[8]
-        Y20 = R20 * I[0] + R21 * I[3] + R22 * I[6]
-        Y21 = R20 * I[1] + R21 * I[4] + R22 * I[7]
-        Y22 = R20 * I[2] + R21 * I[5] + R22 * I[8]
-        xx, yy, zz = Y00 * R00 + Y01 * R01 + Y02 * R02, Y10 * R10 + Y11 * R11 + Y12 * R12, \
-            Y20 * R20 + Y21 * R21 + Y22 * R22
-        xy, xz, yz = Y00 * R10 + Y01 * R11 + Y02 * R12, Y00 * R20 + Y01 * R21 + Y02 * R22, \
-            Y10 * R20 + Y11 * R21 + Y12 * R22
-        _put(D, i, _IW, b, (xx, yy, zz, xy, xz, yz))
-        cc = c0 * c0 + c1 * c1 + c2 * c2
-        D[_at(i, _IB, b)], D[_at(i, _IB + 1, b)] = m, m * c0
-        D[_at(i, _IB + 2, b)], D[_at(i, _IB + 3, b)] = m * c1, m * c2
-        _put(D, i, _IB + 4, b, (xx + m * (cc - c0 * c0), yy + m * (cc - c1 * c1), zz + m * (cc - c2 * c2),
-                                xy - m * c0 * c1, xz - m * c0 * c2, yz - m * c1 * c2))
+    if rates:  # body i's CoM and inertias, from its own pose only; the rates' route needs c and R I R^T too
+        for b in range(K):
+            c, Iw, Ib = _inertias(D, i, b, m, I, k0, k1, k2)
+            D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c
+            _put(D, i, _IW, b, Iw)
+            D[_at(i, _IB, b)], D[_at(i, _IB + 1, b)], D[_at(i, _IB + 2, b)], D[_at(i, _IB + 3, b)] = Ib[:4]
+            _put(D, i, _IB + 4, b, Ib[4:])
+    else:  # the configuration's terms: the spatial inertia alone, straight into the composite's slot
+        for b in range(K):
+            Ib = _inertias(D, i, b, m, I, k0, k1, k2)[2]
+            D[_at(i, _IC, b)], D[_at(i, _IC + 1, b)], D[_at(i, _IC + 2, b)], D[_at(i, _IC + 3, b)] = Ib[:4]
+            _put(D, i, _IC + 4, b, Ib[4:])
+
+
+@nb.njit(inline="always")
+def _inertias(D, i, b, m, I, k0, k1, k2):
+    """Body i's CoM c = p + R k (world), its inertia about the CoM in world axes R I R^T (xx yy zz xy xz yz)
+    and its spatial inertia about the world origin (m, m c, R I R^T + m (|c|^2 1 - c c^T)), at sample b."""
+    p0, p1, p2 = D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]
+    R00, R01, R02 = D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)]
+    R10, R11, R12 = D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)], D[_at(i, _R + 5, b)]
+    R20, R21, R22 = D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)]
+    c0 = p0 + R00 * k0 + R01 * k1 + R02 * k2
+    c1 = p1 + R10 * k0 + R11 * k1 + R12 * k2
+    c2 = p2 + R20 * k0 + R21 * k1 + R22 * k2
+    Y00 = R00 * I[0] + R01 * I[3] + R02 * I[6]  # Y = R I, then Y R^T
+    Y01 = R00 * I[1] + R01 * I[4] + R02 * I[7]
+    Y02 = R00 * I[2] + R01 * I[5] + R02 * I[8]
+    Y10 = R10 * I[0] + R11 * I[3] + R12 * I[6]
+    Y11 = R10 * I[1] + R11 * I[4] + R12 * I[7]
+    Y12 = R10 * I[2] + R11 * I[5] + R12 * I[8]
+    Y20 = R20 * I[0] + R21 * I[3] + R22 * I[6]
+    Y21 = R20 * I[1] + R21 * I[4] + R22 * I[7]
+    Y22 = R20 * I[2] + R21 * I[5] + R22 * I[8]
+    xx, yy, zz = Y00 * R00 + Y01 * R01 + Y02 * R02, Y10 * R10 + Y11 * R11 + Y12 * R12, \
+        Y20 * R20 + Y21 * R21 + Y22 * R22
+    xy, xz, yz = Y00 * R10 + Y01 * R11 + Y02 * R12, Y00 * R20 + Y01 * R21 + Y02 * R22, \
+        Y10 * R20 + Y11 * R21 + Y12 * R22
+    cc = c0 * c0 + c1 * c1 + c2 * c2
+    return (c0, c1, c2), (xx, yy, zz, xy, xz, yz), (m, m * c0, m * c1, m * c2, xx + m * (cc - c0 * c0),
+                                                    yy + m * (cc - c1 * c1), zz + m * (cc - c2 * c2),
+                                                    xy - m * c0 * c1, xz - m * c0 * c2, yz - m * c1 * c2)
 
 
 @nb.njit(inline="always")
@@ -283,7 +261,7 @@ def _inertia_rate(D, i, J, K):
     for b in range(K):
         w0, w1, w2 = D[_at(i, _V, b)], D[_at(i, _V + 1, b)], D[_at(i, _V + 2, b)]
         c0, c1, c2 = D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)]
-        wc = _cross3(w0, w1, w2, c0, c1, c2)
+        wc = cross3(w0, w1, w2, c0, c1, c2)
         v0, v1, v2 = D[_at(i, _V + 3, b)] + wc[0], D[_at(i, _V + 4, b)] + wc[1], D[_at(i, _V + 5, b)] + wc[2]
         xx, yy, zz, xy, xz, yz = _get(D, i, _IW, b)
         X00, X11, X22 = w1 * xz - w2 * xy, w2 * xy - w0 * yz, w0 * yz - w1 * xz  # X = [w] Iw; X + X^T
@@ -342,16 +320,16 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
     with ``E_ab = 1/2 (s_a x s_b) . H_b`` between two chart coordinates, else 0."""
     for j in range(D.shape[0] // (_ND * BLOCK) - 1):
         for b in range(K):
-            _put(D, j, _Z, b, _plus(_crf(_get(D, j, _S, b), _get(D, j, slot_h, b)),
+            _put(D, j, _Z, b, plus(crf(_get(D, j, _S, b), _get(D, j, slot_h, b)),
                                     _apply(D, j, _IC, _get(D, j, slot_u, b), b)))
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         half = 0.5 * pair_chart[e]
         for b in range(K):
             Si = _get(D, i, _S, b)
-            E = half * _dot(_crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
-            O[e * BLOCK + b] = _dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
-            O2[e * BLOCK + b] = _dot(Si, _get(D, j, _Z, b)) - E
+            E = half * dot(crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
+            O[e * BLOCK + b] = dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
+            O2[e * BLOCK + b] = dot(Si, _get(D, j, _Z, b)) - E
     _scatter(O, pair_b, pair_a, column, gain, b0, K, out, 0)
     _scatter(O2, pair_a, pair_b, column, gain, b0, K, out, 2)  # a == b: the same number again
 
@@ -365,7 +343,7 @@ def _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b
         i, j = pair_a[e], pair_b[e]
         w, arm = pair_weight[e], pair_armature[e]
         for b in range(K):
-            O[e * BLOCK + b] = _dot(_get(D, i, _S, b), _get(D, j, _F, b)) * w + arm
+            O[e * BLOCK + b] = dot(_get(D, i, _S, b), _get(D, j, _F, b)) * w + arm
     nv2 = M.shape[1] * M.shape[2]
     flat = M.reshape(-1)
     for b in range(K):
@@ -378,13 +356,13 @@ def _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b
 
 
 @nb.njit(**_JIT)
-def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry, pair_weight, pair_armature, q,
-          revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
+def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, pair_entry, pair_weight, pair_armature,
+          q, revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
     """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`; M, g and Vpot
-    empty when not asked for; zeroed) on the states q (N, n), with a floating base (N, n + 1) (see
-    :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, n) (N, 0 without velocities), the root
-    frame's placement (12,) (see :func:`_root`), each tree coordinate r counted in independent coordinate
-    column[r] with gain[r]."""
+    empty when not asked for; zeroed) on the states q (N, nv), with a floating base (N, nv + 1) (see
+    :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, nv) (N, 0 without velocities), the root
+    frame's placement (12,) (see :func:`_root`), each tree coordinate r being gain[r] times independent
+    coordinate column[r] plus offset[r] (and counted there in the outputs)."""
     n, N = revolute.shape[0], q.shape[0]
     gravity_terms = g.shape[0] > 0
     D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
@@ -397,15 +375,16 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
     for b0 in range(0, N, BLOCK):
         K = min(BLOCK, N - b0)
         _root(D, n, q, chart, placement, b0, K)
-        _trig(q, chart, revolute, b0, K, TR)
+        _trig(q, chart, revolute, column, gain, offset, b0, K, TR)
         for i in range(n):  # kinematics and body inertias, outward
-            _body(D, W, i, parent[i], J, TR, n, K)
+            _body(D, W, i, parent[i], J, TR, n, K, velocities)
         # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
         _clear(D, n, _IC, 10)
-        for i in range(n):
-            for e in range(10):
-                for b in range(K):
-                    D[_at(i, _IC + e, b)] = D[_at(i, _IB + e, b)]
+        if velocities:  # the bodies' own inertias are kept for T and the momenta
+            for i in range(n):
+                for e in range(10):
+                    for b in range(K):
+                        D[_at(i, _IC + e, b)] = D[_at(i, _IB + e, b)]
         _composite(D, parent, _IC, 10, K)
         for j in range(n):
             for b in range(K):
@@ -417,7 +396,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
         if gravity_terms:  # g and V asked for (M alone does not need them)
             for j in range(n):
                 for b in range(K):
-                    D[_at(j, _GV, b)] = _dot(_get(D, j, _S, b), _get(D, j, _GA, b))
+                    D[_at(j, _GV, b)] = dot(_get(D, j, _S, b), _get(D, j, _GA, b))
             for b in range(K):
                 for j in range(n):
                     g[b0 + b, column[j]] += gain[j] * D[_at(j, _GV, b)]
@@ -429,21 +408,21 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(K):
-                    _put(D, j, _U, b, _crm(gravity, _get(D, j, _S, b)))
+                    _put(D, j, _U, b, crm(gravity, _get(D, j, _S, b)))
             _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, K, dg)
         if not velocities:
             continue
         # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
         for i in range(n):
-            armature = J[i, _ARMATURE]
+            armature, a, col = J[i, _ARMATURE], gain[i], _u(column[i])
             _stage(D, parent[i], _V, 6, W, K)
             for b in range(K):
-                r = qd[_u(b0 + b), _u(i)]
+                r = a * qd[_u(b0 + b), col]
                 Vk, Si = _get6(W, b), _get(D, i, _S, b)
                 Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
                       Vk[5] + Si[5] * r)
                 _put(D, i, _V, b, Vi)
-                D[_at(i, _GV, b)] = 0.5 * (_dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
+                D[_at(i, _GV, b)] = 0.5 * (dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
         for b in range(K):
             T[_u(b0 + b)] = 0.0
         for i in range(n):
@@ -456,13 +435,13 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
             _stage(D, base, _V, 6, W, K)
         for j in range(chart):
             for b in range(K):
-                x = _crm(_get6(W, b), _get(D, j, _S, b))
+                x = crm(_get6(W, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, (0.5 * x[0], 0.5 * x[1], 0.5 * x[2], 0.5 * x[3], 0.5 * x[4], 0.5 * x[5]))
                 _put(D, j, _SDT, b, x)
         for j in range(chart, n):
             _stage(D, parent[j], _V, 6, W, K)
             for b in range(K):
-                x = _crm(_get6(W, b), _get(D, j, _S, b))
+                x = crm(_get6(W, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, x)
                 _put(D, j, _SDT, b, x)
         # subtree momenta Hc_j = sum_k I_k V_k and inertia rates Id_j = sum_k Idot_k, inward
@@ -478,14 +457,14 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, pair_entry,
         for j in range(n):
             for b in range(K):
                 x = _apply(D, j, _ID, _get(D, j, _S, b), b)
-                _put(D, j, _G, b, _plus(x, _apply(D, j, _IC, _get(D, j, _SD, b), b)))
-                _put(D, j, _GT, b, _plus(x, _apply(D, j, _IC, _get(D, j, _SDT, b), b)))
+                _put(D, j, _G, b, plus(x, _apply(D, j, _IC, _get(D, j, _SD, b), b)))
+                _put(D, j, _GT, b, plus(x, _apply(D, j, _IC, _get(D, j, _SDT, b), b)))
         for e in range(pair_a.shape[0]):
             i, j = pair_a[e], pair_b[e]
             for b in range(K):
                 Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
-                O[e * BLOCK + b] = _dot(Si, _get(D, j, _G, b)) + _dot(_get(D, i, _SD, b), Fj)
-                O2[e * BLOCK + b] = _dot(Si, _get(D, j, _GT, b)) + _dot(_get(D, i, _SDT, b), Fj)
+                O[e * BLOCK + b] = dot(Si, _get(D, j, _G, b)) + dot(_get(D, i, _SD, b), Fj)
+                O2[e * BLOCK + b] = dot(Si, _get(D, j, _GT, b)) + dot(_get(D, i, _SDT, b), Fj)
         _scatter(O, pair_a, pair_b, column, gain, b0, K, Rm, 1)
         _scatter(O2, pair_a, pair_b, column, gain, b0, K, Mdot, 1)
         _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, K, P)
