@@ -28,10 +28,12 @@ disagrees, or raises, is reported with its error and excluded from the timings.
 
 Timing: each method runs over the whole batch ``--repeat`` times, the methods in turn (round robin, so
 that each sees the same state of caches and allocator; ``time.perf_counter``, garbage collector off during a
-run, as in ``timeit``); the median divided by N is µs per configuration; the
-ratio is to ``pin.crba loop``. Conversions into dynval's joint order are not timed, except inside
-``dynval adapter``, which is the adapter as users call it. Over the chains, the exponent k of
-time per configuration ~ n^k is fitted by least squares on log-log.
+run, as in ``timeit``); the fastest run divided by N is µs per configuration (as ``timeit`` advises: on a
+shared machine the slower runs measure the neighbours, and a median of 5 was seen to keep three runs of a
+method slowed twofold), the median is kept beside it in the JSON; the ratio is to ``pin.crba loop``.
+Conversions into dynval's joint order are not timed, except inside ``dynval adapter``, which is the
+adapter as users call it. Over the chains, the exponent k of time per configuration ~ n^k is fitted by
+least squares on log-log.
 
 BLAS and OpenMP threads are fixed to 1 (OMP_NUM_THREADS, OPENBLAS_NUM_THREADS, MKL_NUM_THREADS, set
 below before numpy is imported, since the BLAS reads them when it loads): the Pinocchio loops are
@@ -386,7 +388,8 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
         for method, (run, _err) in runs.items():
             times[method] += timed_runs(run, 1)
     for method, (_run, err) in runs.items():
-        rec["methods"][method] = {"us_per_config": statistics.median(times[method]) / n_configs * 1e6,
+        rec["methods"][method] = {"us_per_config": min(times[method]) / n_configs * 1e6,
+                                  "us_per_config_median": statistics.median(times[method]) / n_configs * 1e6,
                                   "max_rel_error": err, "seconds": times[method]}
     ref = rec["methods"].get(REFERENCE, {}).get("us_per_config")
     for m in rec["methods"].values():
@@ -404,13 +407,13 @@ def bench_terms(label, robot, n_states, repeat, seed) -> dict:
         e = getattr(robot, engine)
         e.terms(*(a[:2] for a in args))  # warm-up
         times = timed_runs(lambda e=e: e.terms(*args), repeat)
-        rec["us_per_state"][engine] = statistics.median(times) / n_states * 1e6
+        rec["us_per_state"][engine] = min(times) / n_states * 1e6
     return rec
 
 
 def print_robot(rec) -> None:
     print(f"\n{rec['robot']}: nq = {rec['nq']}, nv = {rec['nv']}"
-          f"{', floating base' if rec['floating_base'] else ''}; N = {rec['n_configs']}, median of {rec['repeat']}")
+          f"{', floating base' if rec['floating_base'] else ''}; N = {rec['n_configs']}, fastest of {rec['repeat']}")
     print(f"  {'method':<26}{'µs/config':>12}{'/ crba':>9}{'max rel err':>13}")
     for method, m in rec["methods"].items():
         ratio = "" if m["ratio_to_pin_crba_loop"] is None else f"{m['ratio_to_pin_crba_loop']:.2f}"
@@ -553,7 +556,7 @@ def main(argv=None):
                         help=f"default: {' '.join(NAMED)} chain{' chain'.join(map(str, CHAINS))} "
                              f"(--quick: chains up to {QUICK_CHAINS[-1]})")
     parser.add_argument("--n", type=int, help="configurations per robot (default 10000; --quick 200)")
-    parser.add_argument("--repeat", type=int, help="timed runs per method, median kept (default 5; --quick 2)")
+    parser.add_argument("--repeat", type=int, help="timed runs per method, the fastest kept (default 5; --quick 2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the configurations (default 0)")
     parser.add_argument("--quick", action="store_true", help="a short run: N = 200, 2 repeats, chains up to 16, S = 20")
     parser.add_argument("--validate", action=argparse.BooleanOptionalAction, default=True,

@@ -1,0 +1,88 @@
+"""What a fresh (N, nv, nv) result costs before any dynamics: the memory floor under every M(q) method.
+
+Every method of ``bench_mass_matrix.py`` returns a new (N, nv, nv) array, as dynval's methods do. For
+N = 10⁴ that is 2.9 MB (ur5) to 115 MB (talos with its free-flyer), more than the caches hold, so the
+operating system hands out fresh pages (numpy asks for huge pages beyond 4 MB) and zeroes them, and every
+entry written travels to memory. This script times, side by side in one process (round robin, the
+fastest of ``--repeat`` runs, one thread, as ``bench_mass_matrix.py``):
+
+- ``zeroed pages``: ``np.zeros((N, nv, nv))`` and one write per 2 MiB, so that every page is handed out
+  and zeroed by the kernel, nothing more;
+- ``zeroed + filled``: the same array with every entry written once (``fill``);
+- ``pin.crba loop`` and ``dynval batched``: the two methods of the main benchmark (same setup functions);
+
+and prints µs per configuration with each method's time beyond the zeroed pages. Run from the repository
+root::
+
+    python benchmarks/memory_floor.py [--robots ur5 panda talos-fixed talos] [--json FILE]
+"""
+
+import os
+
+os.environ.update(dict.fromkeys(("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"), "1"))
+
+import argparse  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from bench_mass_matrix import load_robot, setup_dynval_batched, setup_pin_crba, timed_runs  # noqa: E402
+from common import machine_info, write_json  # noqa: E402
+from dynval.validate import sample_states  # noqa: E402
+
+#: doubles per 2 MiB: one write each hands out (and zeroes) every page of the array
+HUGE_PAGE = 2**21 // 8
+
+
+def methods(robot, Q):
+    """name -> run() for one robot's batch Q (N, nq)."""
+    N, nv = len(Q), robot.nv
+
+    def zeroed():
+        out = np.zeros((N, nv, nv))
+        out.reshape(-1)[::HUGE_PAGE] = 1.0
+        return out
+
+    def filled():
+        out = np.zeros((N, nv, nv))
+        out.fill(1.0)
+        return out
+
+    return {"zeroed pages": zeroed, "zeroed + filled": filled, "pin.crba loop": setup_pin_crba(robot, Q)[0],
+            "dynval batched": setup_dynval_batched(robot, Q)[0]}
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="+", default=["ur5", "panda", "talos-fixed", "talos"])
+    parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--json", help="write the records to this file")
+    args = parser.parse_args(argv)
+    info = machine_info("numpy", "pin", "numba", samples=args.samples, repeat=args.repeat)
+    records = []
+    print(f"{'robot':12s} {'nv':>3s} {'KiB/config':>10s}  µs per configuration (beyond the zeroed pages)")
+    with tempfile.TemporaryDirectory() as folder:
+        for name in args.robots:
+            robot = load_robot(name, Path(folder))
+            Q = sample_states(robot, args.samples, 0).q[:args.samples]
+            runs = methods(robot, Q)
+            for run in runs.values():
+                run()  # compile, warm the caches
+            times = {k: [] for k in runs}
+            for _ in range(args.repeat):
+                for k, run in runs.items():
+                    times[k] += timed_runs(run, 1)
+            us = {k: min(v) / args.samples * 1e6 for k, v in times.items()}
+            floor = us["zeroed pages"]
+            record = {"robot": name, "nv": robot.nv, "kib_per_config": robot.nv**2 * 8 / 1024,
+                      "us_per_config": us, "beyond_zeroed_pages": {k: v - floor for k, v in us.items()}}
+            records.append(record)
+            print(f"{name:12s} {robot.nv:3d} {record['kib_per_config']:10.2f}  "
+                  + "  ".join(f"{k} {v:.3f} ({v - floor:+.3f})" for k, v in us.items()), flush=True)
+    write_json(args.json, info, records)
+
+
+if __name__ == "__main__":
+    main()
