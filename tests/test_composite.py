@@ -154,3 +154,24 @@ def test_compiled_sincos_is_libms_to_two_ulp(rng):
     angles[BLOCK + 5] = SINCOS_LIMIT * 2.0**20 + 0.5  # in the second block; the compiled reduction would be wrong
     weight = pend.gravity([np.pi / 2])[0]  # g(q) = m g l sin q
     np.testing.assert_allclose(pend.gravity(angles)[:, 0], weight * np.sin(angles[:, 0]), rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "talos"])
+def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
+    """The core stores M's entries (a dense M is not zeroed first, np.empty) and every other output it writes:
+    with np.empty handing out NaN-filled memory the terms are the same numbers. ur5 and panda (a mimic finger
+    adding to its source's entries) are dense, talos (two legs, two arms) is not."""
+    robot = dynval.load(name)
+    eng = robot.lagrangian
+    tab = eng._tables[1]
+    assert tab.dense == (name != "talos")
+    assert len(set(tab.stores[:, 0])) == len(tab.stores)  # one store per entry, any addition after it
+    assert set(tab.adds[:, 0]) <= set(tab.stores[:, 0]) and (len(tab.adds) > 0) == (name == "panda")
+    _, _, _, _, _, g0, q, qd = _states(robot, BLOCK + 3, rng)
+    kw = dict(derivatives=True, gravity_jacobian=True)
+    expected = _terms(robot, tab, q, qd, g0, **kw)
+    monkeypatch.setattr(np, "empty", lambda shape, *a, **k: np.full(shape, np.nan))
+    got = _terms(robot, tab, q, qd, g0, **kw)
+    for k, v in expected.items():
+        assert np.isfinite(got[k]).all(), k
+        np.testing.assert_array_equal(got[k], v, err_msg=k)

@@ -62,10 +62,12 @@ class Tables:
     ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
     ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool; tree coordinate r is
     ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x = G q + b; the
-    same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair, ``pair_entry`` (P, 2) the
-    flat indices of its entry of an (nv, nv) matrix and of the mirrored one (-1 on the diagonal),
-    ``pair_weight`` gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0), so
-    that M is written in one pass per sample.
+    same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair, ``pair_weight``
+    gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0); M's writes per sample
+    as (flat index into an (nv, nv) matrix, pair) rows, each pair's entry and its mirror (none on the
+    diagonal): ``stores`` each entry's first value, in address order, and ``adds`` those added to it after
+    (mimic joints sharing an entry); ``dense`` when they write every entry of M (a serial chain: its M
+    needs no zeroing).
     """
 
     parent: np.ndarray
@@ -79,9 +81,11 @@ class Tables:
     gain: np.ndarray
     offset: np.ndarray
     nv: int
-    pair_entry: np.ndarray
     pair_weight: np.ndarray
     pair_armature: np.ndarray
+    stores: np.ndarray
+    adds: np.ndarray
+    dense: bool
 
 
 def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None = None) -> Tables:
@@ -104,13 +108,19 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
     ca, cb = column[pair_a], column[pair_b]
     diagonal = pair_a == pair_b
     entry = np.stack([ca * nv + cb, np.where(diagonal, -1, cb * nv + ca)], axis=1).astype(np.int64)
+    writes = np.stack([entry.ravel(), np.repeat(np.arange(len(entry)), 2)], axis=1)  # (flat index, pair) in
+    writes = writes[writes[:, 0] >= 0]  # pair order, each entry then its mirror
+    first = np.zeros(len(writes), dtype=bool)
+    first[np.unique(writes[:, 0], return_index=True)[1]] = True
+    stores = writes[first][np.argsort(writes[first][:, 0])]  # in address order: a sample's lines in turn
     return Tables(parent=np.array([n if k < 0 else k for k in model.parent], dtype=np.int64), joint=joint,
                   pair_a=pair_a, pair_b=pair_b,
                   pair_chart=((pair_b < model.chart) & ~diagonal).astype(float),
                   chart=model.chart, revolute=model.revolute.copy(), column=column, gain=gain,
                   offset=np.zeros(n) if offset is None else np.asarray(offset, dtype=float), nv=nv,
-                  pair_entry=entry, pair_weight=gain[pair_a] * gain[pair_b],
-                  pair_armature=np.where(diagonal, gain[pair_a] ** 2 * model.armature[pair_a], 0.0))
+                  pair_weight=gain[pair_a] * gain[pair_b],
+                  pair_armature=np.where(diagonal, gain[pair_a] ** 2 * model.armature[pair_a], 0.0),
+                  stores=stores, adds=writes[~first], dense=bool(first.sum() == nv * nv))
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
@@ -161,11 +171,14 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
     wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
     nv = tab.nv
-    out = {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}  # zero where no pair
+    # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
+    # the heap hands back costs a pass over it)
+    out = {k: (np.empty if k == "M" and tab.dense else np.zeros)((N, nv, nv) if w else (0, nv, nv))
+           for k, w in wanted.items()}
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
     core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, tab.column, tab.gain,
-         tab.offset, tab.pair_entry, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
+         tab.offset, tab.stores, tab.adds, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
          np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives, gravity_jacobian,
          out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)

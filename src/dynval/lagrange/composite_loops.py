@@ -335,10 +335,11 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
 
 
 @nb.njit(inline="always")
-def _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b0, K, M):
+def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, K, M):
     """M_ab = s_a . F_b over the supporting pairs: the products for the whole block first, vectorised over the
-    samples into O[e BLOCK + b], then written one sample at a time into that sample's matrix (weights and
-    armature as :class:`.composite.Tables`)."""
+    samples into O[e BLOCK + b], then written one sample at a time into that sample's matrix: ``stores`` (S, 2)
+    (flat index, pair) each entry's first value, ``adds`` (A, 2) those added to it (mimic joints sharing an
+    entry); weights and armature as :class:`.composite.Tables`."""
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         w, arm = pair_weight[e], pair_armature[e]
@@ -347,20 +348,20 @@ def _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b
     nv2 = M.shape[1] * M.shape[2]
     flat = M.reshape(-1)
     for b in range(K):
-        row = (b0 + b) * nv2
-        for e in range(pair_a.shape[0]):
-            v = O[e * BLOCK + b]
-            flat[row + pair_entry[e, 0]] += v
-            if pair_entry[e, 1] >= 0:
-                flat[row + pair_entry[e, 1]] += v
+        row = _u((b0 + b) * nv2)
+        for k in range(stores.shape[0]):
+            flat[row + _u(stores[k, 0])] = O[_u(stores[k, 1] * BLOCK + b)]
+        for k in range(adds.shape[0]):
+            flat[row + _u(adds[k, 0])] += O[_u(adds[k, 1] * BLOCK + b)]
 
 
 @nb.njit(**_JIT)
-def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, pair_entry, pair_weight, pair_armature,
-          q, revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
+def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, stores, adds, pair_weight,
+          pair_armature, q, revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
     """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`; M, g and Vpot
-    empty when not asked for; zeroed) on the states q (N, nv), with a floating base (N, nv + 1) (see
-    :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, nv) (N, 0 without velocities), the root
+    empty when not asked for; zeroed, but M only where no pair writes) on the states q (N, nv), with a
+    floating base (N, nv + 1) (see :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, nv) (N, 0
+    without velocities), the root
     frame's placement (12,) (see :func:`_root`), each tree coordinate r being gain[r] times independent
     coordinate column[r] plus offset[r] (and counted there in the outputs)."""
     n, N = revolute.shape[0], q.shape[0]
@@ -404,7 +405,7 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, pai
                 h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
                 Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
         if M.shape[0] > 0:  # M asked for (an energy or g alone does not need it)
-            _mass_matrix(D, O, pair_a, pair_b, pair_entry, pair_weight, pair_armature, b0, K, M)
+            _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, K, M)
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(K):
