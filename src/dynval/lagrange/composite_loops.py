@@ -18,7 +18,9 @@ from .spatial_tuples import crf, crm, cross3, dot, plus, rotate
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+#: compiled once per machine into numba's cache; ``contract`` lets a * b + c be one fused multiply-add (one
+#: rounding instead of two; no reassociation, IEEE semantics otherwise)
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
 # Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
 # X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), the axis X_R a and the origin in the parent body,
