@@ -117,15 +117,20 @@ def test_empty_batch_keeps_its_shapes():
         "g": (0, 6), "V": (0,), "T": (0,)}
 
 
-@pytest.mark.parametrize("name", ["panda", "baxter"])
-def test_core_projects_mimic_joints(name, rng):
+@pytest.mark.parametrize("name", ["panda", "baxter", "gripper floating"])
+def test_core_projects_mimic_joints(name, rng, tmp_path):
     """With the mimic map (G, b) the core reads the independent coordinates, x = G q + b, and its terms are
-    those of the whole tree at x projected, G^T X G and G^T g."""
+    those of the whole tree at x projected, G^T X G and G^T g. The gripper's finger mimics with gain -1.5
+    and offset 0.001, on a floating base (the base rows' pairs weighted by the gain)."""
     from dynval.lagrange.mimic import project_matrix, project_vector
+    from test_mimic import GRIPPER
 
-    robot = dynval.load(name)
+    if name.startswith("gripper"):
+        (tmp_path / "gripper.urdf").write_text(GRIPPER)
+        name = f"{tmp_path / 'gripper.urdf'} floating"
+    robot = dynval.load(name.split()[0], floating_base=name.endswith("floating"))
     eng = robot.lagrangian
-    assert eng.G is not None
+    assert eng.G is not None and eng.floating == name.endswith("floating")
     model, x_core, xd, _, _, g0, q, qd = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
     tree = _terms(robot, composite.tables(model), x_core, xd, g0, **kw)
@@ -134,8 +139,9 @@ def test_core_projects_mimic_joints(name, rng):
         expected = project_matrix(eng.G, tree[k])
         np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)
     np.testing.assert_allclose(reduced["g"], project_vector(eng.G, tree["g"]), rtol=1e-13, atol=1e-12)
-    np.testing.assert_array_equal(reduced["V"], tree["V"])
-    np.testing.assert_array_equal(reduced["T"], tree["T"])
+    # the same energies; x = G q + b is rounded once in the core (a fused multiply-add), twice in numpy's
+    np.testing.assert_allclose(reduced["V"], tree["V"], rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(reduced["T"], tree["T"], rtol=1e-14, atol=1e-15)
 
 
 def test_compiled_sincos_is_libms_to_two_ulp(rng):
