@@ -17,17 +17,15 @@ root::
     python benchmarks/memory_floor.py [--robots ur5 panda talos-fixed talos] [--json FILE]
 """
 
-import os
+import argparse
+import tempfile
+from pathlib import Path
 
-os.environ.update(dict.fromkeys(("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"), "1"))
-
-import argparse  # noqa: E402
-import tempfile  # noqa: E402
-from pathlib import Path  # noqa: E402
+# first: it fixes the BLAS and OpenMP threads to 1 before numpy is imported
+from bench_mass_matrix import load_robot, setup_dynval_batched, setup_pin_crba, timed_runs  # isort: skip
 
 import numpy as np  # noqa: E402
 
-from bench_mass_matrix import load_robot, setup_dynval_batched, setup_pin_crba, timed_runs  # noqa: E402
 from common import machine_info, write_json  # noqa: E402
 from dynval.validate import sample_states  # noqa: E402
 

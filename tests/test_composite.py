@@ -117,20 +117,20 @@ def test_empty_batch_keeps_its_shapes():
         "g": (0, 6), "V": (0,), "T": (0,)}
 
 
-@pytest.mark.parametrize("name", ["panda", "baxter", "gripper floating"])
-def test_core_projects_mimic_joints(name, rng, tmp_path):
+@pytest.mark.parametrize("name, floating", [("panda", False), ("baxter", False), ("gripper", True)])
+def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     """With the mimic map (G, b) the core reads the independent coordinates, x = G q + b, and its terms are
     those of the whole tree at x projected, G^T X G and G^T g. The gripper's finger mimics with gain -1.5
     and offset 0.001, on a floating base (the base rows' pairs weighted by the gain)."""
     from dynval.lagrange.mimic import project_matrix, project_vector
     from test_mimic import GRIPPER
 
-    if name.startswith("gripper"):
+    if name == "gripper":
         (tmp_path / "gripper.urdf").write_text(GRIPPER)
-        name = f"{tmp_path / 'gripper.urdf'} floating"
-    robot = dynval.load(name.split()[0], floating_base=name.endswith("floating"))
+        name = tmp_path / "gripper.urdf"
+    robot = dynval.load(name, floating_base=True if floating else None)
     eng = robot.lagrangian
-    assert eng.G is not None and eng.floating == name.endswith("floating")
+    assert eng.G is not None and eng.floating == floating
     model, x_core, xd, _, _, g0, q, qd = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
     tree = _terms(robot, composite.tables(model), x_core, xd, g0, **kw)

@@ -147,6 +147,13 @@ def _put(D, k, slot, b, x):
 
 
 @nb.njit(inline="always")
+def _put10(D, k, slot, b, x):
+    """A spatial inertia's ten numbers (m, h, Ibar xx yy zz xy xz yz) into row k's slots slot ... slot + 9."""
+    D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)] = x[:4]
+    _put(D, k, slot + 4, b, x[4:])
+
+
+@nb.njit(inline="always")
 def _nine(J, i, slot):
     """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
     x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
@@ -181,7 +188,8 @@ def _get6(W, b):
 def _body(D, W, i, k, J, T, n, K, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
     ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)
-    (:func:`_inertias`): with ``rates`` into their slots, else the spatial inertia alone, into Ic's slot."""
+    (:func:`_inertias`): the spatial inertia into Ic's slot, where the composite starts, and with ``rates`` all
+    of them into their own slots too."""
     m, r_ = J[i, _MASS], J[i, _REV]
     A, B, C = _nine(J, i, _A), _nine(J, i, _B), _nine(J, i, _CC)
     I = _nine(J, i, _INERTIA)
@@ -211,18 +219,16 @@ def _body(D, W, i, k, J, T, n, K, rates):
         t_ = 1.0 - r_
         _put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
                            r_ * pz[2] + t_ * z2))
-    if rates:  # body i's CoM and inertias, from its own pose only; the rates' route needs c and R I R^T too
+    if rates:  # body i's CoM and inertias, from its own pose only; the rates' route needs c, R I R^T and I too
         for b in range(K):
             c, Iw, Ib = _inertias(D, i, b, m, I, k0, k1, k2)
             D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c
             _put(D, i, _IW, b, Iw)
-            D[_at(i, _IB, b)], D[_at(i, _IB + 1, b)], D[_at(i, _IB + 2, b)], D[_at(i, _IB + 3, b)] = Ib[:4]
-            _put(D, i, _IB + 4, b, Ib[4:])
+            _put10(D, i, _IB, b, Ib)
+            _put10(D, i, _IC, b, Ib)  # where the composite starts
     else:  # the configuration's terms: the spatial inertia alone, straight into the composite's slot
         for b in range(K):
-            Ib = _inertias(D, i, b, m, I, k0, k1, k2)[2]
-            D[_at(i, _IC, b)], D[_at(i, _IC + 1, b)], D[_at(i, _IC + 2, b)], D[_at(i, _IC + 3, b)] = Ib[:4]
-            _put(D, i, _IC + 4, b, Ib[4:])
+            _put10(D, i, _IC, b, _inertias(D, i, b, m, I, k0, k1, k2)[2])
 
 
 @nb.njit(inline="always")
@@ -363,9 +369,8 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, sto
     """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`; M, g and Vpot
     empty when not asked for; zeroed, but M only where no pair writes) on the states q (N, nv), with a
     floating base (N, nv + 1) (see :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, nv) (N, 0
-    without velocities), the root
-    frame's placement (12,) (see :func:`_root`), each tree coordinate r being gain[r] times independent
-    coordinate column[r] plus offset[r] (and counted there in the outputs)."""
+    without velocities), the root frame's placement (12,) (see :func:`_root`), each tree coordinate r being
+    gain[r] times independent coordinate column[r] plus offset[r] (and counted there in the outputs)."""
     n, N = revolute.shape[0], q.shape[0]
     gravity_terms = g.shape[0] > 0
     D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
@@ -383,11 +388,6 @@ def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, sto
             _body(D, W, i, parent[i], J, TR, n, K, velocities)
         # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
         _clear(D, n, _IC, 10)
-        if velocities:  # the bodies' own inertias are kept for T and the momenta
-            for i in range(n):
-                for e in range(10):
-                    for b in range(K):
-                        D[_at(i, _IC + e, b)] = D[_at(i, _IB + e, b)]
         _composite(D, parent, _IC, 10, K)
         for j in range(n):
             for b in range(K):
