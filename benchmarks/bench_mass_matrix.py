@@ -21,7 +21,13 @@ temporary folder), the same N seeded configurations (:func:`dynval.validate.samp
   backend and, for the Puma 560 only, roboticstoolbox-python's ``models.DH.Puma560().inertia``.
   A library that is missing or cannot load the robot is skipped with the reason printed.
 
-Before any timing, each method's M on all N configurations is checked against dynval batched's:
+A method slow enough that one run over the batch would take more than ``RUN_BUDGET`` seconds (dynval's
+numpy reference, the rnea columns and adam on the larger robots; judged from a run on the first ``PROBE``
+configurations) is checked and timed on the first n of the same configurations instead, n chosen to fit the
+budget (at least ``PROBE``); its record (``n_configs``) and the printed table say n. dynval batched (the
+check's reference) and the ratio's reference always run the whole batch.
+
+Before any timing, each method's M on all its configurations is checked against dynval batched's:
 ``max|dM| <= 1e-12 max|M|`` per configuration, after reordering by joint name (and, for libraries
 that ignore ``<mimic>``, projecting ``G^T M G`` onto the independent joints). A method that
 disagrees, or raises, is reported with its error and excluded from the timings.
@@ -70,8 +76,10 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))  # before numpy (through dynval) is imported
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import gc  # noqa: E402
 import importlib.metadata  # noqa: E402
+import io  # noqa: E402
 import re  # noqa: E402
 import statistics  # noqa: E402
 import tempfile  # noqa: E402
@@ -99,6 +107,10 @@ RTOL = 1e-12
 #: the second exponent fit uses the chains of at least this many links (per-call overheads dominate below)
 LARGE_N = 16
 OPTIONAL = {"mujoco": "mujoco", "adam-robotics": "adam", "roboticstoolbox-python": "roboticstoolbox"}
+#: a method whose run over the whole batch would take longer (seconds) runs on a prefix of it that fits
+RUN_BUDGET = 1.0
+#: configurations of the first run that judges a method's speed, and the fewest a slow method runs on
+PROBE = 20
 
 
 class Skip(Exception):
@@ -268,6 +280,12 @@ def setup_mujoco(robot, Q):
     qadr, dadr = m.jnt_qposadr[ids], m.jnt_dofadr[ids]
     m.dof_armature[dadr] = armature  # MuJoCo's URDF import has no armature (Drake's transmission tags)
     d = mujoco.MjData(m)
+    if hasattr(d, "qM"):  # MuJoCo 3: the sparse inertia is d.qM; MuJoCo 4 reads it from d
+        def full_matrix(dst):
+            mujoco.mj_fullM(m, dst, d.qM)
+    else:
+        def full_matrix(dst):
+            mujoco.mj_fullM(m, d, dst)
     qpos = np.tile(m.qpos0, (len(Q), 1))
     qpos[:, qadr] = X
     def run():
@@ -277,7 +295,7 @@ def setup_mujoco(robot, Q):
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
             mujoco.mj_crb(m, d)
-            mujoco.mj_fullM(m, out[i], d.qM)
+            full_matrix(out[i])
         return out
     return run, lambda M: project(Gv, M[:, dadr[:, None], dadr[None, :]])
 
@@ -289,7 +307,8 @@ def setup_adam(robot, Q):
         raise Skip(f"adam-robotics not importable ({e})") from None
     names, X, Gv, armature = full_joints(robot, Q)
     try:
-        kd = KinDynComputations(str(robot.urdf_path), list(names))
+        with contextlib.redirect_stderr(io.StringIO()):  # urdf_parser_py's line per tag it does not know
+            kd = KinDynComputations(str(robot.urdf_path), list(names))
         if robot.floating_base:  # Pinocchio's free-flyer twist is in the base frame: adam's body-fixed one
             from adam import Representations
 
@@ -349,6 +368,19 @@ def timed_runs(run, repeat: int) -> list[float]:
     return times
 
 
+def configurations_within_budget(setup, robot, Q) -> int:
+    """How many of the configurations Q a method runs on: all of them if a run over them fits ``RUN_BUDGET``,
+    judged by the second of two runs on the first PROBE (the first warms up), else as many as fit, at least
+    PROBE."""
+    probe = Q[:PROBE]
+    run = setup(robot, probe)[0]
+    run()
+    start = time.perf_counter()
+    run()
+    per_config = (time.perf_counter() - start) / len(probe)
+    return len(Q) if per_config * len(Q) <= RUN_BUDGET else max(len(probe), int(RUN_BUDGET / per_config))
+
+
 def relative_error(M, M_ref) -> float:
     """max over configurations of max|M - M_ref| / max|M_ref| (inf for a wrong shape)."""
     if M.shape != M_ref.shape:
@@ -367,30 +399,31 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     runs, M_ref = {}, None
     for method in METHODS:  # dynval batched first: the reference of the check
         try:
-            run, to_dynval = SETUPS[method](robot, Q)
+            n = n_configs if method in (METHODS[0], REFERENCE) else configurations_within_budget(
+                SETUPS[method], robot, Q)  # the check's reference and the ratio's run the whole batch
+            run, to_dynval = SETUPS[method](robot, Q[:n])
+            M = np.asarray(to_dynval(np.array(run(), copy=True)), dtype=float)  # also the warm-up run
         except Skip as e:
             rec["skipped"][method] = str(e)
             continue
-        try:
-            M = np.asarray(to_dynval(np.array(run(), copy=True)), dtype=float)  # also the warm-up run
         except Exception as e:  # a method that raises is reported and excluded
             rec["excluded"][method] = f"raised {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
             continue
         if M_ref is None:
             M_ref = M
-        err = relative_error(M, M_ref)
+        err = relative_error(M, M_ref[:n])
         if not err <= RTOL:
             rec["excluded"][method] = f"disagrees with dynval batched: max|dM| / max|M| = {err:.3g} > {RTOL:g}"
             continue
-        runs[method] = (run, err)
+        runs[method] = (run, err, n)
     times = {method: [] for method in runs}
     for _ in range(repeat):  # round robin: every method sees the same state of caches and allocator
-        for method, (run, _err) in runs.items():
+        for method, (run, _err, _n) in runs.items():
             times[method] += timed_runs(run, 1)
-    for method, (_run, err) in runs.items():
-        rec["methods"][method] = {"us_per_config": min(times[method]) / n_configs * 1e6,
-                                  "us_per_config_median": statistics.median(times[method]) / n_configs * 1e6,
-                                  "max_rel_error": err, "seconds": times[method]}
+    for method, (_run, err, n) in runs.items():
+        rec["methods"][method] = {"us_per_config": min(times[method]) / n * 1e6,
+                                  "us_per_config_median": statistics.median(times[method]) / n * 1e6,
+                                  "max_rel_error": err, "n_configs": n, "seconds": times[method]}
     ref = rec["methods"].get(REFERENCE, {}).get("us_per_config")
     for m in rec["methods"].values():
         m["ratio_to_pin_crba_loop"] = m["us_per_config"] / ref if ref else None
@@ -418,7 +451,8 @@ def print_robot(rec) -> None:
     for method, m in rec["methods"].items():
         ratio = "" if m["ratio_to_pin_crba_loop"] is None else f"{m['ratio_to_pin_crba_loop']:.2f}"
         err = "(ref)" if method == METHODS[0] else f"{m['max_rel_error']:.1e}"
-        print(f"  {method:<26}{m['us_per_config']:>12.2f}{ratio:>9}{err:>13}")
+        subset = "" if m["n_configs"] == rec["n_configs"] else f"   (on the first {m['n_configs']})"
+        print(f"  {method:<26}{m['us_per_config']:>12.2f}{ratio:>9}{err:>13}{subset}")
     for method, why in rec["excluded"].items():
         print(f"  {method:<26}EXCLUDED: {why}")
     for method, why in rec["skipped"].items():
