@@ -32,11 +32,13 @@ Before any timing, each method's M on all its configurations is checked against 
 that ignore ``<mimic>``, projecting ``G^T M G`` onto the independent joints). A method that
 disagrees, or raises, is reported with its error and excluded from the timings.
 
-Timing: each method runs over the whole batch ``--repeat`` times, the methods in turn (round robin, so
-that each sees the same state of caches and allocator; ``time.perf_counter``, garbage collector off during a
-run, as in ``timeit``); the fastest run divided by N is µs per configuration (as ``timeit`` advises: on a
-shared machine the slower runs measure the neighbours, and a median of 5 was seen to keep three runs of a
-method slowed twofold), the median is kept beside it in the JSON; the ratio is to ``pin.crba loop``.
+Timing: each method runs over its batch ``--repeat`` times, the methods in turn (round robin, so that each
+sees the same state of caches and allocator; ``time.perf_counter``, garbage collector off during a run, as
+in ``timeit``), first those that run the whole batch, then the slow ones among themselves (adam's pure
+Python among them was seen to double the others' times); the fastest run divided by its n is µs per
+configuration (as ``timeit`` advises: on a shared machine the slower runs measure the neighbours, and a
+median of 5 was seen to keep three runs of a method slowed twofold), the median is kept beside it in the
+JSON; the ratio is to ``pin.crba loop``.
 Conversions into dynval's joint order are not timed, except inside ``dynval adapter``, which is the
 adapter as users call it. Over the chains, the exponent k of time per configuration ~ n^k is fitted by
 least squares on log-log.
@@ -417,9 +419,12 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
             continue
         runs[method] = (run, err, n)
     times = {method: [] for method in runs}
-    for _ in range(repeat):  # round robin: every method sees the same state of caches and allocator
-        for method, (run, _err, _n) in runs.items():
-            times[method] += timed_runs(run, 1)
+    # round robin, so that every method sees the same state of caches and allocator: first the methods that
+    # run the whole batch, then the slow ones on their prefixes (seen to slow the others down when among them)
+    for phase in ([m for m, r in runs.items() if r[2] == n_configs], [m for m, r in runs.items() if r[2] < n_configs]):
+        for _ in range(repeat):
+            for method in phase:
+                times[method] += timed_runs(runs[method][0], 1)
     for method, (_run, err, n) in runs.items():
         rec["methods"][method] = {"us_per_config": min(times[method]) / n * 1e6,
                                   "us_per_config_median": statistics.median(times[method]) / n * 1e6,
@@ -484,7 +489,7 @@ def plot(records, path) -> None:
     fig, ax = plt.subplots(figsize=(8, 5.5))
     chains = sorted((r for r in records if re.fullmatch(r"chain\d+", r["robot"])), key=lambda r: r["nv"])
     named = [r for r in records if r not in chains]
-    markers = "osD^v<>"
+    markers = "osD^v<>ph"
     for k, method in enumerate(METHODS):
         colour = f"C{k}"
         pts = [(r["nv"], r["methods"][method]["us_per_config"]) for r in chains if method in r["methods"]]
