@@ -245,41 +245,58 @@ def setup_adapter(robot, Q):
     return (lambda: engine.mass_matrix(Q)), (lambda M: M)
 
 
-def _strip_geometry(path) -> str:
-    """The URDF without <visual> and <collision> (meshes MuJoCo may not find; they do not enter M when
-    every moving link has an <inertial>)."""
+def _explicit_urdf(path, geometry: bool = True) -> str:
+    """The URDF with its defaults written out, for parsers that need them: an identity <origin> in every
+    <joint> and <inertial> that has none, ``<axis xyz="1 0 0"/>`` in every moving joint that has none (the
+    URDF defaults); without ``geometry``, no <visual> and <collision> either (meshes a library may not find;
+    they do not enter M when every moving link has an <inertial>)."""
     import xml.etree.ElementTree as ET
 
     root = ET.parse(path).getroot()
-    for link in root.findall("link"):
-        for tag in ("visual", "collision"):
-            for element in link.findall(tag):
-                link.remove(element)
+    for element in [*root.iter("joint"), *root.iter("inertial")]:
+        if element.find("origin") is None and (element.tag == "inertial" or element.get("type")):
+            ET.SubElement(element, "origin", xyz="0 0 0", rpy="0 0 0")
+    for joint in root.iter("joint"):
+        if joint.get("type") not in (None, "fixed") and joint.find("axis") is None:
+            ET.SubElement(joint, "axis", xyz="1 0 0")
+    if not geometry:
+        for link in root.findall("link"):
+            for tag in ("visual", "collision"):
+                for element in link.findall(tag):
+                    link.remove(element)
     return ET.tostring(root, encoding="unicode")
 
 
 def setup_mujoco(robot, Q):
+    """MuJoCo on the URDF without its geometry (meshes it may not find; links without <inertial> would get
+    inertia from their geoms, which no other method gives them), with a free joint on the root body for a
+    floating base (its URDF import welds the root to the world). A free joint's velocity is the linear
+    velocity in world axes then the angular velocity in the body's, Pinocchio's both in the body's:
+    ``nu_mujoco = T nu``, ``T = diag(R, 1, 1)``, so M = T^T M_mujoco T (not timed)."""
     try:
         import mujoco
     except ImportError as e:
         raise Skip(f"mujoco not importable ({e})") from None
-    if robot.floating_base:
-        raise Skip("MuJoCo's URDF import welds the root link to the world (no free joint): a different system")
+    if robot.floating_base and robot.model.floating_origin is not None:
+        raise Skip("a URDF floating joint with an origin: MuJoCo's free joint would move another frame")
+    text = _explicit_urdf(robot.urdf_path, geometry=False)
     try:
-        m = mujoco.MjModel.from_xml_path(str(robot.urdf_path))
-    except Exception as first:  # any load failure: skip, with MuJoCo's reason
-        try:
-            m = mujoco.MjModel.from_xml_string(_strip_geometry(robot.urdf_path))
-        except Exception as e:
-            raise Skip(f"MuJoCo cannot load the URDF: {str(first).splitlines()[0]}; without geometry: "
-                       f"{str(e).splitlines()[0]}") from None
+        if robot.floating_base:
+            spec = mujoco.MjSpec.from_string(text)
+            spec.worldbody.first_body().add_freejoint()
+            m = spec.compile()
+        else:
+            m = mujoco.MjModel.from_xml_string(text)
+    except Exception as e:  # any load failure: skip, with MuJoCo's reason
+        raise Skip(f"MuJoCo cannot load the URDF: {str(e).splitlines()[0]}") from None
     names, X, Gv, armature = full_joints(robot, Q)
-    if m.nv != len(names):
-        raise Skip(f"MuJoCo built nv = {m.nv} from the URDF, it has {len(names)} moving joints")
+    base = 6 if robot.floating_base else 0
+    if m.nv != base + len(names):
+        raise Skip(f"MuJoCo built nv = {m.nv} from the URDF, it has {base} + {len(names)} coordinates")
     ids = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names])
     if (ids < 0).any():
         raise Skip(f"joints missing in MuJoCo's model: {', '.join(np.array(names)[ids < 0])}")
-    qadr, dadr = m.jnt_qposadr[ids], m.jnt_dofadr[ids]
+    qadr, dadr = m.jnt_qposadr[ids], np.concatenate([np.arange(base), m.jnt_dofadr[ids]])
     m.dof_armature[dadr] = armature  # MuJoCo's URDF import has no armature (Drake's transmission tags)
     d = mujoco.MjData(m)
     if hasattr(d, "qM"):  # MuJoCo 3: the sparse inertia is d.qM; MuJoCo 4 reads it from d
@@ -290,6 +307,9 @@ def setup_mujoco(robot, Q):
             mujoco.mj_fullM(m, d, dst)
     qpos = np.tile(m.qpos0, (len(Q), 1))
     qpos[:, qadr] = X
+    if base:  # the free joint's qpos: position, then the quaternion w, x, y, z
+        qpos[:, :7] = Q[:, [0, 1, 2, 6, 3, 4, 5]]
+
     def run():
         out = np.empty((len(Q), m.nv, m.nv))
         for i in range(len(qpos)):
@@ -299,7 +319,17 @@ def setup_mujoco(robot, Q):
             mujoco.mj_crb(m, d)
             full_matrix(out[i])
         return out
-    return run, lambda M: project(Gv, M[:, dadr[:, None], dadr[None, :]])
+
+    def to_dynval(M):
+        M = M[:, dadr[:, None], dadr[None, :]]
+        if base:
+            from scipy.spatial.transform import Rotation
+
+            R = Rotation.from_quat(Q[:, 3:7]).as_matrix()  # x y z w
+            M[:, :3, :] = np.swapaxes(R, 1, 2) @ M[:, :3, :]
+            M[:, :, :3] = M[:, :, :3] @ R
+        return project(Gv, M)
+    return run, to_dynval
 
 
 def setup_adam(robot, Q):
@@ -309,8 +339,10 @@ def setup_adam(robot, Q):
         raise Skip(f"adam-robotics not importable ({e})") from None
     names, X, Gv, armature = full_joints(robot, Q)
     try:
-        with contextlib.redirect_stderr(io.StringIO()):  # urdf_parser_py's line per tag it does not know
-            kd = KinDynComputations(str(robot.urdf_path), list(names))
+        with tempfile.TemporaryDirectory() as folder, contextlib.redirect_stderr(io.StringIO()):
+            urdf = Path(folder) / "robot.urdf"  # its parser wants the defaults written out (panda's, talos's)
+            urdf.write_text(_explicit_urdf(robot.urdf_path))
+            kd = KinDynComputations(str(urdf), list(names))  # (stderr: urdf_parser_py's line per unknown tag)
         if robot.floating_base:  # Pinocchio's free-flyer twist is in the base frame: adam's body-fixed one
             from adam import Representations
 
