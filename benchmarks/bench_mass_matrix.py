@@ -531,12 +531,12 @@ def plot(records, path) -> None:
         if own:
             ax.plot([r["nv"] for r in own], [r["methods"][method]["us_per_config"] for r in own], linestyle="none",
                     marker=markers[k], mfc="none", ms=9, color=colour, label=None if pts else method)
-    for nv in sorted({r["nv"] for r in named}):  # one label per DOF (puma560 and ur5 share nv = 6)
-        same = [r for r in named if r["nv"] == nv and r["methods"]]
+    for k, nv in enumerate(sorted({r["nv"] for r in named})):  # a label per DOF (puma560 and ur5 share 6),
+        same = [r for r in named if r["nv"] == nv and r["methods"]]  # every other one higher (talos 32, 38)
         if same:
             top = max(m["us_per_config"] for r in same for m in r["methods"].values())
-            ax.annotate(" / ".join(r["robot"] for r in same), (nv, top), textcoords="offset points", xytext=(0, 6),
-                        ha="center", fontsize=8)
+            ax.annotate(" / ".join(r["robot"] for r in same), (nv, top), textcoords="offset points",
+                        xytext=(0, 6 + 10 * (k % 2)), ha="center", fontsize=8)
     ax.set_xscale("log", base=2)
     ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.set_yscale("log")
