@@ -28,7 +28,7 @@ from ..catalogue import STANDARD_GRAVITY
 from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, floating, regressor
+from . import coriolis, dynamics, floating, mimic, regressor
 from .floating import floating_model
 
 # batch chunk so that the (N, n, n) terms of one chunk stay around 40 MB together
@@ -72,9 +72,8 @@ class LagrangianDynamics:
         G, self._mimic_offset = model.mimic_map()  # the joints from the independent ones, G q + b
         self.G = None if G.shape[1] == model.n else np.block([[np.eye(base), np.zeros((base, G.shape[1]))],
                                                                [np.zeros((model.n, base)), G]])  # with the base
-        if self.G is not None:  # one nonzero per row of G: x_r = gain_r q_column_r (a gather, not a matmul)
-            self._x_column = np.argmax(np.abs(self.G), axis=1)
-            self._x_gain = self.G[np.arange(self.G.shape[0]), self._x_column]
+        if self.G is not None:  # x = G q as a gather, not a matmul
+            self._x_column, self._x_gain = mimic.gather_map(self.G)
         self.n = self.nv = base + G.shape[1]
         self.nq = self.nv + (1 if self.floating else 0)
         self.joint_names = self.tree.joint_names[:base] + tuple(model.joints[i].name for i in model.independent)

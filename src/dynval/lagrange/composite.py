@@ -49,6 +49,7 @@ import numpy as np
 
 from .. import spatial
 from ..model import Model
+from . import mimic
 from .composite_loops import core, joint_table
 from .kinematics import support_weights
 
@@ -95,7 +96,7 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
     ``M = G^T M_x G``, ``g = G^T g_x`` and likewise (:mod:`.mimic`)."""
     n = model.n
     G = np.eye(n) if G is None else G
-    column = np.argmax(np.abs(G), axis=1).astype(np.int64)
+    column, gain = mimic.gather_map(G)
     X_R, K = model.placement[:, :3, :3], spatial.skew(model.axes)
     joint = joint_table(rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
                         rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
@@ -104,7 +105,7 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
     W = support_weights(model)
     pairs = np.array([(a, b) for b in range(n) for a in range(b + 1) if W[a, b] > 0], dtype=np.int64).reshape(-1, 2)
     pair_a, pair_b = pairs[:, 0].copy(), pairs[:, 1].copy()
-    gain, nv = G[np.arange(n), column].astype(float), G.shape[1]
+    nv = G.shape[1]
     ca, cb = column[pair_a], column[pair_b]
     diagonal = pair_a == pair_b
     entry = np.stack([ca * nv + cb, np.where(diagonal, -1, cb * nv + ca)], axis=1).astype(np.int64)

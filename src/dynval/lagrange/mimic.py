@@ -30,3 +30,15 @@ def project_matrix(G: np.ndarray, X: np.ndarray) -> np.ndarray:
 def project_vector(G: np.ndarray, x: np.ndarray) -> np.ndarray:
     """G^T x for x (N, nx): a generalised force of the tree in the independent coordinates."""
     return x @ G
+
+
+def gather_map(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """G (nx, nq) as a gather: tree coordinate r is ``gain[r]`` times independent coordinate ``column[r]``
+    (each row of G has one nonzero, a mimic joint's multiplier or 1), so x = G q is ``q[:, column] * gain``.
+
+    >>> column, gain = gather_map(np.array([[1.0, 0.0], [0.0, 1.0], [0.0, -2.0]]))
+    >>> column.tolist(), gain.tolist()
+    ([0, 1, 1], [1.0, 1.0, -2.0])
+    """
+    column = np.argmax(np.abs(G), axis=1).astype(np.int64)
+    return column, G[np.arange(G.shape[0]), column].astype(float)
