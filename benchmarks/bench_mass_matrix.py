@@ -267,6 +267,14 @@ def _explicit_urdf(path, geometry: bool = True) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def _base_rotations(Q):
+    """The free-flyer's rotation matrices (N, 3, 3) from the batch's quaternions Q[:, 3:7] (x, y, z, w, as
+    dynval and Pinocchio), by SciPy: the other libraries' base poses, independent of dynval's own."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_quat(Q[:, 3:7]).as_matrix()
+
+
 def setup_mujoco(robot, Q):
     """MuJoCo on the URDF without its geometry (meshes it may not find; links without <inertial> would get
     inertia from their geoms, which no other method gives them), with a free joint on the root body for a
@@ -323,9 +331,7 @@ def setup_mujoco(robot, Q):
     def to_dynval(M):
         M = M[:, dadr[:, None], dadr[None, :]]
         if base:
-            from scipy.spatial.transform import Rotation
-
-            R = Rotation.from_quat(Q[:, 3:7]).as_matrix()  # x y z w
+            R = _base_rotations(Q)
             M[:, :3, :] = np.swapaxes(R, 1, 2) @ M[:, :3, :]
             M[:, :, :3] = M[:, :, :3] @ R
         return project(Gv, M)
@@ -351,10 +357,7 @@ def setup_adam(robot, Q):
         raise Skip(f"adam cannot load the URDF: {str(e).splitlines()[0]}") from None
     H = np.tile(np.eye(4), (len(Q), 1, 1))
     if robot.floating_base:
-        from scipy.spatial.transform import Rotation
-
-        H[:, :3, :3] = Rotation.from_quat(Q[:, 3:7]).as_matrix()  # x y z w, as dynval and Pinocchio
-        H[:, :3, 3] = Q[:, :3]
+        H[:, :3, :3], H[:, :3, 3] = _base_rotations(Q), Q[:, :3]
     base = 6 if robot.floating_base else 0
     def run():
         out = np.empty((len(Q), 6 + len(names), 6 + len(names)))
@@ -453,7 +456,8 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     times = {method: [] for method in runs}
     # round robin, so that every method sees the same state of caches and allocator: first the methods that
     # run the whole batch, then the slow ones on their prefixes (seen to slow the others down when among them)
-    for phase in ([m for m, r in runs.items() if r[2] == n_configs], [m for m, r in runs.items() if r[2] < n_configs]):
+    whole = [method for method, (_run, _err, n) in runs.items() if n == n_configs]
+    for phase in (whole, [method for method in runs if method not in whole]):
         for _ in range(repeat):
             for method in phase:
                 times[method] += timed_runs(runs[method][0], 1)
