@@ -302,5 +302,5 @@ def test_check_goes_on_past_a_robot_it_cannot_check(tmp_path):
     code, out, err = run("check", "pendulum", str(bad), "pelican", "--samples", "20", "-q")
     assert code == 2 and "Traceback" not in err
     assert "pendulum: PASS" in out and "pelican: PASS" in out
-    assert "2/3 robots passed, 1 not checked: massless.urdf (t)" in out
+    assert "2/3 robots passed, 0 failed, 1 not checked: massless.urdf" in out
     assert len([line for line in err.splitlines() if line.startswith("dynval: error:")]) == 1, err

@@ -24,10 +24,23 @@ def test_plugin_makes_one_test_per_row(pytester, tmp_path):
     rows = len(dynval.validate(str(good), samples=20).checks)
     result.assert_outcomes(passed=rows, failed=1)
     out = result.stdout.str()
-    for row in ("pelican-M PASSED", "pelican-qdd PASSED", "pelican-M symmetric[pinocchio] PASSED",
-                "pelican-g = dV/dq (finite diff.)[lagrangian] PASSED", "broken-load FAILED"):
-        assert row in out, out
+    assert f"collected {rows + 1} items" in out  # pytest counts the rows (it said "collected 0 items")
+    assert f"dynval: checking {good} (20 samples)" in out  # a line per robot while the check runs
+    for row in ("pelican[M] PASSED", "pelican[qdd] PASSED", "pelican[M_symmetric-pinocchio] PASSED",
+                "pelican[g_dV/dq_finite_diff.-lagrangian] PASSED", "broken[load] FAILED"):
+        assert f"{(good if 'pelican' in row else broken).name}::{row}" in out, out  # the id's file part: the file
     assert "cannot be loaded: link 'link1': mass -1 kg < 0" in out
+
+
+def test_plugin_k_selects_one_row(pytester, tmp_path):
+    """``-k ROBOT[ROW]`` selects that row only: the brackets end the name, so M does not also select Mdot, M
+    symmetric, M positive definite (``-k`` matches substrings)."""
+    good = tmp_path / "pelican.urdf"
+    assert main(["urdf", "pelican", "-o", str(good)]) == 0
+    rows = len(dynval.validate(str(good), samples=10).checks)
+    result = pytester.runpytest_subprocess("--dynval", str(good), "--dynval-samples", "10", "-k", "pelican[M]",
+                                           "-p", "no:cacheprovider")
+    result.assert_outcomes(passed=1, deselected=rows - 1)
 
 
 def test_plugin_reads_the_ini_option(pytester):

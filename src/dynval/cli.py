@@ -134,9 +134,13 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("lint", help="physical consistency of a URDF's inertial data",
                        description="Lint URDFs: inertial data (mass, inertia, triangle inequality, CoM, plausibility), "
                                    "joints (axes, limits, types, mimic, loops) and names. One line per finding. "
-                                   "Exit 0 clean (warnings allowed), 1 on any error finding, 2 when unreadable.")
+                                   "Exit 0 clean (warnings allowed), 1 on any error finding (not accepted by "
+                                   "--ignore), 2 when a file is unreadable (the others are still linted).")
     s.add_argument("targets", nargs="+", metavar="URDF|NAME", help="URDF path, catalogue or example-robot-data name")
     s.add_argument("--json", metavar="FILE", help="also write the findings as JSON")
+    s.add_argument("--ignore", action="append", metavar="CODE",
+                   help="accept error findings with this code (still printed; repeatable), e.g. a published "
+                        "parameter set kept as published")
     _base_options(s)
     s.set_defaults(func=cmd_lint)
 

@@ -124,6 +124,7 @@ def cmd_urdf(args) -> int:
         return 0
     if not args.name:
         raise ParameterError("name a catalogue robot, or pass --all -o DIR")
+    _check_outputs(args)
     if args.name in catalogue.definitions():
         text = catalogue.get(args.name).render(_parse_sets(args.set))
     else:  # a zoo model (or a file): the URDF as dynval reads it, parameters are catalogue-only
@@ -136,20 +137,65 @@ def cmd_urdf(args) -> int:
 
 
 def cmd_lint(args) -> int:
-    from .lint import lint, to_json
+    from .lint import lint
 
-    reports = [lint(t, floating_base=args.floating_base) for t in args.targets]
-    for r in reports:
+    _check_outputs(args)
+    ignore = set(args.ignore or ())
+    rows, verdicts, codes = [], [], set()  # one JSON entry and one verdict per target, in order
+    for t in args.targets:  # an unreadable file is that file's line; the others are still linted
+        try:
+            r = lint(t, floating_base=args.floating_base)
+        except DynvalError as e:
+            print(f"dynval: error: {_named(t, e)}", file=sys.stderr, flush=True)
+            rows.append({"target": t, "passed": None, "reason": _named(t, e), "findings": []})
+            verdicts.append(None)
+            continue
         print(r.to_text())
+        accepted = sorted({f.code for f in r.errors if f.code in ignore})
+        if accepted:
+            print(f"{r.target}: errors accepted by --ignore: {', '.join(accepted)}")
+        codes |= {f.code for f in r.findings}
+        verdicts.append(not any(f.code not in ignore for f in r.errors))
+        rows.append(r.to_dict() | {"passed": verdicts[-1], "ignored": accepted})
+    for code in sorted(ignore - codes):
+        print(f"dynval: note: --ignore {code}: no such finding", file=sys.stderr)
     if args.json:
-        _write(args.json, to_json(reports))
-    return 0 if all(r.passed for r in reports) else 1
+        _write(args.json, json.dumps(rows, indent=2, default=str) + "\n")
+    return exit_code(verdicts)
+
+
+def exit_code(verdicts) -> int:
+    """The one exit-code rule of every command over many inputs, from one verdict per input (True passed,
+    False a disagreement or a lint error, None could not be checked): 2 when any input could not be checked,
+    else 1 when any disagreed, else 0.
+
+    >>> exit_code([True, True]), exit_code([True, False]), exit_code([False, None]), exit_code([])
+    (0, 1, 2, 0)
+    """
+    verdicts = list(verdicts)
+    return 2 if any(v is None for v in verdicts) else (1 if not all(verdicts) else 0)
+
+
+def _named(target, e: BaseException) -> str:
+    """A refusal's message, prefixed with the target (a file's name or a robot's) unless it already names it."""
+    text, label = str(e), os.path.basename(str(target)) or str(target)
+    return text if label in text else f"{target}: {text}"
+
+
+def _check_outputs(args) -> None:
+    """Refuse the command's report paths (--json, --markdown, --plot, --csv, -o) before any work starts."""
+    for option, plot in (("json", False), ("markdown", False), ("csv", False), ("output", False), ("plot", True)):
+        path = getattr(args, option, None)
+        if isinstance(path, str):
+            _check_output(path, "-o" if option == "output" else f"--{option}", plot=plot)
 
 
 def _lint_notes(report) -> None:
-    """The lint errors a check ran despite (they do not block it), one line each on stderr."""
+    """The lint findings a check ran despite, on stderr, with what their severity means for the verdict: nothing
+    (the verdict is on the dynamics; a finding that would make the check meaningless refuses it instead)."""
     for line in report.lint:
-        print(f"dynval: lint {report.robot}: {line} (checked anyway; see 'dynval lint')", file=sys.stderr)
+        print(f"dynval: lint {report.robot}: {line} (does not block the check and does not change its verdict; "
+              "see 'dynval lint')", file=sys.stderr)
 
 
 def cmd_check(args) -> int:
@@ -166,34 +212,37 @@ def cmd_check(args) -> int:
     params = _parse_sets(args.set)
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
+    _check_outputs(args)
     if args.zoo or args.jobs is not None or args.executor:
         if params:  # workers load by name: a parameter variant would be dropped silently
             raise ParameterError("--set cannot be combined with --zoo, --jobs or --executor")
         return _check_sweep(args, targets)
-    robots = [_load(args, t) for t in targets]  # refuse unreadable input before any work (lint runs in validate)
     reports, refused, progress = [], [], Progress()
-    for i, robot in enumerate(robots):
-        progress(i, len(robots), f"checking {robot.name} ({i + 1}/{len(robots)})")
+    for i, target in enumerate(targets):  # one target that cannot be loaded or checked does not stop the others
         try:
-            reports.append(validate(robot, samples=args.samples, seed=args.seed))
-        except DynvalError as e:  # one robot that cannot be checked does not stop the others
-            if len(robots) == 1:
-                raise
-            print(f"dynval: error: {e}", file=sys.stderr, flush=True)
-            refused.append(robot.name)
+            with progress.during(i, len(targets), f"checking {target} ({i + 1}/{len(targets)})"):
+                reports.append(validate(_load(args, target), samples=args.samples, seed=args.seed))
+        except DynvalError as e:
+            if len(targets) == 1:
+                raise DynvalError(_named(target, e)) from None
+            print(f"dynval: error: {_named(target, e)}", file=sys.stderr, flush=True)
+            refused.append((target, _named(target, e)))
             continue
         _lint_notes(reports[-1])
         print(rep.summary(reports[-1]) if args.quiet else rep.to_text(reports[-1]) + "\n", flush=True)
-    progress.close()
     ok = sum(r.passed for r in reports)
-    print(f"{ok}/{len(robots)} robots passed" + (f", {len(refused)} not checked: {', '.join(refused)}"
-                                                  if refused else ""))
-    for path, render in ((args.json, rep.to_json), (args.markdown, rep.to_markdown)):
-        if path:
-            _write(path, render(reports))
+    unchecked = ", ".join(os.path.basename(t) for t, _ in refused)
+    print(f"{ok}/{len(targets)} robots passed, {len(reports) - ok} failed, {len(refused)} not checked"
+          + (f": {unchecked}" if refused else ""))
+    if args.json:
+        data = json.loads(rep.to_json(reports))
+        data["not_checked"] = [{"target": t, "reason": why} for t, why in refused]
+        _write(args.json, json.dumps(data, indent=2) + "\n")
+    if args.markdown:
+        _write(args.markdown, rep.to_markdown(reports))
     if args.plot and reports:
         plots.plot_check(reports, args.plot)
-    return 2 if refused else (0 if ok == len(reports) else 1)
+    return exit_code([None] * len(refused) + [r.passed for r in reports])
 
 
 def _executor(args):
@@ -251,9 +300,7 @@ def _check_sweep(args, targets) -> int:
     checked = [r.report for r in results if r.report is not None]
     if args.plot and checked:
         plots.plot_check(checked, args.plot)
-    failed = ok < len(checked)
-    unchecked = len(checked) < len(results) and not args.zoo  # the zoo lists what cannot be checked, with why
-    return 1 if failed or unchecked else 0
+    return exit_code(r.passed for r in results)
 
 
 # ------------------------------------------------------------------ step and simulate
@@ -376,6 +423,7 @@ def cmd_equations(args) -> int:
     from .robot import load
 
     values = _parse_sets(args.set)
+    _check_outputs(args)
     if args.name in catalogue.definitions():
         catalogue.get(args.name).resolve(values)  # unknown names or non-numbers: one-line ParameterError
         eom = symbolic.derive(args.name)
@@ -434,6 +482,7 @@ def cmd_check_model(args) -> int:
     from . import report as rep
     from .model_check import validate_model
 
+    _check_outputs(args)
     robot = _load(args, args.robot)
     functions = _load_model_functions(args.model)
     report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
@@ -464,6 +513,7 @@ def cmd_check_model(args) -> int:
 def cmd_params(args) -> int:
     from .base_parameters import base_parameters, closed_form, to_text
 
+    _check_outputs(args)
     robot = _load(args, args.robot)
     b = base_parameters(robot, samples=args.samples, seed=args.seed)  # refuses bad --samples, --seed
     closed = None if _parse_sets(args.set) or robot.floating_base else closed_form(b, args.robot)

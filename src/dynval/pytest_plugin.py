@@ -5,16 +5,21 @@ Registered through the ``pytest11`` entry point, so installing dynval is enough:
     pytest --dynval urdf/my_robot.urdf --dynval urdf/other.urdf      # or names: --dynval ur5
     # or in pytest.ini / pyproject.toml:  [tool.pytest.ini_options]  dynval_robots = ["urdf/my_robot.urdf"]
 
-Each robot becomes one test per row of ``dynval check`` (the comparisons of the Lagrangian engine with
-Pinocchio and the property checks of each engine), with ids ``ROBOT-M``, ``ROBOT-qdd``,
-``ROBOT-M symmetric[pinocchio]``; a failing row's message is the row and its worst sample's state
-(q, qd, qdd, tau) to reproduce it. A robot that cannot be loaded or checked (a broken URDF, a lint
-error that blocks the check) is one failing test ``ROBOT-load`` with dynval's one-line reason.
-``--dynval-samples N`` (default 200) and ``--dynval-seed S`` (default 0) set the samples.
+Each robot is a collector (node id: the file's path, or ``dynval:NAME`` for a catalogue or example-robot-data
+name) holding one test per row of ``dynval check`` (the comparisons of the Lagrangian engine with Pinocchio and
+the property checks of each engine), named like parametrised tests: ``ROBOT[M]``, ``ROBOT[qdd]``,
+``ROBOT[M_symmetric-pinocchio]``, so that ``-k "ROBOT[M]"`` selects one row (``-k`` matches substrings; the
+brackets end the row's name). A failing row's message is the row and its worst sample's state (q, qd, qdd, tau)
+to reproduce it. A robot that cannot be loaded or checked (a broken URDF, a lint error that blocks the check) is
+one failing test ``ROBOT[load]`` with dynval's one-line reason. The check runs while pytest collects (the rows
+come from its report), one line per robot on the terminal. ``--dynval-samples N`` (default 200) and
+``--dynval-seed S`` (default 0) set the samples.
 """
 
 from __future__ import annotations
 
+import re
+import time
 from pathlib import Path
 
 import pytest
@@ -36,29 +41,67 @@ def _targets(config) -> list[str]:
     return list(config.getini("dynval_robots")) + list(config.getoption("dynval"))
 
 
-def pytest_collection_modifyitems(session, config, items):
-    """Append the robots' rows to the collected tests (after pytest's own collection)."""
-    for target in _targets(config):
-        items.extend(_items(session, target, config.getoption("dynval_samples"), config.getoption("dynval_seed")))
+@pytest.hookimpl(wrapper=True)
+def pytest_make_collect_report(collector):
+    """Add one :class:`DynvalRobot` collector per target to the session's own collection, so that pytest counts,
+    selects and reports the rows like any other test."""
+    report = yield
+    if isinstance(collector, pytest.Session) and report.passed:
+        nodes = [_node_name(t) for t in _targets(collector.config)]
+        report.result.extend(DynvalRobot.from_parent(collector, name=n, nodeid=n, target=t)
+                             for n, t in zip(nodes, _targets(collector.config)))
+    return report
+
+
+def _node_name(target: str) -> str:
+    """A robot's node name: a file's path as given (as pytest names files), or ``dynval:NAME``."""
+    return target if target.endswith(".urdf") else f"dynval:{target}"
 
 
 def _label(target: str) -> str:
-    """A robot's test-id prefix: a file's stem, or the name."""
+    """A robot's test-name prefix: a file's stem, or the name."""
     return Path(target).stem if target.endswith(".urdf") else target
 
 
-def _items(session, target: str, samples: int, seed: int) -> list:
-    from .errors import DynvalError
-    from .validate import validate
+def row_id(quantity: str, engine: str, comparison: str) -> str:
+    """A row's id inside the brackets: the quantity with every run of characters that ``-k`` cannot hold
+    turned into one ``_``, then ``-ENGINE`` for a property check of one engine.
 
-    label = _label(target)
-    try:
-        report = validate(target, samples=samples, seed=seed)
-    except DynvalError as e:
-        return [DynvalRow.from_parent(session, name=f"{label}-load", report=None, row=None, error=str(e))]
-    return [DynvalRow.from_parent(session, name=f"{label}-{c.quantity}"
-                                  + ("" if c.engine == report.comparison else f"[{c.engine}]"),
-                                  report=report, row=c, error=None) for c in report.checks]
+    >>> row_id("M", "both", "both"), row_id("Mdot - 2C skew", "pinocchio", "both")
+    ('M', 'Mdot_2C_skew-pinocchio')
+    >>> row_id("g = dV/dq (finite diff.)", "lagrangian", "both")
+    'g_dV/dq_finite_diff.-lagrangian'
+    """
+    text = re.sub(r"[^\w/.+]+", "_", quantity).strip("_")
+    return text if engine == comparison else text + "-" + re.sub(r"\W+", "_", engine)
+
+
+class DynvalRobot(pytest.Collector):
+    """One robot's rows: :func:`dynval.validate` runs when pytest collects this node."""
+
+    def __init__(self, *, target: str, **kwargs):
+        super().__init__(**kwargs)
+        self.target = target
+
+    def collect(self):
+        from .errors import DynvalError
+        from .validate import validate
+
+        config, label = self.config, _label(self.target)
+        reporter = config.pluginmanager.get_plugin("terminalreporter")
+        start = time.monotonic()
+        if reporter is not None:
+            reporter.write_line(f"dynval: checking {self.target} ({config.getoption('dynval_samples')} samples) ...")
+        try:
+            report = validate(self.target, samples=config.getoption("dynval_samples"),
+                              seed=config.getoption("dynval_seed"))
+        except DynvalError as e:
+            return [DynvalRow.from_parent(self, name=f"{label}[load]", report=None, row=None, error=str(e))]
+        finally:
+            if reporter is not None:
+                reporter.write_line(f"dynval: {self.target}: {time.monotonic() - start:.1f} s")
+        return [DynvalRow.from_parent(self, name=f"{label}[{row_id(c.quantity, c.engine, report.comparison)}]",
+                                      report=report, row=c, error=None) for c in report.checks]
 
 
 class DynvalFailure(Exception):
@@ -86,8 +129,7 @@ class DynvalRow(pytest.Item):
         return super().repr_failure(excinfo)
 
     def reportinfo(self):
-        where = self.report.robot if self.report is not None else self.name
-        return Path(where), None, f"dynval: {self.name}"
+        return Path(self.parent.target), None, f"dynval: {self.name}"
 
 
 def _row_text(table: str, row, report) -> str:
