@@ -118,3 +118,52 @@ def test_readme_pre_commit_config_passes_this_repository():
     p = subprocess.run(run, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "puma560" in p.stdout and "triangle-inequality" in p.stdout
+
+
+LONG = "a" * 5000
+
+
+@pytest.mark.parametrize("argv", [
+    ["check", "pelican", "--json", LONG], ["check", "pelican", "--markdown", f"/tmp/{LONG}"],
+    ["step", "pelican", "--plot", f"{LONG}.png"], ["simulate", "pelican", "--csv", LONG],
+    ["urdf", "pelican", "-o", LONG], ["lint", "pelican", "--json", LONG], ["check-model", "pelican", LONG],
+], ids=["check-json", "check-markdown", "step-plot", "simulate-csv", "urdf-o", "lint-json", "check-model-file"])
+def test_a_path_too_long_for_the_file_system_is_one_short_line(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "File name too long" in err and len(err) < 400, err
+
+
+def test_a_model_file_raising_its_own_base_exception_is_one_line(tmp_path, capsys):
+    model = tmp_path / "model.py"
+    model.write_text("class Stop(BaseException):\n    pass\n\nraise Stop('from the model')\n")
+    assert main(["check-model", "pelican", str(model)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "cannot be loaded: Stop: from the model" in err
+
+
+def test_a_bug_in_dynval_is_one_line_unless_debugging(monkeypatch, capsys):
+    """An unexpected exception (a bug) is one line that says it is one, exit 2; DYNVAL_DEBUG=1 re-raises it."""
+    from dynval import cli
+
+    def broken(args):
+        raise TypeError("a bug")
+
+    real = cli.build_parser
+
+    def parser():
+        p = real()
+        p.set_defaults(func=broken)
+        for action in p._subparsers._group_actions[0].choices.values():
+            action.set_defaults(func=broken)
+        return p
+
+    monkeypatch.setattr(cli, "build_parser", parser)
+    monkeypatch.delenv("DYNVAL_DEBUG", raising=False)
+    assert cli.main(["list"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dynval: internal error (a bug in dynval") and "TypeError: a bug" in err
+    assert len(err.strip().splitlines()) == 1
+    monkeypatch.setenv("DYNVAL_DEBUG", "1")
+    with pytest.raises(TypeError, match="a bug"):
+        cli.main(["list"])

@@ -14,7 +14,7 @@ from pathlib import Path
 from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
-from .errors import DynvalError, ParameterError, one_line
+from .errors import DynvalError, ParameterError, one_line, shorten
 from .progress import Progress
 
 
@@ -327,11 +327,15 @@ def _check_output(path, option: str, plot: bool = False) -> None:
         return
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
+    try:
+        is_dir, parent_is_dir, exists = p.is_dir(), parent.is_dir(), p.exists()
+    except OSError as e:  # a name too long for the file system, a loop of links, ...
+        raise ParameterError(f"{option} {shorten(path)}: {e.strerror}") from None
+    if is_dir:
         raise ParameterError(f"{option} {path}: is a directory")
-    if not parent.is_dir():
+    if not parent_is_dir:
         raise ParameterError(f"{option} {path}: no such directory {str(parent)!r}")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+    if not os.access(parent, os.W_OK) or (exists and not os.access(p, os.W_OK)):
         raise ParameterError(f"{option} {path}: permission denied")
     if plot:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -447,8 +451,12 @@ def _load_model_functions(path: str) -> dict:
     from .model_check import MODEL_FUNCTIONS
 
     file = Path(path)
-    if not file.is_file():
-        raise ParameterError(f"no such model file: {path}")
+    try:
+        is_file = file.is_file()
+    except OSError as e:
+        raise ParameterError(f"model file {shorten(path)}: {e.strerror}") from None
+    if not is_file:
+        raise ParameterError(f"no such model file: {shorten(path)}")
     name = "dynval_user_model_" + "".join(ch if ch.isalnum() else "_" for ch in file.stem)
     loader = importlib.machinery.SourceFileLoader(name, str(file))
     spec = importlib.util.spec_from_loader(name, loader)
@@ -457,7 +465,9 @@ def _load_model_functions(path: str) -> dict:
     sys.path.insert(0, folder)  # so that the model can import its neighbours
     try:
         loader.exec_module(module)
-    except (Exception, SystemExit) as e:  # the user's code: anything it raises (or exits with) is one line
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # the user's code: anything it raises (or exits with, or a class of its own) is one line
         raise DynvalError(f"model file {path} cannot be loaded: {one_line(e)}") from None
     finally:
         if folder in sys.path:
