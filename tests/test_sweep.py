@@ -58,7 +58,7 @@ def test_results_are_the_same_as_validate(in_threads):
 
 def test_check_zoo_json_has_one_object_per_robot(tmp_path):
     """The CLI on a small models directory (EXAMPLE_ROBOT_DATA_MODEL_DIR): a new robot appears without a code
-    change, a broken one is listed with its reason, exit 0 when nothing checked failed."""
+    change, a broken one is listed with its reason, exit 2 (an input that could not be checked: the one rule)."""
     root = tmp_path / "robots"
     (root / "pend_description" / "urdf").mkdir(parents=True)
     (root / "broken_description" / "urdf").mkdir(parents=True)
@@ -69,7 +69,7 @@ def test_check_zoo_json_has_one_object_per_robot(tmp_path):
     env = dict(os.environ, EXAMPLE_ROBOT_DATA_MODEL_DIR=str(root))
     run = subprocess.run([sys.executable, "-m", "dynval", "check", "--zoo", "--samples", "20", "--jobs", "1",
                           "--json", str(out)], capture_output=True, text=True, env=env, timeout=300)
-    assert run.returncode == 0, run.stderr
+    assert run.returncode == 2, run.stderr
     assert "Traceback" not in run.stderr and "[2/2]" in run.stderr
     data = json.loads(out.read_text())
     robots = {r["robot"]: r for r in data["robots"]}
