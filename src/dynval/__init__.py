@@ -15,9 +15,11 @@ from .diagnose import diagnose  # dynval.diagnose is the function, as dynval.val
 from .errors import DynvalError
 from .model_check import validate_model
 from .robot import Robot, load
+from .sweep import sweep  # dynval.sweep is the function, as dynval.validate
 from .validate import validate  # dynval.validate is the function; the module stays importable
 
-__all__ = ["DynvalError", "Robot", "base_parameters", "diagnose", "load", "symbolic", "validate", "validate_model"]
+__all__ = ["DynvalError", "Robot", "base_parameters", "diagnose", "load", "sweep", "symbolic", "validate",
+           "validate_model"]
 __version__ = "0.1.0"
 
 # Imported on first use, so that ``import dynval`` stays cheap (SymPy is only loaded

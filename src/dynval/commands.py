@@ -197,24 +197,16 @@ def cmd_check(args) -> int:
 
 
 def _executor(args):
-    """(executor, closer): a process pool of --jobs workers, or a dask.distributed cluster's executor
-    for --executor dask://HOST:PORT (the optional extra dynval[dask])."""
-    from .sweep import default_executor
+    """(executor, closer): a process pool of --jobs workers (capped by cores and memory, said on stderr), or a
+    dask.distributed cluster's executor for --executor dask://HOST:PORT (connect and handshake bounded);
+    both from :mod:`dynval.sweep`."""
+    from .sweep import dask_executor, default_executor
 
     if not args.executor:
         return default_executor(args.jobs), None
-    if not args.executor.startswith("dask://"):
-        raise ParameterError(f"--executor {args.executor!r}: expected dask://HOST:PORT")
-    try:
-        from dask.distributed import Client
-    except ImportError:
-        raise ParameterError("--executor dask://...: dask.distributed is not installed "
-                             "(pip install 'dynval[dask]')") from None
-    try:
-        client = Client("tcp://" + args.executor.removeprefix("dask://"), timeout=10)
-    except (OSError, TimeoutError) as e:
-        raise ParameterError(f"--executor {args.executor}: cannot reach the scheduler: {e}") from None
-    return client.get_executor(), client.close
+    if args.jobs is not None:
+        raise ParameterError("--jobs sizes the local process pool; with --executor the cluster's workers are used")
+    return dask_executor(args.executor, "--executor")
 
 
 def _check_sweep(args, targets) -> int:
