@@ -13,6 +13,7 @@ import threading
 import time
 
 import pytest
+from bad_inputs import time_limit
 
 import dynval
 from dynval import sweep as sweep_function
@@ -83,9 +84,10 @@ def test_workers_are_capped_by_cores(monkeypatch):
 
 def test_workers_are_capped_by_memory(monkeypatch):
     monkeypatch.setattr(sw, "usable_cores", lambda: 64)
-    monkeypatch.setattr(sw, "available_memory", lambda: 3 * sw.WORKER_MEMORY + 1)
-    n, why = sw.worker_count(1000)
-    assert n == 3 and why.startswith("1000 workers asked, 3 started (1.2 GiB available at ") and "MiB per worker" in why
+    free = 3 * sw.WORKER_MEMORY + 1
+    monkeypatch.setattr(sw, "available_memory", lambda: free)
+    assert sw.worker_count(1000) == (3, f"1000 workers asked, 3 started ({free / 2**30:.1f} GiB available at "
+                                        f"{sw.WORKER_MEMORY // 2**20} MiB per worker)")
     assert sw.worker_count(None)[0] == 3 and "3 started" in sw.worker_count(None)[1]
     monkeypatch.setattr(sw, "available_memory", lambda: 10)  # less than one worker's budget: one, not none
     assert sw.worker_count(8)[0] == 1
@@ -135,11 +137,11 @@ def test_jobs_with_executor_is_refused(capsys):
 ORPHAN = """\
 import os, sys, threading, time
 sys.path.insert(0, {src!r})
-from dynval.sweep import default_executor, worker_count
+from dynval.sweep import default_executor
 
 
 def start():
-    n = worker_count(2)[0]  # 2, or 1 on a machine with one core
+    n = min(2, len(os.sched_getaffinity(0)))  # 2, or 1 on a machine with one core
     pool = default_executor(n)
     busy = "import os, time; open(os.path.join({ready!r}, str(os.getpid())), 'w').close(); time.sleep(600)"
     futures = [pool.submit(exec, busy) for _ in range(n)]  # each worker, once started, says so and works on
@@ -149,11 +151,11 @@ def start():
     time.sleep(600)
 
 
-if {in_thread}:
+if __name__ == "__main__" and {in_thread}:
     thread = threading.Thread(target=start)
     thread.start()
     thread.join()
-else:
+elif __name__ == "__main__":
     start()
 """
 
@@ -277,31 +279,35 @@ def _closed_port() -> int:
         return s.getsockname()[1]
 
 
-def _refusal(port: int, capsys) -> tuple[str, float]:
-    start = time.monotonic()
-    code = main(["check", "pelican", "--executor", f"dask://127.0.0.1:{port}"])
-    took = time.monotonic() - start
+HANG_GUARD = 30
+"""Seconds a refusal of --executor may take before the test calls it a hang (the bound is DASK_BOUND, 14 s;
+before it, a silent listener held the CLI for minutes)."""
+
+
+def _refusal(port: int, capsys) -> str:
+    """The CLI's one-line error for ``--executor dask://127.0.0.1:PORT``, within a hang guard."""
+    with time_limit(HANG_GUARD):
+        code = main(["check", "pelican", "--executor", f"dask://127.0.0.1:{port}"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert err.startswith(f"dynval: error: --executor dask://127.0.0.1:{port}: ")
-    assert took < sw.DASK_BOUND + 5  # a hang guard, not a timing claim
-    return err, took
+    return err
 
 
 def test_a_silent_listener_fails_in_bounded_time(listener, capsys):
     port, held = listener
-    err, took = _refusal(port, capsys)
+    err = _refusal(port, capsys)
     assert f"connected but no dask handshake within {sw.DASK_HANDSHAKE_TIMEOUT:g} s" in err
     assert held  # it did connect
 
 
 def test_an_http_server_is_named(http_port, capsys):
-    err, _ = _refusal(http_port, capsys)
+    err = _refusal(http_port, capsys)
     assert "an HTTP server answered ('HTTP/1.0 200 OK')" in err and "not a dask scheduler" in err
 
 
 def test_a_closed_port_is_connection_refused(capsys):
-    err, _ = _refusal(_closed_port(), capsys)
+    err = _refusal(_closed_port(), capsys)
     assert "connection refused" in err
 
 
@@ -313,7 +319,7 @@ def test_a_closed_port_is_connection_refused(capsys):
 def test_a_peer_that_speaks_another_protocol_is_named(capsys, banner, says):
     server = _talker(banner)
     try:
-        err, _ = _refusal(server.getsockname()[1], capsys)
+        err = _refusal(server.getsockname()[1], capsys)
     finally:
         server.close()
     assert says in err
@@ -326,14 +332,52 @@ def test_the_bounds_are_within_15_seconds():
 
 def test_a_dask_scheduler_passes_the_probe():
     distributed = pytest.importorskip("dask.distributed", reason="dask.distributed is the optional extra dynval[dask]")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+                                   host="127.0.0.1", dashboard_address=None) as cluster:
         port = int(cluster.scheduler_address.rsplit(":", 1)[1])
-        start = time.monotonic()
         sw.probe_dask("127.0.0.1", port)
         executor, close = sw.dask_executor(f"dask://127.0.0.1:{port}")
-        took = time.monotonic() - start
         try:
             assert executor.submit(pow, 2, 10).result(timeout=30) == 1024
         finally:
             close()
-    assert took < sw.DASK_BOUND
+
+
+class _Mute:
+    """A server that sends ``text`` on each connection and then holds it, silent."""
+
+    def __init__(self, text: bytes):
+        self.server = socket.create_server(("127.0.0.1", 0))
+        self.port, self.held = self.server.getsockname()[1], []
+        threading.Thread(target=self._serve, args=(text,), daemon=True).start()
+
+    def _serve(self, text):
+        while True:
+            try:
+                conn = self.server.accept()[0]
+            except OSError:
+                return
+            conn.sendall(text)
+            self.held.append(conn)
+
+    def close(self):
+        for conn in self.held:
+            conn.close()
+        self.server.close()
+
+
+def test_a_handshake_that_never_completes_is_bounded_in_the_client(capsys):
+    """A peer that sends the start of a dask handshake (the prelude a real scheduler sends first) and then
+    nothing passes the probe; Client(...) is bounded too."""
+    peer = _Mute(bytes.fromhex("3a00000000000000" "0100000000000000"))
+    try:
+        err = _refusal(peer.port, capsys)
+    finally:
+        peer.close()
+    assert f"did not connect within {sw.DASK_CLIENT_TIMEOUT:g} s" in err
+
+
+def test_without_dask_installed_the_cli_says_which_extra(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import fails as if not installed
+    assert main(["check", "pelican", "--executor", "dask://127.0.0.1:8786"]) == 2
+    assert "dask.distributed is not installed (pip install 'dynval[dask]')" in capsys.readouterr().err

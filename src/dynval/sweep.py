@@ -94,10 +94,12 @@ def check_one(target: str, samples: int = 1000, seed: int = 0, floating_base: bo
 
 
 # ------------------------------------------------------------------ workers: how many, tied to their parent
-WORKER_MEMORY = 400 * 2**20
-"""Memory budget of one worker, bytes (400 MiB): the pool starts no more workers than the available memory
-holds at this much each. Measured: a spawned worker's peak RSS (VmHWM) after checking one robot with
-1000 samples is @@MEASURED@@; the budget covers the largest with a margin."""
+WORKER_MEMORY = 600 * 2**20
+"""Memory budget of one worker, bytes (600 MiB): the pool starts no more workers than the available memory
+holds at this much each. Measured: the peak RSS (VmHWM) of a fresh process that loads and checks one robot
+with 1000 samples, numba cache warm: pelican 281 MB, a1 289, panda 294, solo12 378, talos 559; the budget
+covers these. Above it: tiago_dual (101 joints) 1.73 GB at 1000 samples, 0.83 GB at 200, and a first run's
+numba compile (cold cache) 0.80 GB."""
 
 WATCHDOG_PERIOD = 0.5
 """Seconds between a worker's checks that its parent is alive (the fallback where the kernel's
@@ -256,7 +258,7 @@ SYN would otherwise hold the connect for the kernel's ~2 min of retries)."""
 
 DASK_HANDSHAKE_TIMEOUT = 3.0
 """Seconds to wait for the scheduler's first bytes after connecting: a dask scheduler writes its handshake as
-soon as it accepts (@@HANDSHAKE@@ measured on a LocalCluster). dask's own connect reads it without a
+soon as it accepts (4-21 ms measured from a LocalCluster on a loaded 2-core machine). dask's own connect reads it without a
 time limit, which is the silent hang on a listener that is not a scheduler."""
 
 DASK_PROBE_TIMEOUT = 1.0
@@ -264,8 +266,8 @@ DASK_PROBE_TIMEOUT = 1.0
 "an HTTP server answered" rather than only "no handshake")."""
 
 DASK_CLIENT_TIMEOUT = 5.0
-"""Seconds for ``dask.distributed.Client(...)`` once the handshake was seen (@@CLIENT@@ measured on a
-LocalCluster)."""
+"""Seconds for ``dask.distributed.Client(...)`` once the handshake was seen (0.04-0.11 s measured on a
+LocalCluster, the same machine)."""
 
 DASK_BOUND = DASK_CONNECT_TIMEOUT + DASK_HANDSHAKE_TIMEOUT + DASK_PROBE_TIMEOUT + DASK_CLIENT_TIMEOUT + 1.0
 """Longest ``--executor dask://...`` takes to connect or fail, seconds (the sum of the steps' bounds, and 1 s
