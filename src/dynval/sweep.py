@@ -5,6 +5,12 @@ a dask.distributed cluster through ``Client.get_executor()``, or any other
 :class:`concurrent.futures.Executor`). Workers return reports, not arrays, so memory stays bounded
 however many robots there are; the same seeds give the same results on every executor. A robot
 that cannot be loaded or checked comes back with its specific reason, never skipped.
+
+Bounds: the default pool (:func:`default_executor`) starts at most one worker per usable core and no more
+than the available memory holds at :data:`WORKER_MEMORY` each, says so on stderr when it starts fewer than
+asked, spawns workers that do not re-run the caller's script, and ties them to their parent (they end when
+it dies, SIGKILL included). A dask address is parsed, then probed for a scheduler's handshake, then
+connected, each step bounded (:data:`DASK_BOUND` in all); a peer that is not a scheduler is named.
 """
 
 from __future__ import annotations
