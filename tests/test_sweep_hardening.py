@@ -112,7 +112,8 @@ def test_the_cli_says_when_it_caps_jobs(monkeypatch, capsys):
     assert main(["check", "no_such_robot", "--jobs", "1000", "-q"]) in (1, 2)
     err = capsys.readouterr().err
     assert started == [2]
-    assert [ln for ln in err.splitlines() if "workers asked" in ln] == ["dynval: 1000 workers asked, 2 started (2 cores)"]
+    said = [ln for ln in err.splitlines() if "workers asked" in ln]
+    assert said == ["dynval: 1000 workers asked, 2 started (2 cores)"]
 
 
 class _NoPool:

@@ -264,8 +264,8 @@ SYN would otherwise hold the connect for the kernel's ~2 min of retries)."""
 
 DASK_HANDSHAKE_TIMEOUT = 3.0
 """Seconds to wait for the scheduler's first bytes after connecting: a dask scheduler writes its handshake as
-soon as it accepts (4-21 ms measured from a LocalCluster on a loaded 2-core machine). dask's own connect reads it without a
-time limit, which is the silent hang on a listener that is not a scheduler."""
+soon as it accepts (4-21 ms measured from a LocalCluster on a loaded 2-core machine). dask's own connect
+reads it without a time limit, which is the silent hang on a listener that is not a scheduler."""
 
 DASK_PROBE_TIMEOUT = 1.0
 """Seconds to wait for the answer to a ``HEAD / HTTP/1.0`` sent to a peer that stayed silent (to say
