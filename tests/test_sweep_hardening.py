@@ -107,6 +107,7 @@ def test_bad_jobs_are_refused(jobs):
 
 def test_the_cli_says_when_it_caps_jobs(monkeypatch, capsys):
     monkeypatch.setattr(sw, "usable_cores", lambda: 2)
+    monkeypatch.setattr(sw, "available_memory", lambda: 64 * 2**30)
     started = []
     monkeypatch.setattr(sw, "WorkerPool", lambda n: started.append(n) or _NoPool())
     assert main(["check", "no_such_robot", "--jobs", "1000", "-q"]) in (1, 2)
