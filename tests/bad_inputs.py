@@ -105,6 +105,30 @@ def _fifo(tmp):
     return path
 
 
+def chain(depth, moving=None, width=1):
+    """A robot of ``depth`` links in a chain below a root, ``width`` side by side: each chain's first joint
+    revolute, then joints of type ``moving`` (fixed when None)."""
+    links, joints = ['<link name="base"/>'], []
+    for w in range(width):
+        for i in range(1, depth + 1):
+            links.append(link(f"c{w}l{i}", 0.5, 0.005, 0.005, 0.005))
+            parent = "base" if i == 1 else f"c{w}l{i - 1}"
+            jtype = "revolute" if i == 1 else (moving or "fixed")
+            joints.append(joint(f"c{w}j{i}", jtype, parent, f"c{w}l{i}", xyz="0.01 0 0",
+                                limit=LIMIT if jtype == "revolute" else ""))
+    return urdf(links=links, joints=joints)
+
+
+def encoded(encoding, bom=b""):
+    """The small arm written in ``encoding`` (its XML declaration saying so), ``bom`` first."""
+    def make(tmp):
+        path = tmp / f"arm-{encoding}.urdf"
+        text = urdf().replace('<?xml version="1.0"?>', f'<?xml version="1.0" encoding="{encoding}"?>')
+        path.write_bytes(bom + text.encode(encoding))
+        return path
+    return make
+
+
 CASES = [
     Case("missing-file", "a path that does not exist", "refused", "no such URDF file",
          lambda tmp: tmp / "missing.urdf"),
@@ -210,4 +234,16 @@ CASES = [
     Case("mesh-on-fifo", "a mesh file that is a FIFO (meshes are never opened)", "accepted", "",
          lambda tmp: urdf(links=base_links(link().replace(
              "</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),
+    Case("deep-fixed-chain", "a chain of 300 links under one moving joint (4000 crash Pinocchio's reader)",
+         "refused", "more than MAX_TREE_DEPTH = 256", lambda tmp: chain(300)),
+    Case("deep-moving-chain", "a chain of 300 revolute joints", "refused", "more than MAX_TREE_DEPTH = 256",
+         lambda tmp: chain(300, "revolute")),
+    Case("too-many-links", "2001 links on one root (Pinocchio: 10 000 take 50 s, 30 000 over 5 min)", "refused",
+         "more than MAX_LINKS = 2000", lambda tmp: chain(1, width=2000)),
+    Case("utf-16-le", "the arm in UTF-16 little-endian, with a BOM", "accepted", "", encoded("utf-16-le", b"\xff\xfe")),
+    Case("utf-16-be", "the arm in UTF-16 big-endian, with a BOM", "accepted", "", encoded("utf-16-be", b"\xfe\xff")),
+    Case("utf-16-no-bom", "the arm in UTF-16 little-endian without a BOM (found from its declaration)", "accepted", "",
+         encoded("utf-16-le")),
+    Case("utf-32", "the arm in UTF-32 (BOM by Python's codec)", "accepted", "", encoded("utf-32")),
+    Case("utf-8-bom", "the arm in UTF-8 with a BOM", "accepted", "", encoded("utf-8", b"\xef\xbb\xbf")),
 ]

@@ -2,7 +2,7 @@
 
 Layers, lowest first; a module may import from its own layer or below, never above:
 
-    foundation  errors, tolerances, inputs, spatial, xmlns
+    foundation  errors, tolerances, inputs, spatial, xmlns, constants
     model       catalogue, schema, model, inertial
     engines     engine (the interface), lagrange, pinocchio_backend, symbolic
     lint        lint
@@ -29,7 +29,7 @@ import dynval
 SRC = Path(dynval.__file__).parent
 
 LAYERS = (
-    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns"}),
+    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants"}),
     ("model", {"catalogue", "schema", "model", "inertial"}),
     ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
     ("lint", {"lint"}),
@@ -40,6 +40,9 @@ LAYERS = (
 )
 LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}
 ENGINE_PACKAGES = {"lagrange", "symbolic"}
+#: the engines that compute from a Model alone; the symbolic engine also derives catalogue builds (with SymPy
+#: symbols for their parameters), so it reads robot definitions from the catalogue, and only those
+MODEL_ENGINES = {"lagrange", "pinocchio_backend"}
 
 
 def _module_name(path: Path) -> str:
@@ -158,6 +161,22 @@ def test_engines_do_not_import_each_other():
     bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
            if component(s) in engines and component(t) in engines and component(s) != component(t)]
     assert not bad, "an engine imports another engine (only dynval.engine is shared):\n" + "\n".join(bad)
+
+
+def test_engines_depend_on_the_model_and_the_foundation_only():
+    """The numeric engines import nothing from dynval.catalogue, and no engine takes a physical constant from it
+    (``from ..catalogue import STANDARD_GRAVITY`` or ``catalogue.STANDARD_GRAVITY``): dynval.constants holds them."""
+    bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
+           if component(s) in MODEL_ENGINES and component(t) == "catalogue"]
+    engines = LAYERS[LAYER["engine"]][1]
+    for path in (p for p in MODULES if component(_module_name(p)) in engines):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and node.attr == "STANDARD_GRAVITY" and getattr(
+                    node.value, "id", getattr(node.value, "attr", "")) == "catalogue":
+                bad.append(f"{_where(path, node.lineno)}: catalogue.STANDARD_GRAVITY")
+    bad += [f"{_where(p, line)}: {t}.{n}" for s, p, t, n, line in EDGES
+            if component(s) in engines and component(t) == "catalogue" and n == "STANDARD_GRAVITY"]
+    assert not bad, "an engine depends on the catalogue:\n" + "\n".join(bad)
 
 
 def test_engine_packages_are_used_through_their_public_face():

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import URDFError
-from .schema import check_document
+from .schema import check_document, decode_xml, shown
 from .xmlns import DRAKE_TAG
 
 MAX_URDF_BYTES = 64 * 1024 * 1024
@@ -213,6 +213,17 @@ XML_QUIRKS = {
 _DECLARATION = re.compile(rb"""<\?xml\s+version\s*=\s*(["'])([^"']*)\1""")
 
 
+def utf8_reencoding(path: str | os.PathLike) -> tuple[str, str] | None:
+    """(codec, UTF-8 text) of the URDF file at ``path`` when it is stored in another encoding, else None.
+
+    Pinocchio's URDF reader (urdfdom, TinyXML2) reads UTF-8 only: measured with pin 4.1, it refuses a UTF-16
+    (LE or BE) or UTF-32 file that dynval reads, and reads a UTF-8 file with a byte-order mark.
+    :func:`dynval.load` gives it this re-encoding instead (``path`` has passed :func:`read_xml`).
+    """
+    data, codec = decode_xml(Path(path).read_bytes(), shown(path))
+    return None if codec is None else (codec, data.decode("utf-8"))
+
+
 def normalise_xml(data: bytes) -> tuple[bytes, list[str]]:
     """``data`` with the quirks of :data:`XML_QUIRKS` mended, and the codes of those it had. Only these
     three: entity declarations, DTDs and everything else stay exactly as strict (:func:`parse_xml`)."""
@@ -249,17 +260,10 @@ def read_xml(source: str | os.PathLike | bytes):
     if isinstance(source, bytes):
         data, where = source, "URDF text"
     else:
-        path = Path(source)
-        where = str(path)
-        if not path.exists():
-            raise URDFError(f"no such URDF file: {where}")
-        if not path.is_file():
-            raise URDFError(f"{where}: not a regular file")
-        if path.stat().st_size > MAX_URDF_BYTES:
-            raise URDFError(f"{where}: file larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
-        data = path.read_bytes()
+        data, where = _read_file(source)
     if len(data) > MAX_URDF_BYTES:
         raise URDFError(f"{where}: larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
+    data, _ = decode_xml(data, where)  # UTF-16 and UTF-32 too (a trailing NUL of theirs is no quirk)
     if b"<!ENTITY" in data:  # refuse before parsing: entity expansion, external entities (XXE)
         raise URDFError(f"{where}: XML entity declarations are refused (entity expansion / external entities)")
     data, quirks = normalise_xml(data)
@@ -285,6 +289,25 @@ def read_xml(source: str | os.PathLike | bytes):
     if not root.get("name"):
         raise URDFError(f"{where}: <robot> has no name attribute")
     return root, quirks
+
+
+def _read_file(source: str | os.PathLike) -> tuple[bytes, str]:
+    """(the bytes of the URDF file ``source``, how messages name it); a one-line URDFError when it is missing,
+    not a regular file, over :data:`MAX_URDF_BYTES` or unreadable (a name too long, no permission, a NUL)."""
+    where = shown(os.fspath(source))
+    try:
+        path = Path(source)
+        if not path.exists():
+            raise URDFError(f"no such URDF file: {where}")
+        if not path.is_file():
+            raise URDFError(f"{where}: not a regular file")
+        if path.stat().st_size > MAX_URDF_BYTES:
+            raise URDFError(f"{where}: file larger than {MAX_URDF_BYTES // 2**20} MiB, refused")
+        return path.read_bytes(), where
+    except OSError as e:
+        raise URDFError(f"{where}: cannot be read: {e.strerror or e}") from None
+    except ValueError as e:  # an embedded NUL character
+        raise URDFError(f"{where}: not a usable path: {e}") from None
 
 
 def read_armature(root) -> dict[str, float]:

@@ -16,12 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from . import catalogue
-from .catalogue import STANDARD_GRAVITY
 from .catalogue import example_robot_data as erd
-from .catalogue.resolve import default_floating_base, file_label, looks_like_path, write_urdf
+from .catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
+from .constants import STANDARD_GRAVITY
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .lint import require_physical
-from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model
+from .inputs import finite_float
+from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model, utf8_reencoding
 
 
 class Robot:
@@ -116,13 +117,16 @@ class Robot:
         return LagrangianDynamics(self.model, self.gravity, self.stiffness, floating=self.floating_base)
 
     def joint_vector(self, values: dict, what: str = "pose") -> np.ndarray:
-        """An (n,) array from {joint name: value}; joints not named are 0."""
+        """An (n,) array from {joint name: value} (rad or m); joints not named are 0. A one-line ParameterError
+        naming ``what`` and the joint for a joint the robot lacks or a value that is not a finite number."""
+        if not hasattr(values, "items"):
+            raise ParameterError(f"{what}: expected {{joint name: value}}, got {type(values).__name__}")
         q = np.zeros(self.model.n)
         index = {name: i for i, name in enumerate(self.model.joint_names)}
         for key, v in values.items():
             if key not in index:
                 raise ParameterError(f"{what}: robot {self.name!r} has no joint {key!r}")
-            q[index[key]] = v
+            q[index[key]] = finite_float(v, f"{what}: joint {key!r}")
         return q
 
     def __repr__(self) -> str:
@@ -151,7 +155,7 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     """
     if floating_base not in (None, True, False):
         raise ParameterError(f"floating_base must be None, True or False, got {floating_base!r}")
-    name = os.fspath(name_or_path)
+    name = target_name(name_or_path, "dynval.load: name_or_path")
     defs = catalogue.definitions()
     if name in defs:
         d = defs[name]
@@ -176,16 +180,21 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     else:
         raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
     model = load_model(path)
+    label = label or file_label(path, model.name)
     usual = default_floating_base(path) or model.floating_joint is not None
     floating = usual if floating_base is None else bool(floating_base)
     if model.floating_joint is not None and not floating:
         raise UnsupportedModelError(f"{name}: its floating joint {model.floating_joint!r} cannot be welded (Pinocchio "
                                     "builds it as a free-flyer); remove it from the URDF to check a fixed base")
     notes = []
+    utf8 = utf8_reencoding(path)
+    if utf8 is not None:  # Pinocchio's reader reads UTF-8 only: it gets the same text in UTF-8
+        codec, text = utf8
+        path = write_urdf(Path(path).stem, text)
+        notes.append(f"{codec} file: Pinocchio reads its UTF-8 re-encoding {path}")
     if usual and not floating:
         notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")
-    robot = Robot(label or file_label(path, model.name), path, model, source=source, floating_base=floating,
-                  notes=notes)
+    robot = Robot(label, path, model, source=source, floating_base=floating, notes=notes)
     require_physical(robot)
     if robot.mimic_joints:
         robot.notes.append("mimic joints (no coordinate of their own): "

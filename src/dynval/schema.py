@@ -7,20 +7,100 @@ first and refuses anything the two could read differently. Each problem is a
 :class:`Finding` naming the element and the offending value; :func:`check_document`
 returns them all (``dynval lint`` shows them), and :func:`dynval.model.load_model`
 refuses a document with any error.
+
+Before any rule, :func:`decode_xml` reads the document's encoding (a byte-order mark, UTF-16 or UTF-32
+without one, or the XML declaration's) and gives UTF-8; limits on the document's size and depth
+(:data:`MAX_ELEMENTS`, :data:`MAX_LINKS`, :data:`MAX_TREE_DEPTH`) keep it far from what crashes
+Pinocchio's reader.
 """
 
 from __future__ import annotations
 
+import codecs
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import URDFError
 from .xmlns import DRAKE_TAG
 
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating")
+#: the most XML elements a document may have (a bound on parse time and memory)
 MAX_ELEMENTS = 100_000
+#: the most joints on the path from the root link to any link (fixed joints count). Pinocchio's URDF reader
+#: (urdfdom, then pin.buildModelFromUrdf) recurses once per link: measured with pin 4.1, a chain of 3750
+#: joints builds and one of 3781 kills the process (SIGSEGV) on an 8 MiB stack (the main thread's and, on
+#: Linux, every thread's default), fixed and revolute alike; a thread with a 1 MiB stack dies at 450-481, one
+#: with 2 MiB at 913-944 (about 2.2 KiB of stack per link). The deepest chain of example-robot-data's 69 URDFs
+#: is 21 joints (tiago's ring finger, root to fingertip); 256 is 12x that and 14x below the 8 MiB crash
+MAX_TREE_DEPTH = 256
+#: the most links (and the most joints) a document may have. example-robot-data's largest URDF, tiago_dual,
+#: has 130 links; Pinocchio's build time grows faster than linearly with the links of a wide tree (measured,
+#: pin 4.1: 2000 revolute joints on one root 2.2 s and 118 MB, 10 000 50 s and 615 MB, 30 000 over 300 s and 2 GB)
+MAX_LINKS = 2000
+
+
+#: the longest a path or name is shown in a message, in characters (a 5000-character path stays one readable line)
+MAX_SHOWN = 200
+
+
+def shown(text) -> str:
+    """``text`` (a path or a name) for a one-line message: control characters escaped, and when longer than
+    :data:`MAX_SHOWN`, its first and last characters around "..." with its length.
+
+    >>> shown("a" * 300)[-36:]
+    'aaaaaaaaaaaaaaaa... (300 characters)'
+    """
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+    if len(text) <= MAX_SHOWN:
+        return text
+    return f"{text[:MAX_SHOWN // 2]}...{text[-MAX_SHOWN // 4:]} ({len(text)} characters)"
+
+
+#: how the first bytes tell the encoding (XML 1.0, Appendix F): (prefix, codec, length of its byte-order mark);
+#: UTF-32's marks before UTF-16's, which begin them. Other documents are read per their XML declaration.
+_FIRST_BYTES = (
+    (b"\x00\x00\xfe\xff", "utf-32-be", 4), (b"\xff\xfe\x00\x00", "utf-32-le", 4),
+    (b"\xfe\xff", "utf-16-be", 2), (b"\xff\xfe", "utf-16-le", 2),
+    (b"\x00\x00\x00<", "utf-32-be", 0), (b"<\x00\x00\x00", "utf-32-le", 0),
+    (b"\x00<\x00?", "utf-16-be", 0), (b"<\x00?\x00", "utf-16-le", 0),
+)
+_ENCODING = r"""^(\s*<\?xml\s[^>]*?encoding\s*=\s*)(["'])([^"']*)\2"""
+_ENCODING_TEXT, _ENCODING_BYTES = re.compile(_ENCODING), re.compile(_ENCODING.encode())
+
+
+def decode_xml(data: bytes, where: str = "URDF text") -> tuple[bytes, str | None]:
+    """(``data`` as UTF-8, the codec it was read from or None when it already was UTF-8 or ASCII).
+
+    The encoding is the byte-order mark's, else that of the first bytes ``<?`` (UTF-16 or UTF-32 without
+    a mark), else the XML declaration's (UTF-8 when it names none). The re-encoding's declaration names
+    UTF-8. A one-line URDFError naming ``where`` when the bytes are not text in that encoding.
+
+    >>> decode_xml(b"\\xff\\xfe" + '<?xml version="1.0" encoding="UTF-16"?><robot/>'.encode("utf-16-le"))
+    (b'<?xml version="1.0" encoding="UTF-8"?><robot/>', 'utf-16-le')
+    """
+    codec, mark = next(((c, n) for prefix, c, n in _FIRST_BYTES if data.startswith(prefix)), (None, 0))
+    if codec is None:
+        declared = _ENCODING_BYTES.match(data)
+        if declared is None:
+            return data, None
+        label = declared.group(3).decode("ascii", errors="replace")
+        try:
+            codec = codecs.lookup(label).name
+        except LookupError:
+            raise URDFError(f"{where}: its XML declaration names an unknown encoding {shown(label)!r}") from None
+        if codec in ("utf-8", "ascii"):
+            return data, None
+    try:
+        text = data[mark:].decode(codec)
+    except UnicodeDecodeError as e:
+        raise URDFError(f"{where}: not {codec} text (byte {mark + e.start}: {e.reason})") from None
+    except LookupError:  # a codec that is not a text encoding ("hex", "rot13")
+        raise URDFError(f"{where}: its XML declaration names {codec!r}, not a text encoding") from None
+    return _ENCODING_TEXT.sub(r"\1\2UTF-8\2", text, count=1).encode("utf-8"), codec
 
 
 @dataclass(frozen=True)
@@ -168,6 +248,14 @@ def check_document(root) -> list[Finding]:
         c.add("error", "too-large", f"robot {root.get('name')!r}",
               f"{count} XML elements, more than {MAX_ELEMENTS}", count)
         return c.findings
+    for tag in ("link", "joint"):
+        elements = root.findall(tag)
+        if len(elements) > MAX_LINKS:
+            c.add("error", "too-large", f"{tag} {elements[MAX_LINKS].get('name')!r}",
+                  f"the document has {len(elements)} <{tag}> elements, more than MAX_LINKS = {MAX_LINKS} "
+                  "(dynval.schema)", len(elements))
+    if c.findings:
+        return c.findings
     links = {}
     for link in root.findall("link"):
         name = link.get("name")
@@ -237,12 +325,18 @@ def check_document(root) -> list[Finding]:
             p, ch = joint.find("parent"), joint.find("child")
             if p is not None and ch is not None:
                 children.setdefault(p.get("link"), []).append(ch.get("link"))
-        seen, todo = set(), [roots[0]]
+        seen, todo = set(), [(roots[0], 0)]
         while todo:
-            n = todo.pop()
-            if n not in seen:
-                seen.add(n)
-                todo.extend(children.get(n, []))
+            n, depth = todo.pop()
+            if n in seen:
+                continue
+            seen.add(n)
+            todo.extend((child, depth + 1) for child in children.get(n, []))
+            if depth > MAX_TREE_DEPTH:
+                c.add("error", "too-deep", f"link {n!r}", f"is {depth} joints below the root link {roots[0]!r}, "
+                      f"more than MAX_TREE_DEPTH = {MAX_TREE_DEPTH} (dynval.schema; deeper trees crash "
+                      "Pinocchio's URDF reader)", depth)
+                return c.findings
         lost = [n for n in links if n not in seen]
         if lost:
             c.add("error", "cycle", f"link {lost[0]!r}",

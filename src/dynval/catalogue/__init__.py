@@ -15,12 +15,11 @@ import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+from ..constants import STANDARD_GRAVITY  # noqa: F401 (re-exported: dynval.catalogue.STANDARD_GRAVITY)
 from ..errors import ParameterError, UnknownRobotError
 from ..inputs import finite_float
+from ..schema import shown
 from . import urdf_writer
-
-#: the gravity magnitude (m/s^2) of a robot whose catalogue entry does not set ``g``, and of URDF files
-STANDARD_GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -105,4 +104,4 @@ def unknown_name_message(name: str, known) -> str:
     """One line: the unknown ``name`` and the closest known names."""
     hints = difflib.get_close_matches(name, list(known), n=3, cutoff=0.5)
     near = f"; did you mean {', '.join(map(repr, hints))}?" if hints else "; see 'dynval list'"
-    return f"unknown robot {name!r}{near}"
+    return f"unknown robot {shown(repr(name))}{near}"

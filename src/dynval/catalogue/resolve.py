@@ -13,7 +13,8 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import UnknownRobotError
+from ..errors import ParameterError, UnknownRobotError
+from ..schema import shown
 from . import definitions, unknown_name_message
 from . import example_robot_data as erd
 
@@ -34,14 +35,37 @@ def cache_dir() -> Path:
 
 
 def write_urdf(name: str, text: str) -> Path:
-    """Write rendered URDF text to the content-addressed cache and return its path."""
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    """Write URDF text (rendered, or a file's UTF-8 re-encoding) to the content-addressed cache, in UTF-8, and
+    return its path."""
+    data = text.encode("utf-8")
+    digest = hashlib.sha256(data).hexdigest()[:16]
     path = cache_dir() / f"{name}-{digest}.urdf"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text)
+        tmp.write_bytes(data)
         os.replace(tmp, path)
     return path
+
+
+def target_name(value, what: str = "name_or_path") -> str:
+    """``value``, a robot name or a URDF path, as a str; a one-line ParameterError naming ``what`` for anything
+    else. Accepted: str and os.PathLike (whose path is a str). Bytes are refused, not guessed at: a path in bytes
+    (``os.fsdecode`` makes it a str) and URDF text (:func:`dynval.model.load_model` reads that) look alike.
+
+    >>> target_name(5, "dynval.load: name_or_path")
+    Traceback (most recent call last):
+    ...
+    dynval.errors.ParameterError: dynval.load: name_or_path must be a robot name or a URDF path (str or os.PathLike), got int 5
+    """
+    try:
+        name = os.fspath(value)
+    except TypeError:
+        name = None
+    if isinstance(name, str) and name and "\x00" not in name:
+        return name
+    hint = ": os.fsdecode(path) gives the str of a path in bytes" if isinstance(name, bytes) else ""
+    raise ParameterError(f"{what} must be a robot name or a URDF path (str or os.PathLike), "
+                         f"got {type(value).__name__} {shown(repr(value))}{hint}")
 
 
 def looks_like_path(name: str) -> bool:
@@ -52,7 +76,7 @@ def looks_like_path(name: str) -> bool:
 def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
     """(name, URDF path) for a catalogue name (default parameters), an example-robot-data
     name (floating bases included) or a path, without reading the file."""
-    name = os.fspath(name_or_path)
+    name = target_name(name_or_path, "target")
     defs = definitions()
     if name in defs:
         return name, write_urdf(name, defs[name].render())

@@ -24,7 +24,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..catalogue import STANDARD_GRAVITY
+from ..constants import STANDARD_GRAVITY
 from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model

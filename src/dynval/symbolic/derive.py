@@ -23,6 +23,7 @@ import numpy as np
 import sympy as sp
 
 from .. import catalogue
+from ..constants import STANDARD_GRAVITY
 from ..errors import DynvalError, ParameterError, UnsupportedModelError
 from ..model import load_model
 from . import source
@@ -164,7 +165,7 @@ def _catalogue_tree(name: str) -> tuple:
     if clash:
         raise ParameterError(f"{name}: parameter name(s) {', '.join(clash)} clash with the symbols "
                              "q_i, qd_i, qdd_i, tau_i, u_i")
-    g = params.get("g", number(catalogue.STANDARD_GRAVITY))  # 981/100
+    g = params.get("g", number(STANDARD_GRAVITY))  # 981/100
     return tree_from_spec(spec, d.springs(params), d.input_gains(params), sp.Matrix([0, 0, -g])), params, d
 
 

@@ -6,7 +6,7 @@ read as a URDF: an example-robot-data name (:mod:`dynval.catalogue.example_robot
 or a path. This module finds that URDF (:mod:`dynval.catalogue.resolve`) and reads it with
 :func:`dynval.model.load_model`, with the lower layers only (not :mod:`dynval.robot`):
 the same rules, names and error messages as :func:`dynval.load`, whose robot then has
-the standard gravity (0, 0, -:data:`dynval.catalogue.STANDARD_GRAVITY`) and no springs.
+the standard gravity (0, 0, -:data:`dynval.constants.STANDARD_GRAVITY`) and no springs.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import catalogue
 from ..catalogue import example_robot_data as erd
 from ..catalogue.resolve import file_label, resolve_urdf
+from ..constants import STANDARD_GRAVITY
 from ..errors import ParameterError, UnsupportedModelError
 from ..model import Model, load_model
 
@@ -84,5 +84,5 @@ def from_name(name_or_path, params: dict) -> URDFSource:
     model = load_model(path)
     if entry is None:  # a path: named as dynval.load names it
         name = file_label(path, model.name)
-    gravity = (0.0, 0.0, -float(catalogue.STANDARD_GRAVITY))
+    gravity = (0.0, 0.0, -float(STANDARD_GRAVITY))
     return URDFSource(name, path, model, (0.0,) * model.n, gravity)
