@@ -115,7 +115,7 @@ def chain(depth, moving=None, width=1):
             parent = "base" if i == 1 else f"c{w}l{i - 1}"
             jtype = "revolute" if i == 1 else (moving or "fixed")
             joints.append(joint(f"c{w}j{i}", jtype, parent, f"c{w}l{i}", xyz="0.01 0 0",
-                                limit=LIMIT if jtype == "revolute" else ""))
+                                limit="" if jtype == "fixed" else LIMIT))
     return urdf(links=links, joints=joints)
 
 
