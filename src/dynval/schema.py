@@ -51,8 +51,11 @@ def shown(text) -> str:
     """``text`` (a path or a name) for a one-line message: control characters escaped, and when longer than
     :data:`MAX_SHOWN`, its first and last characters around "..." with its length.
 
-    >>> shown("a" * 300)[-36:]
-    'aaaaaaaaaaaaaaaa... (300 characters)'
+    >>> text = shown("a" * 300)
+    >>> len(text), text[98:105], text[-17:]
+    (170, 'aa...aa', ' (300 characters)')
+    >>> shown("two\\nlines")
+    'two\\\\nlines'
     """
     text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
     if len(text) <= MAX_SHOWN:
