@@ -165,6 +165,7 @@ def test_a_utf16_file_is_checked_like_its_utf8_twin(tmp_path):
 @pytest.mark.parametrize("data, message", [
     (b"\xff\xfe" + '<robot name="t"/>'.encode("utf-16-le") + b"\x00", "not utf-16-le text (byte 36: truncated data)"),
     (b"\xfe\xff\xd8\x00\x00<", "not utf-16-be text (byte 2: illegal UTF-16 surrogate)"),
+    (b'<?xml version="1.0" encoding="UTF-16"?><robot name="t"/>', "names utf-16, but the file is 8-bit text"),
     (b'<?xml version="1.0" encoding="klingon"?><robot name="t"/>', "names an unknown encoding 'klingon'"),
     (b'<?xml version="1.0" encoding="rot13"?><robot name="t"/>', "names 'rot-13', not a text encoding"),
     (b'<?xml version="1.0" encoding="ascii"?><robot name="t\xe9"/>', "malformed XML"),

@@ -97,6 +97,9 @@ def decode_xml(data: bytes, where: str = "URDF text") -> tuple[bytes, str | None
             raise URDFError(f"{where}: its XML declaration names an unknown encoding {shown(label)!r}") from None
         if codec in ("utf-8", "ascii"):
             return data, None
+        if codec.startswith(("utf-16", "utf-32")):  # its first bytes would have said so
+            raise URDFError(f"{where}: its XML declaration names {codec}, but the file is 8-bit text "
+                            "(fix the declaration or the encoding)")
     try:
         text = data[mark:].decode(codec)
     except UnicodeDecodeError as e:
