@@ -409,8 +409,8 @@ def test_import_dynval_does_not_import_sympy():
 def test_symbolic_is_an_engine_on_the_lower_layers_only():
     """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
     lint, report or cli, not even inside a function (read with tests/test_architecture.py's import reader)."""
-    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "catalogue", "schema", "model", "inertial", "engine",
-             "symbolic"}
+    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants", "catalogue", "schema", "model",
+             "inertial", "engine", "symbolic"}
     package = architecture.SRC / "symbolic"
     modules = sorted(package.glob("*.py"))
     assert len(modules) >= 7 and not (architecture.SRC / "lagrange" / "symbolic.py").exists()
