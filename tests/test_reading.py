@@ -154,6 +154,15 @@ def test_every_encoding_reads_as_the_utf8_file(name, tmp_path, utf8_robot):
     assert robot.name == f"arm-{name}.urdf (t\u00e9)" and robot.source == str(path.resolve())
 
 
+def test_pinocchio_reads_the_utf8_copy_from_the_cache_whatever_the_file_name(tmp_path):
+    """A file name of 240 characters (the cache's name adds 22: over the file system's 255 without a cut)."""
+    path = tmp_path / ("n" * 240 + ".urdf")
+    path.write_bytes(urdf().encode("utf-16"))
+    robot = dynval.load(path)
+    assert robot.urdf_path.read_bytes() == urdf().encode("utf-8") and len(robot.urdf_path.name) < 100
+    assert robot.source == str(path) and any("utf-16-le file: Pinocchio reads its UTF-8" in n for n in robot.notes)
+
+
 def test_a_utf16_file_is_checked_like_its_utf8_twin(tmp_path):
     path = tmp_path / "pelican16.urdf"
     path.write_bytes(dynval.catalogue.get("pelican").render().encode("utf-16"))

@@ -190,7 +190,7 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     utf8 = utf8_reencoding(path)
     if utf8 is not None:  # Pinocchio's reader reads UTF-8 only: it gets the same text in UTF-8
         codec, text = utf8
-        path = write_urdf(Path(path).stem, text)
+        path = write_urdf(Path(path).stem[:64], text)  # the cache's name: within any file system's limit
         notes.append(f"{codec} file: Pinocchio reads its UTF-8 re-encoding {path}")
     if usual and not floating:
         notes.append("example-robot-data gives this model a floating base; checked with the base welded to the world")
