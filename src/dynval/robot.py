@@ -20,8 +20,8 @@ from .catalogue import example_robot_data as erd
 from .catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
 from .constants import STANDARD_GRAVITY
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
-from .lint import require_physical
 from .inputs import finite_float
+from .lint import require_physical
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model, utf8_reencoding
 
 

@@ -52,10 +52,10 @@ def target_name(value, what: str = "name_or_path") -> str:
     else. Accepted: str and os.PathLike (whose path is a str). Bytes are refused, not guessed at: a path in bytes
     (``os.fsdecode`` makes it a str) and URDF text (:func:`dynval.model.load_model` reads that) look alike.
 
-    >>> target_name(5, "dynval.load: name_or_path")
+    >>> target_name(5, "target")
     Traceback (most recent call last):
     ...
-    dynval.errors.ParameterError: dynval.load: name_or_path must be a robot name or a URDF path (str or os.PathLike), got int 5
+    dynval.errors.ParameterError: target must be a robot name or a URDF path (str or os.PathLike), got int 5
     """
     try:
         name = os.fspath(value)
