@@ -94,7 +94,8 @@ def finite_vector(value, name: str, size: int, owner: str = "") -> np.ndarray:
     return a
 
 
-#: longest horizon dynval integrates, s (a bound on run time for any input)
+#: longest horizon dynval accepts, s. Not by itself a bound on run time: the integrations are bounded by
+#: their estimated and counted cost (:data:`MAX_RHS_EVALUATIONS`, :data:`MAX_SOLVE_SECONDS`)
 MAX_T_END = 1e5
 
 
@@ -121,11 +122,30 @@ def check_tolerances(rtol, atol) -> None:
             raise ParameterError(f"{name} must be a positive number, got {v!r}")
 
 
-def check_points(points) -> int:
-    """A number of samples: an integer >= 2 (not a bool), or a one-line ParameterError."""
+def check_points(points, values_per_point: int = 0, name: str = "points") -> int:
+    """A number of samples: an integer >= 2 (not a bool) whose samples fit in memory, or a one-line
+    ParameterError naming ``name``.
+
+    ``values_per_point`` float64 values are kept per sample (simulate: 2 engines x (2n + 1)); their
+    ``points x values_per_point x 8`` bytes, estimated before anything is allocated, may not exceed
+    :data:`MAX_OUTPUT_BYTES`.
+
+    >>> check_points(1001, values_per_point=10)
+    1001
+    >>> check_points(10**9, values_per_point=10)
+    Traceback (most recent call last):
+    ...
+    dynval.errors.ParameterError: points = 1000000000 needs ~8e+10 bytes for its samples (10 float64 values each), more than dynval's bound of 5.4e+08 bytes (MAX_OUTPUT_BYTES): at most 6710886 points
+    """
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
-        raise ParameterError(f"points must be an integer >= 2, got {points!r}")
-    return int(points)
+        raise ParameterError(f"{name} must be an integer >= 2, got {points!r}")
+    points = int(points)
+    need = points * values_per_point * 8
+    if need > MAX_OUTPUT_BYTES:
+        raise ParameterError(f"{name} = {points} needs ~{need:.2g} bytes for its samples ({values_per_point} float64 "
+                             f"values each), more than dynval's bound of {MAX_OUTPUT_BYTES:.2g} bytes "
+                             f"(MAX_OUTPUT_BYTES): at most {MAX_OUTPUT_BYTES // (8 * values_per_point)} {name}")
+    return points
 
 
 def batch_state(nq: int, nv: int, **arrays) -> tuple[list[np.ndarray], bool]:
@@ -148,3 +168,84 @@ def batch_state(nq: int, nv: int, **arrays) -> tuple[list[np.ndarray], bool]:
         shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
         raise InputError(f"inputs mix a single configuration and a batch, or batches of different sizes: {shapes}")
     return out, singles == {True}
+
+
+# --------------------------------------------------------------------------- bounds on an experiment's cost
+#: memory for the samples one simulate or step_response call keeps, bytes (512 MiB): 1001 points of a
+#: 128-joint robot's simulation take 4 MB, the issue's points = 1e9 on pelican 80 GB (the kernel killed it)
+MAX_OUTPUT_BYTES = 2**29
+#: right-hand-side evaluations of the ODE solver in one simulate or step_response call (all engines and
+#: inputs together), counted inside the RHS: a hard wall no input passes. pelican's default simulate takes
+#: ~5.7e3, its default step ~2e4, ur5's step ~1e5 (measured); 1e6 is 3 to 20 minutes of RHS calls here
+MAX_RHS_EVALUATIONS = 1_000_000
+#: wall-clock seconds one simulate or step_response call may integrate, checked inside the RHS (a slow
+#: machine or a large robot reaches it before MAX_RHS_EVALUATIONS); the estimate before the start
+#: refuses what would take longer
+MAX_SOLVE_SECONDS = 600.0
+#: solve_ivp (DOP853) RHS evaluations per radian of phase at the fastest rate, at rtol RHS_PER_RADIAN_RTOL;
+#: measured on pelican (fastest linear mode 6.67 rad/s), 50 s from q0 = (0.5, 0.5): 2.6e4 evaluations for
+#: 333 rad (78 per radian); from (2, 1), chaotic: 127. The lower figure, so that the estimate refuses only
+#: what certainly exceeds the bound; an 8th-order method's step scales as rtol^(1/8)
+RHS_PER_RADIAN = 78.0
+RHS_PER_RADIAN_RTOL = 1e-10
+#: the length over which a joint's dynamics change by order one, for a rate |qd| / length: 1 rad (the
+#: trigonometric terms), 1 m for a prismatic joint (as the sampler's unlimited range)
+RATE_LENGTH = 1.0
+#: digits of an exact number dynval accepts in symbolic equations (numerator or denominator): float64 spans
+#: 4.9e-324 ... 1.8e308, and a float's decimal text has at most 17 significant digits, so 400 holds every
+#: float; 1e-99999 (which reads as 0.0) would be a 100 000-digit rational that takes hours to print
+MAX_EXACT_DIGITS = 400
+
+
+def exact_number(text, name: str):
+    """The exact value of a number typed as text ("0.3", "1e-5", "3/10") as a ``fractions.Fraction``, or a
+    one-line ParameterError naming ``name``: not a number, beyond float64's range (1e99999), a nonzero
+    value that reads as 0.0 in float64 (1e-99999, 1e-400: the numeric engines would see 0), or more than
+    :data:`MAX_EXACT_DIGITS` digits in its numerator or denominator. Checked on the text's digits and
+    exponent before any big integer is built.
+
+    >>> exact_number("0.3", "m2"), exact_number("-3/10", "m2"), exact_number("1e-300", "m2").denominator == 10**300
+    (Fraction(3, 10), Fraction(-3, 10), True)
+    >>> exact_number("1e-99999", "m2")
+    Traceback (most recent call last):
+    ...
+    dynval.errors.ParameterError: m2 = '1e-99999' is not zero but reads as 0.0 in float64 (whose smallest is 4.9e-324)
+    """
+    import decimal
+    from fractions import Fraction
+
+    parts = str(text).strip().split("/")
+    shown = repr(text) if len(str(text)) <= 40 else repr(f"{str(text)[:40]}...")
+    exact = []
+    for part in parts if len(parts) <= 2 else ():
+        try:
+            d = decimal.Decimal(part.strip())
+        except decimal.InvalidOperation:
+            break
+        if not d.is_finite():
+            raise ParameterError(f"{name} must be finite, got {shown}")
+        if d and d.adjusted() > 308:
+            raise ParameterError(f"{name} = {shown} is beyond float64's range (1.8e308)")
+        if d and d.adjusted() < -324:
+            raise ParameterError(f"{name} = {shown} is not zero but reads as 0.0 in float64 (whose smallest is "
+                                 "4.9e-324)")
+        _, ds, exp = d.as_tuple()
+        digits = max(len(ds) + max(exp, 0), -exp)  # of the numerator or the denominator of m 10^exp
+        if digits > MAX_EXACT_DIGITS:
+            raise ParameterError(f"{name} = {shown} has {digits} digits as an exact fraction, more than "
+                                 f"dynval takes ({MAX_EXACT_DIGITS}, MAX_EXACT_DIGITS; every float64 fits)")
+        exact.append(Fraction(d))
+    if len(exact) != len(parts) or len(parts) > 2:
+        raise ParameterError(f"{name} must be a number, got {shown}")
+    if len(exact) == 2 and exact[1] == 0:
+        raise ParameterError(f"{name} = {shown} divides by zero")
+    value = exact[0] / exact[1] if len(exact) == 2 else exact[0]
+    try:
+        as_float = float(value)
+    except OverflowError:
+        as_float = math.inf
+    if not math.isfinite(as_float):
+        raise ParameterError(f"{name} = {shown} is beyond float64's range (1.8e308)")
+    if as_float == 0.0 and value != 0:
+        raise ParameterError(f"{name} = {shown} is not zero but reads as 0.0 in float64 (whose smallest is 4.9e-324)")
+    return value

@@ -22,13 +22,14 @@ Fig 2.3) and :func:`dynval.simulation.simulate` (both engines, energy account).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 
 from . import tolerances as tol
-from .errors import InputError, ParameterError, UnsupportedModelError
-from .inputs import batch, finite_vector, unbatch
+from .errors import DynvalError, InputError, ParameterError, UnsupportedModelError
+from .inputs import RATE_LENGTH, batch, finite_vector, unbatch
 
 #: the engines, by the name of the Robot attribute that holds them
 ENGINES = ("pinocchio", "lagrangian")
@@ -247,12 +248,65 @@ def linearize(robot, x0=None, u0=None, engine: str = "pinocchio") -> LinearModel
             raise ParameterError(
                 f"u0 does not hold x0 at rest: |p u0 - g(q0) - K q0| = {np.max(np.abs(residual)):.3g} N m or N "
                 "(omit u0 to use the equilibrium input)")
+    A, M = _state_matrix(dyn, q0)
+    B = np.zeros((2 * n, n))
+    B[n:] = np.linalg.solve(M, np.diag(p))
+    return LinearModel(A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+
+
+def _state_matrix(dyn, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A = [[0, I], [-M^-1 (dg/dq + K), -M^-1 B]] at (q0, qd = 0) (2n, 2n), and M(q0) (n, n)."""
+    n = len(q0)
     M = np.asarray(dyn.mass_matrix(q0))
     G = np.asarray(dyn.gravity_jacobian(q0))
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -np.linalg.solve(M, G + np.diag(dyn.stiffness))  # the engine's passive terms K and B
     A[n:, n:] = -np.linalg.solve(M, np.diag(dyn.damping))
-    B = np.zeros((2 * n, n))
-    B[n:] = np.linalg.solve(M, np.diag(p))
-    return LinearModel(A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+    return A, M
+
+
+def fastest_rate(robot, q0, qd0, tau, engine: str = "pinocchio") -> tuple[float, str]:
+    """The fastest rate (1/s) at which the motion from (q0, qd0) under a constant ``tau`` starts to change, and
+    what sets it: the largest of max|eig A(q0)| (the linearisation at q0, qd = 0, as :func:`linearize`: the
+    fastest oscillation or decay), max |qd0_i| / L and sqrt(max |qdd0_i| / L), with qdd0 the forward dynamics
+    at the start and L = ``inputs.RATE_LENGTH`` (1 rad or 1 m). An ODE solver's step count grows with it
+    (:func:`dynval.simulation.estimate_evaluations`).
+
+    Parameters
+    ----------
+    robot : dynval.Robot
+    q0, qd0, tau : array_like (n,)
+        rad or m, rad/s or m/s, N m or N.
+    engine : {"pinocchio", "lagrangian"}
+
+    Returns
+    -------
+    (float, str)
+        The rate in 1/s and a phrase naming its source: "the linearisation at q0", "qd0 of joint NAME" or
+        "tau: the initial acceleration X of joint NAME".
+
+    Examples
+    --------
+    >>> import dynval
+    >>> rate, source = fastest_rate(dynval.load("pendulum"), [0.0], [0.0], [0.0])   # sqrt(g / l) = 3.13 rad/s
+    >>> round(rate, 6), source
+    (3.132092, 'the linearisation at q0')
+    """
+    dyn = get_engine(robot, engine)
+    q0, qd0, tau = (_vector(robot, v, name) for v, name in ((q0, "q0"), (qd0, "qd0"), (tau, "tau")))
+    names = robot.joint_names
+    lam = np.linalg.eigvals(_state_matrix(dyn, q0)[0])
+    try:
+        with np.errstate(all="ignore"):
+            qdd = np.asarray(dyn.forward_dynamics(q0, qd0, tau), dtype=float)
+    except DynvalError:  # an engine that refuses its own overflow: no finite rate
+        qdd = np.full(len(q0), math.inf)
+    rates = [(float(np.max(np.abs(lam))) if lam.size else 0.0, "the linearisation at q0")]
+    k = int(np.argmax(np.abs(qd0)))
+    rates.append((float(abs(qd0[k])) / RATE_LENGTH, f"qd0 of joint {names[k]}"))
+    k = int(np.argmax(np.abs(qdd)))
+    rates.append((math.sqrt(float(abs(qdd[k])) / RATE_LENGTH), f"tau: the initial acceleration {qdd[k]:.3g} of "
+                                                                 f"joint {names[k]}"))
+    rate, source = max(rates, key=lambda r: r[0] if math.isfinite(r[0]) else math.inf)
+    return (rate if math.isfinite(rate) else math.inf), source

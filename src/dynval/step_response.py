@@ -19,7 +19,7 @@ from scipy import signal
 from . import tolerances as tol
 from .errors import ParameterError
 from .inputs import check_horizon, check_points, check_tolerances, finite_float, finite_vector
-from .simulation import METHOD, integrate
+from .simulation import METHOD, Budget, check_cost, integrate
 from .statespace import ENGINES, LinearModel, check_engines, equilibrium_input, linearize
 
 
@@ -242,7 +242,8 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     engines : sequence of {"pinocchio", "lagrangian"}
         Engines for the nonlinear experiment (may be empty).
     points : int
-        Equally spaced samples on [0, t_end].
+        Equally spaced samples on [0, t_end]; their memory, points x (2 + engines) x 2n x n x 8 bytes, at most
+        ``inputs.MAX_OUTPUT_BYTES``.
     rtol, atol : float
         solve_ivp tolerances.
     settling_fraction : float
@@ -250,6 +251,10 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     progress : callable, optional
         ``progress(done, total, label)`` while the nonlinear model integrates (done, total in s of simulated
         time, summed over engines and inputs).
+
+    The nonlinear experiments' cost is estimated before they start and counted while they run, as in
+    :func:`dynval.simulation.simulate` (``inputs.MAX_RHS_EVALUATIONS``, ``inputs.MAX_SOLVE_SECONDS``, over all
+    engines and inputs together).
 
     Returns
     -------
@@ -276,9 +281,10 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     model = linearize(robot, x0, u0, engine)
     A, B, C, D = model
     t_end = default_horizon(A) if t_end is None else check_horizon(t_end)
-    t = np.linspace(0.0, t_end, check_points(points))
-
     n_in = B.shape[1]
+    # kept per sample: the unit and the scaled linear responses and each engine's curves, (2n, n_in) each
+    t = np.linspace(0.0, t_end, check_points(points, values_per_point=(2 + len(engines)) * 2 * n * n_in))
+
     unit = np.empty((len(t), 2 * n, n_in))  # the linear responses to unit steps
     for j in range(n_in):
         _, y = signal.step((A, B[:, [j]], C, D[:, [j]]), T=t)
@@ -297,18 +303,20 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     nonlinear = {}
     p = np.asarray(robot.input_gain, dtype=float)
     runs = [(e, j) for e in engines for j in range(n_in)]
+    steps = [u0 + amplitude * np.eye(n_in)[j] for j in range(n_in)]  # the input of each experiment
+    check_cost("step_response", [(robot, e, x0, p * steps[j]) for e, j in runs], t_end, rtol)
+    budget = Budget()
     escaped = {e: [math.nan] * n_in for e in engines}
     for e in engines:
         curves = np.empty_like(linear)
         for j in range(n_in):
-            u = u0.copy()
-            u[j] += amplitude
+            u = steps[j]
             k = runs.index((e, j))
             report = None if progress is None else (
                 lambda s, k=k, e=e, j=j: progress(k * t_end + s, len(runs) * t_end,
                                                   f"nonlinear step, {e}, input {j + 1}/{n_in}"))
             escape = tol.STEP_ESCAPE * np.maximum(deflection_bounds(robot), np.abs(linear[:, :n, j]).max(axis=0))
-            y, _ = integrate(robot, e, x0, p * u, t, rtol, atol, progress=report, escape=escape)
+            y, _ = integrate(robot, e, x0, p * u, t, rtol, atol, progress=report, escape=escape, budget=budget)
             curves[:, :, j] = y[:, :2 * n] - x0
             gone = np.isnan(y[:, 0])
             escaped[e][j] = float(t[np.argmax(gone) - 1]) if gone.any() else math.nan

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import sympy as sp
 
 from ..errors import ParameterError
+from ..inputs import exact_number
 from .exact import number
 from .ring import factor
 
@@ -123,10 +124,14 @@ class EquationsOfMotion:
             if key not in self.params:
                 raise ParameterError(f"{self.name!r} has no symbolic parameter {key!r}; "
                                      f"parameters: {', '.join(self.params) or '(none)'}")
-            try:
-                num = sp.Rational(str(raw).strip()) if isinstance(raw, str) else number(raw)
-            except (TypeError, ValueError, SyntaxError, sp.SympifyError):
-                raise ParameterError(f"parameter {key!r} must be a number, got {raw!r}") from None
+            if isinstance(raw, str):  # bounded before SymPy sees it: 1e-99999 would be a 100k-digit rational
+                exact = exact_number(raw, f"parameter {key!r}")
+                num = sp.Rational(exact.numerator, exact.denominator)
+            else:
+                try:
+                    num = number(raw)
+                except (TypeError, ValueError):
+                    raise ParameterError(f"parameter {key!r} must be a number, got {raw!r}") from None
             sub[self.params[key]] = num
         changes = {}
         for f in _FIELDS:
