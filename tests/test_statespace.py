@@ -400,9 +400,10 @@ def test_step_response_refuses_bad_input():
 
 # --------------------------------------------------------------------------- failures
 def test_failed_integration_is_a_one_line_error():
-    """A torque of 1e300 makes the integrator give up at once: a DynvalError, not an IndexError."""
+    """A torque of 1e300 made the integrator give up at once; it is now refused before the start, in one line
+    naming tau (the integrator's own failure: tests/test_cost_bounds.py)."""
     robot = dynval.load("pelican")
-    with pytest.raises(DynvalError, match="integration with the .* engine failed"):
+    with pytest.raises(DynvalError, match=r"rate .* \(tau: the initial acceleration .* of joint q2\)"):
         simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)
 
 

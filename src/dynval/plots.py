@@ -81,7 +81,13 @@ def plot_step(r, path, outputs=None, inputs=None):
         if row == shape[0] - 1:
             ax.set_xlabel("Time (s)")
     n_in = r.linear.shape[2]
-    axes[0, 0].legend(fontsize=7, loc="best")
+    handles, labels = {}, []
+    for ax in axes.flat:  # each entry once (a panel without a final value lacks that line)
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    # below the panels, outside them: inside one it covered the curves (constrained layout makes room)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=3 if shape[1] > 1 else 2,
+               fontsize=7)
     amp = f"step of {r.amplitude:g} on u" if n_in == 1 else f"step of {r.amplitude:g} on each input"
     shown = "" if grid else "\neach input's own joint; --outputs, --inputs for the others"
     fig.suptitle(f"Step Response: {r.robot} ({amp}, tau = p u){shown}")
@@ -172,18 +178,27 @@ _RATIO_FLOOR = 1e-12
 def plot_check(reports, path):
     """``dynval check --plot``: how close to its limit each row passes. One robot: each row's per-sample
     error over its tolerance (log scale, 1 = the tolerance), one strip per row; several robots: a
-    robot x row heat map of the worst sample's error over tolerance (log10). Saved to ``path`` and returned."""
-    rows = [(c.quantity, c.engine) for c in reports[0].checks if c.ratios is not None]
+    robot x row heat map of the worst sample's error over tolerance (log10). A row without a per-sample ratio
+    (M positive definite, a sign test) shows its verdict and note. Saved to ``path`` and returned."""
+    from matplotlib.transforms import blended_transform_factory
+
+    rows = [(c.quantity, c.engine) for c in reports[0].checks]
     label = [q if e in ("both", "model vs pinocchio") else f"{q} [{e}]" for q, e in rows]
     if len(reports) == 1:
         r = reports[0]
         checks = {(c.quantity, c.engine): c for c in r.checks}
         fig = new_figure(8.0, 1.2 + 0.32 * len(rows))
         ax = fig.subplots()
+        at_row = blended_transform_factory(ax.transAxes, ax.transData)
         for k, key in enumerate(rows):
-            y = np.maximum(np.asarray(checks[key].ratios, dtype=float), _RATIO_FLOOR)
+            c = checks[key]
+            if c.ratios is None:  # a sign test (M positive definite): its verdict and note, no per-sample ratio
+                ax.text(0.01, k, f"{'pass' if c.passed else 'FAIL'}: {c.note} (no per-sample ratio)",
+                        transform=at_row, va="center", fontsize=7, color="tab:blue" if c.passed else "tab:red")
+                continue
+            y = np.maximum(np.asarray(c.ratios, dtype=float), _RATIO_FLOOR)
             jitter = (np.arange(len(y)) % 7 - 3) * 0.04
-            ax.plot(y, k + jitter, ".", ms=2, alpha=0.5, color="tab:red" if not checks[key].passed else "tab:blue")
+            ax.plot(y, k + jitter, ".", ms=2, alpha=0.5, color="tab:red" if not c.passed else "tab:blue")
         ax.axvline(1.0, color="k", lw=1.0, ls="--", label="tolerance (error = atol + rtol |reference|)")
         ax.set_xscale("log")
         ax.set_yticks(range(len(rows)), label, fontsize=7)
@@ -195,12 +210,16 @@ def plot_check(reports, path):
         ax.grid(True, axis="x", lw=0.4, alpha=0.6)
     else:
         grid = np.full((len(reports), len(rows)), np.nan)
-        for i, r in enumerate(reports):
-            margins = {(c.quantity, c.engine): c.margin for c in r.checks}
-            for j, key in enumerate(rows):
-                grid[i, j] = np.log10(max(margins.get(key, np.nan), _RATIO_FLOOR))
         fig = new_figure(2.0 + 0.32 * len(rows), 2.0 + 0.3 * len(reports))
         ax = fig.subplots()
+        for i, r in enumerate(reports):
+            checks = {(c.quantity, c.engine): c for c in r.checks}
+            for j, key in enumerate(rows):
+                c = checks.get(key)
+                if c is not None and c.ratios is None:  # a sign test: its verdict in the cell
+                    ax.text(j, i, "ok" if c.passed else "FAIL", ha="center", va="center", fontsize=6,
+                            color="k" if c.passed else "tab:red")
+                grid[i, j] = np.log10(max(np.nan if c is None else c.margin, _RATIO_FLOOR))
         image = ax.imshow(grid, aspect="auto", cmap="RdYlGn_r", vmin=-12, vmax=2)
         ax.set_xticks(range(len(rows)), label, rotation=90, fontsize=7)
         ax.set_yticks(range(len(reports)), [r.robot for r in reports], fontsize=7)
