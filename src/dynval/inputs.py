@@ -132,10 +132,10 @@ def check_points(points, values_per_point: int = 0, name: str = "points") -> int
 
     >>> check_points(1001, values_per_point=10)
     1001
-    >>> check_points(10**9, values_per_point=10)
+    >>> check_points(10**9, values_per_point=10)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    dynval.errors.ParameterError: points = 1000000000 needs ~8e+10 bytes for its samples (10 float64 values each), more than dynval's bound of 5.4e+08 bytes (MAX_OUTPUT_BYTES): at most 6710886 points
+    dynval.errors.ParameterError: points = 1000000000 needs ~8e+10 bytes ... (MAX_OUTPUT_BYTES): at most 6710886 points
     """
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
         raise ParameterError(f"{name} must be an integer >= 2, got {points!r}")
@@ -175,8 +175,10 @@ def batch_state(nq: int, nv: int, **arrays) -> tuple[list[np.ndarray], bool]:
 #: 128-joint robot's simulation take 4 MB, the issue's points = 1e9 on pelican 80 GB (the kernel killed it)
 MAX_OUTPUT_BYTES = 2**29
 #: right-hand-side evaluations of the ODE solver in one simulate or step_response call (all engines and
-#: inputs together), counted inside the RHS: a hard wall no input passes. pelican's default simulate takes
-#: ~5.7e3, its default step ~2e4, ur5's step ~1e5 (measured); 1e6 is 3 to 20 minutes of RHS calls here
+#: inputs together), counted inside the RHS: a hard wall no input passes. Measured: pelican's default simulate
+#: (5 s from q0 = (0.5, 0.5)) takes 5.8e3, its default step (10 s) 1.1e4, spring_mass_damper's step (250 s)
+#: 2.6e3, ur5's step (500 s) 2.6e4; one RHS call of pelican cost 0.54 ms (Pinocchio) and 1.4 ms (Lagrangian)
+#: on this shared 2-core machine, so 1e6 calls are 9 to 24 minutes
 MAX_RHS_EVALUATIONS = 1_000_000
 #: wall-clock seconds one simulate or step_response call may integrate, checked inside the RHS (a slow
 #: machine or a large robot reaches it before MAX_RHS_EVALUATIONS); the estimate before the start

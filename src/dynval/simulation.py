@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 
 from . import inputs
 from . import tolerances as tol
-from .errors import DynvalError
+from .errors import DynvalError, ParameterError
 from .inputs import check_horizon, check_points, check_tolerances, finite_vector
 from .statespace import ENGINES, check_engines, fastest_rate, get_engine, total_energy
 
@@ -112,8 +112,6 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
     ``inputs.MAX_RHS_EVALUATIONS`` or ``inputs.MAX_SOLVE_SECONDS`` is a one-line ParameterError naming
     t_end, the rate and what sets it, the estimate and the bound, and the longest t_end within it.
     """
-    from .errors import ParameterError
-
     estimates = []
     for robot, engine, x0, tau in runs:
         n = robot.nv
