@@ -232,8 +232,8 @@ def _report(passed_pd=True):
 
 
 def test_check_figure_draws_the_positive_definite_rows(tmp_path):
-    """plot_check left out the rows without per-sample ratios ("M positive definite"): now each has its row,
-    with its verdict and note; in the several-robot heat map its cell says ok or FAIL."""
+    """plot_check's one-robot figure left out the rows without per-sample ratios ("M positive definite"): now
+    each has its row, with its verdict and note (red when it fails)."""
     from dynval import plots
 
     fig = plots.plot_check([_report()], tmp_path / "one.png")
@@ -241,10 +241,9 @@ def test_check_figure_draws_the_positive_definite_rows(tmp_path):
     assert [t.get_text() for t in ax.get_yticklabels()] == ["M", "M positive definite [pinocchio]"]
     texts = [t.get_text() for t in ax.texts]
     assert texts == ["pass: smallest eigenvalue 0.0109, ratio to largest 0.0302 (no per-sample ratio)"]
-    fig = plots.plot_check([_report(), _report(passed_pd=False)], tmp_path / "two.png")
-    ax = fig.axes[0]
-    assert [t.get_text() for t in ax.get_xticklabels()] == ["M", "M positive definite [pinocchio]"]
-    assert [(t.get_text(), t.get_position()) for t in ax.texts] == [("ok", (1, 0)), ("FAIL", (1, 1))]
+    fig = plots.plot_check([_report(passed_pd=False)], tmp_path / "fail.png")
+    (text,) = fig.axes[0].texts
+    assert text.get_text().startswith("FAIL: smallest eigenvalue") and text.get_color() == "tab:red"
 
 
 def test_step_legend_covers_no_panel(tmp_path):
@@ -261,3 +260,22 @@ def test_step_legend_covers_no_panel(tmp_path):
             assert not box.overlaps(ax.get_window_extent(renderer)), name
         labels = [t.get_text() for t in fig.legends[0].get_texts()]
         assert labels[0] == "linear model (pinocchio), scipy.signal.step" and "peak" in labels
+
+
+def test_velocity_that_overflows_is_refused_before_the_start(monkeypatch):
+    """qd0 = 1e308 overflows the initial acceleration: the rate is inf and no horizon is within the bound."""
+    _never_integrate(monkeypatch)
+    with pytest.raises(ParameterError, match=r"the fastest rate inf 1/s \(qd0 or tau: the initial acceleration "
+                                             r"overflows float64\) .*: no horizon is within it, or a smaller qd0"):
+        simulate(dynval.load("pelican"), qd0=[1e308, 0.0])
+
+
+def test_total_energy_at_a_huge_angle_is_finite():
+    """A joint without a spring adds nothing to E at q = 1e300 (it added 0 x inf = nan): pelican's E there is
+    T + V with cos(1e300), finite."""
+    from dynval.statespace import total_energy
+
+    robot = dynval.load("pelican")
+    with np.errstate(all="raise"):
+        E = total_energy(robot, [1e300, 0.0], [0.0, 0.0])
+    assert E == pytest.approx(float(robot.pinocchio.potential_energy(np.array([1e300, 0.0]))), rel=1e-12)

@@ -178,11 +178,13 @@ _RATIO_FLOOR = 1e-12
 def plot_check(reports, path):
     """``dynval check --plot``: how close to its limit each row passes. One robot: each row's per-sample
     error over its tolerance (log scale, 1 = the tolerance), one strip per row; several robots: a
-    robot x row heat map of the worst sample's error over tolerance (log10). A row without a per-sample ratio
-    (M positive definite, a sign test) shows its verdict and note. Saved to ``path`` and returned."""
+    robot x row heat map of the worst sample's error over tolerance (log10). In the one-robot figure a row
+    without a per-sample ratio (M positive definite, a sign test) shows its verdict and note. Saved to
+    ``path`` and returned."""
     from matplotlib.transforms import blended_transform_factory
 
-    rows = [(c.quantity, c.engine) for c in reports[0].checks]
+    # one robot: every row; several: the rows with a per-sample ratio (a sign test has no margin to colour)
+    rows = [(c.quantity, c.engine) for c in reports[0].checks if len(reports) == 1 or c.ratios is not None]
     label = [q if e in ("both", "model vs pinocchio") else f"{q} [{e}]" for q, e in rows]
     if len(reports) == 1:
         r = reports[0]
@@ -210,16 +212,12 @@ def plot_check(reports, path):
         ax.grid(True, axis="x", lw=0.4, alpha=0.6)
     else:
         grid = np.full((len(reports), len(rows)), np.nan)
+        for i, r in enumerate(reports):
+            margins = {(c.quantity, c.engine): c.margin for c in r.checks}
+            for j, key in enumerate(rows):
+                grid[i, j] = np.log10(max(margins.get(key, np.nan), _RATIO_FLOOR))
         fig = new_figure(2.0 + 0.32 * len(rows), 2.0 + 0.3 * len(reports))
         ax = fig.subplots()
-        for i, r in enumerate(reports):
-            checks = {(c.quantity, c.engine): c for c in r.checks}
-            for j, key in enumerate(rows):
-                c = checks.get(key)
-                if c is not None and c.ratios is None:  # a sign test: its verdict in the cell
-                    ax.text(j, i, "ok" if c.passed else "FAIL", ha="center", va="center", fontsize=6,
-                            color="k" if c.passed else "tab:red")
-                grid[i, j] = np.log10(max(np.nan if c is None else c.margin, _RATIO_FLOOR))
         image = ax.imshow(grid, aspect="auto", cmap="RdYlGn_r", vmin=-12, vmax=2)
         ax.set_xticks(range(len(rows)), label, rotation=90, fontsize=7)
         ax.set_yticks(range(len(reports)), [r.robot for r in reports], fontsize=7)

@@ -134,8 +134,9 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
             bound, fit = f"dynval's bound of {inputs.MAX_SOLVE_SECONDS:g} s (MAX_SOLVE_SECONDS)", \
                 t_end * inputs.MAX_SOLVE_SECONDS / seconds
     if fit is not None:
-        lower = "" if source.startswith("the linearisation") else f", or a smaller {source.split()[0].rstrip(':')}"
-        raise ParameterError(f"{head}, more than {bound}: at most t_end = {fit:.3g} s here{lower}")
+        lower = "" if source.startswith("the linearisation") else f", or a smaller {source.split(':')[0]}"
+        within = f"at most t_end = {fit:.3g} s here" if fit > 0.0 else "no horizon is within it"
+        raise ParameterError(f"{head}, more than {bound}: {within}{lower}")
 
 
 def integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarray, rtol: float, atol: float,

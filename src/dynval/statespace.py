@@ -117,7 +117,9 @@ def total_energy(robot, q, qd, engine: str = "pinocchio"):
     """
     dyn = get_engine(robot, engine)
     (qs, qds), single = batch(robot.nv, q=q, qd=qd)
-    spring = 0.5 * np.sum(dyn.stiffness * qs**2, axis=1)
+    K = np.broadcast_to(np.asarray(dyn.stiffness, dtype=float), qs.shape)
+    with np.errstate(over="ignore", invalid="ignore"):  # a joint without a spring adds 0, not 0 x inf = nan, at a huge q
+        spring = 0.5 * np.sum(np.where(K != 0.0, K * qs**2, 0.0), axis=1)
     E = np.asarray(dyn.kinetic_energy(qs, qds)) + np.asarray(dyn.potential_energy(qs)) + spring
     return unbatch(E, single)
 
@@ -283,8 +285,9 @@ def fastest_rate(robot, q0, qd0, tau, engine: str = "pinocchio") -> tuple[float,
     Returns
     -------
     (float, str)
-        The rate in 1/s and a phrase naming its source: "the linearisation at q0", "qd0 of joint NAME" or
-        "tau: the initial acceleration X of joint NAME".
+        The rate in 1/s and a phrase naming its source: "the linearisation at q0", "qd0 of joint NAME",
+        "tau: the initial acceleration X of joint NAME" or (inf) "qd0 or tau: the initial acceleration
+        overflows float64".
 
     Examples
     --------
@@ -302,6 +305,8 @@ def fastest_rate(robot, q0, qd0, tau, engine: str = "pinocchio") -> tuple[float,
             qdd = np.asarray(dyn.forward_dynamics(q0, qd0, tau), dtype=float)
     except DynvalError:  # an engine that refuses its own overflow: no finite rate
         qdd = np.full(len(q0), math.inf)
+    if not np.all(np.isfinite(qdd)):
+        return math.inf, "qd0 or tau: the initial acceleration overflows float64"
     rates = [(float(np.max(np.abs(lam))) if lam.size else 0.0, "the linearisation at q0")]
     k = int(np.argmax(np.abs(qd0)))
     rates.append((float(abs(qd0[k])) / RATE_LENGTH, f"qd0 of joint {names[k]}"))
