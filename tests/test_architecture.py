@@ -8,7 +8,7 @@ Layers, lowest first; a module may import from its own layer or below, never abo
     lint        lint
     robot       robot (assembles a model and its engines; dynval.load)
     analyses    report, validate, model_check, statespace, simulation, step_response, sweep
-    front       plots, progress, commands, cli, pytest_plugin, the package __init__ and __main__
+    front       plots, progress, outputs, commands, cli, pytest_plugin, the package __init__ and __main__
 
 Besides the order: no import cycle between components; only the Pinocchio adapter imports
 pinocchio; engines do not import each other (only the interface, dynval.engine); outside
@@ -36,7 +36,7 @@ LAYERS = (
     ("robot", {"robot"}),
     ("analyses", {"report", "validate", "model_check", "statespace", "simulation", "step_response", "sweep",
                   "base_parameters", "diagnose"}),
-    ("front", {"plots", "progress", "commands", "cli", "pytest_plugin", "__init__", "__main__"}),
+    ("front", {"plots", "progress", "outputs", "commands", "cli", "pytest_plugin", "__init__", "__main__"}),
 )
 LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}
 ENGINE_PACKAGES = {"lagrange", "symbolic"}

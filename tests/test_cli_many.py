@@ -11,7 +11,7 @@ import yaml
 
 from bad_inputs import urdf
 from dynval.cli import main
-from dynval.commands import exit_code
+from dynval.outputs import exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -167,3 +167,10 @@ def test_a_bug_in_dynval_is_one_line_unless_debugging(monkeypatch, capsys):
     monkeypatch.setenv("DYNVAL_DEBUG", "1")
     with pytest.raises(TypeError, match="a bug"):
         cli.main(["list"])
+
+
+@pytest.mark.parametrize("command", ["simulate", "step"])
+def test_points_beyond_the_memory_bound_are_refused_from_the_command_line(command, capsys):
+    assert main([command, "pelican", "--points", "1000000000"]) == 2
+    err = capsys.readouterr().err
+    assert "points = 1000000000 needs" in err and "MAX_OUTPUT_BYTES" in err and len(err.strip().splitlines()) == 1

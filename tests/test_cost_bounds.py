@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from bad_inputs import time_limit
 
 import dynval
+from bad_inputs import time_limit
 from dynval import inputs, simulation
 from dynval.cli import main
 from dynval.errors import DynvalError, ParameterError

@@ -13,9 +13,9 @@ import threading
 import time
 
 import pytest
-from bad_inputs import time_limit
 
 import dynval
+from bad_inputs import time_limit
 from dynval import sweep as sweep_function
 from dynval.cli import main
 from dynval.errors import ParameterError

@@ -175,6 +175,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="engine of the linear model (default pinocchio)")
     _set_option(s)
     s.add_argument("--plot", metavar="FILE.png", help="write the figure (Fig 2.3 layout)")
+    s.add_argument("--points", type=int, default=2001, metavar="N",
+                   help="equally spaced output samples on [0, t_end] (default 2001; their memory is bounded)")
     s.add_argument("--outputs", nargs="+", metavar="X",
                    help="the figure's outputs: x1 ... x2n (positions, then velocities) or a joint name (its "
                         "position); default all when the figure has at most 16 panels, else each input's own joint")
@@ -190,13 +192,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("name", metavar="NAME|URDF")
     s.add_argument("--tau", nargs="+", metavar="TAU",
                    help="constant joint force, one value per joint (N m or N; default 0)")
-    s.add_argument("--q0", nargs="+", metavar="Q", help="initial position, one value per joint (rad or m; default 0)")
+    s.add_argument("--q0", nargs="+", metavar="Q",
+                   help="initial position, one value per joint (rad or m; default 0.5 rad per revolute joint, 0.1 m "
+                        "or 10 %% of the travel per prismatic one, so that the default run moves)")
     s.add_argument("--qd0", nargs="+", metavar="QD",
                    help="initial velocity, one value per joint (rad/s or m/s; default 0)")
     s.add_argument("--t-end", type=float, default=5.0, metavar="S", help="horizon in s (default 5)")
     _set_option(s)
     s.add_argument("--plot", metavar="FILE.png",
                    help="write joint trajectories of both engines, total energy, their difference")
+    s.add_argument("--points", type=int, default=1001, metavar="N",
+                   help="equally spaced output samples on [0, t_end] (default 1001; their memory is bounded)")
     s.add_argument("--csv", metavar="FILE", help="write t, then q, qd, E of each engine")
     _base_options(s)
     s.set_defaults(func=cmd_simulate)

@@ -15,6 +15,7 @@ from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError, one_line, shorten
+from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress
 
 
@@ -100,13 +101,6 @@ def cmd_show(args) -> int:
     return 0
 
 
-def _write(path, text: str) -> None:
-    try:
-        Path(path).write_text(text)
-    except OSError as e:
-        raise ParameterError(f"cannot write {path}: {e.strerror}") from None
-
-
 def cmd_urdf(args) -> int:
     if args.all:
         if not args.output or args.name or args.set:
@@ -120,17 +114,17 @@ def cmd_urdf(args) -> int:
         except OSError as e:
             raise ParameterError(f"-o {args.output}: cannot create it: {e.strerror}") from None
         for name, d in catalogue.definitions().items():
-            _write(out / f"{name}.urdf", d.render())
+            write(out / f"{name}.urdf", d.render())
         return 0
     if not args.name:
         raise ParameterError("name a catalogue robot, or pass --all -o DIR")
-    _check_outputs(args)
+    check_outputs(args)
     if args.name in catalogue.definitions():
         text = catalogue.get(args.name).render(_parse_sets(args.set))
     else:  # a zoo model (or a file): the URDF as dynval reads it, parameters are catalogue-only
         text = Path(_load(args, args.name).urdf_path).read_text()
     if args.output:
-        _write(args.output, text)
+        write(args.output, text)
     else:
         sys.stdout.write(text)
     return 0
@@ -139,15 +133,15 @@ def cmd_urdf(args) -> int:
 def cmd_lint(args) -> int:
     from .lint import lint
 
-    _check_outputs(args)
+    check_outputs(args)
     ignore = set(args.ignore or ())
     rows, verdicts, codes = [], [], set()  # one JSON entry and one verdict per target, in order
     for t in args.targets:  # an unreadable file is that file's line; the others are still linted
         try:
             r = lint(t, floating_base=args.floating_base)
         except DynvalError as e:
-            print(f"dynval: error: {_named(t, e)}", file=sys.stderr, flush=True)
-            rows.append({"target": t, "passed": None, "reason": _named(t, e), "findings": []})
+            print(f"dynval: error: {named(t, e)}", file=sys.stderr, flush=True)
+            rows.append({"target": t, "passed": None, "reason": named(t, e), "findings": []})
             verdicts.append(None)
             continue
         print(r.to_text())
@@ -160,34 +154,8 @@ def cmd_lint(args) -> int:
     for code in sorted(ignore - codes):
         print(f"dynval: note: --ignore {code}: no such finding", file=sys.stderr)
     if args.json:
-        _write(args.json, json.dumps(rows, indent=2, default=str) + "\n")
+        write(args.json, json.dumps(rows, indent=2, default=str) + "\n")
     return exit_code(verdicts)
-
-
-def exit_code(verdicts) -> int:
-    """The one exit-code rule of every command over many inputs, from one verdict per input (True passed,
-    False a disagreement or a lint error, None could not be checked): 2 when any input could not be checked,
-    else 1 when any disagreed, else 0.
-
-    >>> exit_code([True, True]), exit_code([True, False]), exit_code([False, None]), exit_code([])
-    (0, 1, 2, 0)
-    """
-    verdicts = list(verdicts)
-    return 2 if any(v is None for v in verdicts) else (1 if not all(verdicts) else 0)
-
-
-def _named(target, e: BaseException) -> str:
-    """A refusal's message, prefixed with the target (a file's name or a robot's) unless it already names it."""
-    text, label = str(e), os.path.basename(str(target)) or str(target)
-    return text if label in text else f"{target}: {text}"
-
-
-def _check_outputs(args) -> None:
-    """Refuse the command's report paths (--json, --markdown, --plot, --csv, -o) before any work starts."""
-    for option, plot in (("json", False), ("markdown", False), ("csv", False), ("output", False), ("plot", True)):
-        path = getattr(args, option, None)
-        if isinstance(path, str):
-            _check_output(path, "-o" if option == "output" else f"--{option}", plot=plot)
 
 
 def _lint_notes(report) -> None:
@@ -212,7 +180,7 @@ def cmd_check(args) -> int:
     params = _parse_sets(args.set)
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
-    _check_outputs(args)
+    check_outputs(args)
     if args.zoo or args.jobs is not None or args.executor:
         if params:  # workers load by name: a parameter variant would be dropped silently
             raise ParameterError("--set cannot be combined with --zoo, --jobs or --executor")
@@ -224,9 +192,9 @@ def cmd_check(args) -> int:
                 reports.append(validate(_load(args, target), samples=args.samples, seed=args.seed))
         except DynvalError as e:
             if len(targets) == 1:
-                raise DynvalError(_named(target, e)) from None
-            print(f"dynval: error: {_named(target, e)}", file=sys.stderr, flush=True)
-            refused.append((target, _named(target, e)))
+                raise DynvalError(named(target, e)) from None
+            print(f"dynval: error: {named(target, e)}", file=sys.stderr, flush=True)
+            refused.append((target, named(target, e)))
             continue
         _lint_notes(reports[-1])
         print(rep.summary(reports[-1]) if args.quiet else rep.to_text(reports[-1]) + "\n", flush=True)
@@ -237,9 +205,9 @@ def cmd_check(args) -> int:
     if args.json:
         data = json.loads(rep.to_json(reports))
         data["not_checked"] = [{"target": t, "reason": why} for t, why in refused]
-        _write(args.json, json.dumps(data, indent=2) + "\n")
+        write(args.json, json.dumps(data, indent=2) + "\n")
     if args.markdown:
-        _write(args.markdown, rep.to_markdown(reports))
+        write(args.markdown, rep.to_markdown(reports))
     if args.plot and reports:
         plots.plot_check(reports, args.plot)
     return exit_code([None] * len(refused) + [r.passed for r in reports])
@@ -286,9 +254,9 @@ def _check_sweep(args, targets) -> int:
     ok = sum(bool(r.passed) for r in results)
     print(f"{ok}/{len(results)} robots passed, {len(checked) - ok} failed, {len(results) - len(checked)} not checked")
     if args.json:
-        _write(args.json, rep.sweep_json(results))
+        write(args.json, rep.sweep_json(results))
     if args.markdown:
-        _write(args.markdown, rep.to_markdown([r.report for r in results if r.report is not None]))
+        write(args.markdown, rep.to_markdown([r.report for r in results if r.report is not None]))
     checked = [r.report for r in results if r.report is not None]
     if args.plot and checked:
         plots.plot_check(checked, args.plot)
@@ -313,31 +281,6 @@ def _floats(values, option: str, robot):
     return np.array(nums)
 
 
-def _check_output(path, option: str, plot: bool = False) -> None:
-    """Refuse an output path that cannot be written before any integration runs."""
-    if path is None:
-        return
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    try:
-        is_dir, parent_is_dir, exists = p.is_dir(), parent.is_dir(), p.exists()
-    except OSError as e:  # a name too long for the file system, a loop of links, ...
-        raise ParameterError(f"{option} {shorten(path)}: {e.strerror}") from None
-    if is_dir:
-        raise ParameterError(f"{option} {path}: is a directory")
-    if not parent_is_dir:
-        raise ParameterError(f"{option} {path}: no such directory {str(parent)!r}")
-    if not os.access(parent, os.W_OK) or (exists and not os.access(p, os.W_OK)):
-        raise ParameterError(f"{option} {path}: permission denied")
-    if plot:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-        kinds = FigureCanvasAgg.get_supported_filetypes()
-        if p.suffix.lower().lstrip(".") not in kinds:
-            raise ParameterError(f"{option} {path}: unsupported file type {p.suffix or '(none)'!r}; "
-                                 "use .png, .pdf or .svg")
-
-
 def _experiment(args, *vectors):
     """The preamble of 'step' and 'simulate', before any integration: check --t-end and the
     --plot / --csv paths, load the robot with --set, read the joint vectors named by ``vectors``
@@ -345,8 +288,8 @@ def _experiment(args, *vectors):
     from .inputs import check_horizon
 
     t_end = None if args.t_end is None else check_horizon(args.t_end, "--t-end")
-    _check_output(args.plot, "--plot", plot=True)
-    _check_output(args.csv, "--csv")
+    check_output(args.plot, "--plot", plot=True)
+    check_output(args.csv, "--csv")
     robot = _load(args, args.name)
     return robot, t_end, [_floats(getattr(args, o.lstrip("-").replace("-", "_")), o, robot) for o in vectors]
 
@@ -355,7 +298,7 @@ def _write_outputs(args, csv, plot) -> None:
     """Write --csv (``csv()`` gives the text) and --plot (``plot(path)`` draws it), when asked for."""
     if args.csv:
         try:
-            _write(args.csv, csv())
+            write(args.csv, csv())
         except ParameterError as e:
             raise ParameterError(f"--csv: {e}") from None
     if args.plot:
@@ -385,7 +328,8 @@ def cmd_step(args) -> int:
 
     robot, t_end, (q0,) = _experiment(args, "--q0")
     progress = Progress()
-    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine, progress=progress)
+    r = step_response(robot, t_end, q0=q0, amplitude=args.amplitude, engine=args.engine, points=args.points,
+                      progress=progress)
     progress.close()
     print(rep.step_text(r, robot))
     if args.amplitude is None and r.amplitude != 1.0:
@@ -404,7 +348,7 @@ def cmd_simulate(args) -> int:
 
     robot, t_end, (q0, qd0, tau) = _experiment(args, "--q0", "--qd0", "--tau")
     progress = Progress()
-    sim = simulate(robot, q0, qd0, tau, t_end, progress=progress)
+    sim = simulate(robot, q0, qd0, tau, t_end, points=args.points, progress=progress)
     progress.close()
     print(rep.simulation_text(sim, robot))
     _write_outputs(args, lambda: plots.simulation_csv(sim), lambda path: plots.plot_simulation(sim, robot, path))
@@ -419,7 +363,7 @@ def cmd_equations(args) -> int:
     from .robot import load
 
     values = _parse_sets(args.set)
-    _check_outputs(args)
+    check_outputs(args)
     if args.name in catalogue.definitions():
         catalogue.get(args.name).resolve(values)  # unknown names or non-numbers: one-line ParameterError
         eom = symbolic.derive(args.name)
@@ -429,7 +373,7 @@ def cmd_equations(args) -> int:
         eom = eom.substitute(values)
     text = symbolic.render(eom, latex=args.latex)
     if args.output:
-        _write(args.output, text)
+        write(args.output, text)
     else:
         sys.stdout.write(text)
     return 0
@@ -484,7 +428,7 @@ def cmd_check_model(args) -> int:
     from . import report as rep
     from .model_check import validate_model
 
-    _check_outputs(args)
+    check_outputs(args)
     robot = _load(args, args.robot)
     functions = _load_model_functions(args.model)
     report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
@@ -501,12 +445,12 @@ def cmd_check_model(args) -> int:
         data = json.loads(rep.to_json([report]))
         if diagnosis is not None:
             data["robots"][0]["diagnosis"] = diagnosis.to_dict()
-        _write(args.json, json.dumps(data, indent=2) + "\n")
+        write(args.json, json.dumps(data, indent=2) + "\n")
     if args.markdown:
         from .diagnose import to_markdown
 
         extra = "" if diagnosis is None else "\n" + to_markdown(diagnosis)
-        _write(args.markdown, rep.to_markdown([report]) + extra)
+        write(args.markdown, rep.to_markdown([report]) + extra)
     if args.plot:
         plots.plot_check([report], args.plot)
     return 0 if report.passed else 1
@@ -515,7 +459,7 @@ def cmd_check_model(args) -> int:
 def cmd_params(args) -> int:
     from .base_parameters import base_parameters, closed_form, to_text
 
-    _check_outputs(args)
+    check_outputs(args)
     robot = _load(args, args.robot)
     b = base_parameters(robot, samples=args.samples, seed=args.seed)  # refuses bad --samples, --seed
     closed = None if _parse_sets(args.set) or robot.floating_base else closed_form(b, args.robot)
@@ -523,6 +467,6 @@ def cmd_params(args) -> int:
     if args.json:
         rows = [{"combination": b.combination(i), "value": float(b.values[i]),
                  **({"closed_form": str(closed[i])} if closed else {})} for i in range(len(b))]
-        _write(args.json, json.dumps({"robot": b.robot, "count": len(b), "parameters": len(b.labels),
+        write(args.json, json.dumps({"robot": b.robot, "count": len(b), "parameters": len(b.labels),
                                       "rtol": b.rtol, "samples": b.samples, "base": rows}, indent=2) + "\n")
     return 0

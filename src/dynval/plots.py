@@ -81,7 +81,7 @@ def plot_step(r, path, outputs=None, inputs=None):
         if row == shape[0] - 1:
             ax.set_xlabel("Time (s)")
     n_in = r.linear.shape[2]
-    handles, labels = {}, []
+    handles = {}
     for ax in axes.flat:  # each entry once (a panel without a final value lacks that line)
         for h, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, h)

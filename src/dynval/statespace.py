@@ -118,7 +118,8 @@ def total_energy(robot, q, qd, engine: str = "pinocchio"):
     dyn = get_engine(robot, engine)
     (qs, qds), single = batch(robot.nv, q=q, qd=qd)
     K = np.broadcast_to(np.asarray(dyn.stiffness, dtype=float), qs.shape)
-    with np.errstate(over="ignore", invalid="ignore"):  # a joint without a spring adds 0, not 0 x inf = nan, at a huge q
+    # a joint without a spring adds 0, not 0 x inf = nan, at a huge q
+    with np.errstate(over="ignore", invalid="ignore"):
         spring = 0.5 * np.sum(np.where(K != 0.0, K * qs**2, 0.0), axis=1)
     E = np.asarray(dyn.kinetic_energy(qs, qds)) + np.asarray(dyn.potential_energy(qs)) + spring
     return unbatch(E, single)
