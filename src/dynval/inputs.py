@@ -128,6 +128,30 @@ def check_points(points) -> int:
     return int(points)
 
 
+# --------------------------------------------------------------------------- text
+def printable(text) -> str:
+    """``str(text)`` with every non-printable character escaped as Python writes it (``\\n``, ``\\x1b``,
+    ``\\u2028``; space stays): names are data, and a joint named ``"q1\\npelican: PASS"`` must not
+    write a line of its own into a report, a table or a plot. Used by every text rendering.
+
+    >>> printable("q1\\npelican: PASS"), printable("shoulder pan")
+    ('q1\\\\npelican: PASS', 'shoulder pan')
+    """
+    s = str(text)
+    if s.isprintable():
+        return s
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in s)
+
+
+def plural(n: int, noun: str) -> str:
+    """``"1 pose"``, ``"2 poses"``: a count and its noun, the noun in the plural unless the count is 1.
+
+    >>> plural(1, "check"), plural(0, "sample"), plural(27, "warning")
+    ('1 check', '0 samples', '27 warnings')
+    """
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def batch_state(nq: int, nv: int, **arrays) -> tuple[list[np.ndarray], bool]:
     """:func:`batch` for a state whose ``q`` has nq entries and every other array nv
     (a floating base: nq = nv + 1). Returns the arrays as (N, nq) / (N, nv) and ``single``.

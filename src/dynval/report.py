@@ -10,7 +10,10 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, field
 
+import numpy as np
+
 from .errors import ParameterError
+from .inputs import plural, printable
 
 
 @dataclass(frozen=True)
@@ -23,9 +26,10 @@ class Check:
     "lagrangian", "symbolic", or "model"). Errors are max-abs over entries and samples;
     ``max_rel`` divides by the sample's reference norm, or by the robot's scale
     of the quantity when that is larger (so that a reference near zero does not make
-    rounding look like a 100 % error). ``worst_sample`` indexes the
-    report's ``samples`` (-1: the row compares no sampled state); ``worst_entry`` names joints (row,
-    column for matrices).
+    rounding look like a 100 % error). ``worst_sample`` is the worst sample's index in the run (random
+    sample i: i, named pose k: ``n_samples + k``; -1: the row compares no sampled state) and ``worst_label``
+    its label; ``worst_entry`` names joints (row, column for matrices). ``skipped`` says why a row compared
+    nothing (forward dynamics where M is singular): such a row is neither a pass nor a failure.
     """
 
     quantity: str
@@ -42,12 +46,22 @@ class Check:
     #: coordinates), so that a failure can be reproduced without dynval's internals
     worst_state: dict | None = field(default=None, compare=False, hash=False)
     #: each sample's error over its bound (N,), 1 at the tolerance (``dynval check --plot``); not in the JSON
+    #: (first chunk only: ``report.samples`` labels them; nan where the row skipped a sample)
     ratios: object = field(default=None, compare=False, hash=False, repr=False)
+    worst_label: str = ""
+    skipped: str = ""
+    #: how bad the worst sample of the whole run is, larger is worse: its error over tolerance (what ``margin``
+    #: gives), or for a row without ``ratios`` the row's own measure (merges chunks); not in the JSON
+    order: float | None = field(default=None, compare=False, hash=False, repr=False)
 
     @property
     def margin(self) -> float:
         """The worst sample's error over its tolerance (< 1 passes; nan when the row has no per-sample bound)."""
-        return float(max(self.ratios)) if self.ratios is not None and len(self.ratios) else float("nan")
+        if self.ratios is None or self.skipped:
+            return float("nan")
+        if self.order is not None:  # over every sample (the ratios may hold only the first chunk)
+            return float(self.order)
+        return float(np.nanmax(self.ratios)) if np.any(~np.isnan(self.ratios)) else float("nan")
 
 
 @dataclass
@@ -55,8 +69,13 @@ class Report:
     """Result of :func:`dynval.validate`; ``passed`` is True when every check passed.
 
     ``lint`` holds one line per lint error of the robot that did not block the check
-    (e.g. a triangle-inequality violation), so that callers can show it; ``notes`` what the
+    (e.g. a triangle-inequality violation), so that callers can show it; ``lint_findings`` every lint
+    finding (errors that did not block, warnings, infos) as ``{"severity", "code", "element", "message"}``:
+    none of them changes ``passed``. ``notes`` what the
     report should say about how the robot was loaded (a base welded on request, mimic joints).
+    ``samples`` labels the samples whose per-sample ``ratios`` the rows hold (at most the first chunk,
+    :data:`dynval.validate.SAMPLE_CHUNK` random samples and the named poses; all of them for a check of at
+    most that size); ``n_poses`` counts the named poses.
     ``nq``, ``nv`` and ``floating_base`` describe the coordinates (0 when unknown); ``comparison`` is
     the engine label of the comparison rows ("both", or "model vs pinocchio" for a user's model).
     """
@@ -73,14 +92,30 @@ class Report:
     nv: int = 0
     floating_base: bool = False
     comparison: str = "both"
+    n_poses: int | None = None
+    lint_findings: list = field(default_factory=list)
+
+    @property
+    def poses(self) -> int:
+        """How many named poses were evaluated besides the ``n_samples`` random samples."""
+        return len(self.samples) - self.n_samples if self.n_poses is None else self.n_poses
 
     @property
     def passed(self) -> bool:
+        """True when no row failed (skipped rows and lint findings do not change it)."""
         return all(c.passed for c in self.checks)
 
     @property
     def failures(self) -> list[Check]:
         return [c for c in self.checks if not c.passed]
+
+    @property
+    def skipped(self) -> list[Check]:
+        return [c for c in self.checks if c.skipped]
+
+    def to_json(self) -> str:
+        """This report as :func:`to_json` writes it (``{"passed": ..., "robots": [this report]}``)."""
+        return to_json([self])
 
     def check(self, quantity: str, engine: str | None = None) -> Check:
         """The row for ``quantity`` on ``engine`` (default: the comparison row, :attr:`comparison`)."""
@@ -95,51 +130,88 @@ class Report:
         return {"robot": self.robot, "passed": self.passed, "nq": self.nq, "nv": self.nv,
                 "floating_base": self.floating_base, "joint_names": list(self.joint_names),
                 "n_samples": self.n_samples, "seed": self.seed, "samples": self.samples,
-                "checks": [_row_dict(c) for c in self.checks], "lint": list(self.lint), "notes": list(self.notes)}
+                "n_poses": self.poses, "checks": [_row_dict(c) for c in self.checks], "lint": list(self.lint),
+                "lint_findings": [dict(f) for f in self.lint_findings], "notes": list(self.notes)}
 
     def __str__(self) -> str:
         return to_text(self)
 
     def __repr__(self) -> str:
         return (f"Report({self.robot!r}, passed={self.passed}, checks={len(self.checks)}, "
-                f"samples={self.n_samples} + {len(self.samples) - self.n_samples} poses, seed={self.seed})")
+                f"samples={self.n_samples} + {plural(self.poses, 'pose')}, seed={self.seed})")
 
 
 def _row_dict(c: Check) -> dict:
-    """A row for the JSON: its fields, the per-sample ratios as their maximum ``error_over_tolerance``."""
-    row = {k: v for k, v in asdict(c).items() if k != "ratios"}
-    row["error_over_tolerance"] = None if c.ratios is None else c.margin
+    """A row for the JSON: its fields, the per-sample ratios as their maximum ``error_over_tolerance``; a skipped
+    row's ``passed`` is null."""
+    row = {k: v for k, v in asdict(c).items() if k not in ("ratios", "order")}
+    row["error_over_tolerance"] = None if c.ratios is None or c.skipped else c.margin
+    if c.skipped:
+        row["passed"] = None
     return row
 
 
 #: how a row's note begins when its tolerance was widened (q̈ for an ill-conditioned M): shown even when it passes
 WIDENED = "tolerance widened"
+#: how a note says that M is singular at some samples (forward dynamics skipped there): shown even when it passes
+SINGULAR_NOTE = "M singular"
 
 _HEAD = ("quantity", "engine", "max abs err", "max rel err", "rtol", "atol", "worst sample", "worst entry", "result")
 
 
 def _sample_label(report, c) -> str:
     """The worst sample's label; "-" for a row of no sample (worst_sample -1: the URDF's parameters)."""
-    if c.worst_sample < 0:
+    if c.worst_sample < 0 or c.skipped:
         return "-"
+    if c.worst_label:
+        return c.worst_label
     return report.samples[c.worst_sample] if c.worst_sample < len(report.samples) else str(c.worst_sample)
 
 
+def _result(c: Check) -> str:
+    """pass, FAIL or skipped; failing rows, C (whether the factorisations differ), widened tolerances and
+    skipped rows say their note."""
+    if c.skipped:
+        return f"skipped  ({c.skipped})"
+    show_note = c.note and (not c.passed or c.quantity == "C" or c.note.startswith((WIDENED, SINGULAR_NOTE)))
+    return ("pass" if c.passed else "FAIL") + (f"  ({c.note})" if show_note else "")
+
+
 def _rows(report):
+    """The table's rows, each cell printable (control characters of names escaped)."""
     for c in report.checks:
-        sample = _sample_label(report, c)
-        # failing rows, C (whether the factorisations differ) and widened tolerances say their note
-        show_note = c.note and (not c.passed or c.quantity == "C" or c.note.startswith(WIDENED))
-        yield (c.quantity, c.engine, f"{c.max_abs:.2e}", f"{c.max_rel:.2e}", f"{c.rtol:.0e}", f"{c.atol:.1e}",
-               sample, c.worst_entry, ("pass" if c.passed else "FAIL") + (f"  ({c.note})" if show_note else ""))
+        yield tuple(printable(x) for x in (
+            c.quantity, c.engine, f"{c.max_abs:.2e}", f"{c.max_rel:.2e}", f"{c.rtol:.0e}", f"{c.atol:.1e}",
+            _sample_label(report, c), c.worst_entry, _result(c)))
+
+
+def _counts(report) -> str:
+    """"N checks, N samples + N poses, seed S" (singular nouns for one)."""
+    return (f"{plural(len(report.checks), 'check')}, {plural(report.n_samples, 'sample')} + "
+            f"{plural(report.poses, 'pose')}, seed {report.seed}")
 
 
 def summary(report) -> str:
     """One line: robot, verdict, counts."""
     bad = report.failures
     verdict = "PASS" if not bad else "FAIL (" + ", ".join(f"{c.quantity} [{c.engine}]" for c in bad) + ")"
-    return (f"{report.robot}: {verdict}  ({len(report.checks)} checks, {report.n_samples} samples"
-            f" + {len(report.samples) - report.n_samples} poses, seed {report.seed})")
+    skipped = f", {len(report.skipped)} skipped" if report.skipped else ""
+    return printable(f"{report.robot}: {verdict}  ({_counts(report)}{skipped})")
+
+
+#: what a lint finding means for the verdict, said beside the findings in every rendering
+LINT_VERDICT = ("lint errors that do not block a check and lint warnings do not change PASS/FAIL; "
+                "they are reported (see 'dynval lint')")
+
+
+def lint_line(report) -> str:
+    """One line counting the report's lint findings by severity, and what they mean for the verdict; "" if none."""
+    findings = report.lint_findings
+    if not findings:
+        return ""
+    counts = ", ".join(plural(n, s) for s in ("error", "warning", "info")
+                       if (n := sum(f["severity"] == s for f in findings)))
+    return f"lint: {counts} ({LINT_VERDICT})"
 
 
 def _worst_states(report) -> list[str]:
@@ -148,8 +220,8 @@ def _worst_states(report) -> list[str]:
     for c in report.failures:
         if c.worst_state:
             sample = _sample_label(report, c)
-            out.append(f"worst sample of {c.quantity} [{c.engine}] ({sample}): "
-                       + ", ".join(f"{k} = {_vec(v)}" for k, v in c.worst_state.items()))
+            out.append(printable(f"worst sample of {c.quantity} [{c.engine}] ({sample}): "
+                                 + ", ".join(f"{k} = {_vec(v)}" for k, v in c.worst_state.items())))
     return out
 
 
@@ -157,7 +229,8 @@ def to_text(report) -> str:
     """A fixed-width table with a summary line on top, and the worst sample's state of each failing row."""
     rows = [_HEAD] + list(_rows(report))
     widths = [max(len(r[i]) for r in rows) for i in range(len(_HEAD) - 1)]
-    lines = [summary(report)] + [f"  note: {note}" for note in report.notes]
+    lint = lint_line(report)
+    lines = [summary(report)] + [f"  note: {printable(note)}" for note in report.notes] + ([f"  {lint}"] if lint else [])
     for k, r in enumerate(rows):
         lines.append("  " + "  ".join(r[i].ljust(widths[i]) for i in range(len(widths))) + "  " + r[-1])
         if k == 0:
@@ -170,10 +243,12 @@ def to_markdown(reports) -> str:
     """Markdown: a section per robot, one table each."""
     out = []
     for report in reports:
-        out.append(f"## {report.robot}: {'PASS' if report.passed else 'FAIL'}\n")
-        out.append(f"{report.n_samples} samples + {len(report.samples) - report.n_samples} named poses, "
+        out.append(f"## {printable(report.robot)}: {'PASS' if report.passed else 'FAIL'}\n")
+        out.append(f"{plural(report.n_samples, 'sample')} + {plural(report.poses, 'named pose')}, "
                    f"seed {report.seed}.\n")
-        out += [f"- {note}" for note in report.notes] + ([""] if report.notes else [])
+        lint = lint_line(report)
+        notes = [printable(note) for note in report.notes] + ([lint] if lint else [])
+        out += [f"- {note}" for note in notes] + ([""] if notes else [])
         out.append("| " + " | ".join(_HEAD) + " |")
         out.append("|" + "---|" * len(_HEAD))
         for r in _rows(report):
@@ -292,9 +367,10 @@ def sweep_table(results) -> str:
     for r in results:
         worst = r.worst()
         verdict = {True: "pass", False: "FAIL"}.get(r.passed, f"not checked: {r.reason}")
-        rows.append((r.robot, str(r.nq or "-"), str(r.nv or "-"), "floating" if r.floating_base else "fixed",
-                     str(len(r.mimic_joints)), *(f"{worst[q]:.1e}" if q in worst else "-" for q in SWEEP_COLUMNS),
-                     f"{r.seconds:.1f}", verdict))
+        rows.append(tuple(printable(x) for x in (
+            r.robot, str(r.nq or "-"), str(r.nv or "-"), "floating" if r.floating_base else "fixed",
+            str(len(r.mimic_joints)), *(f"{worst[q]:.1e}" if q in worst else "-" for q in SWEEP_COLUMNS),
+            f"{r.seconds:.1f}", verdict)))
     widths = [max(len(row[i]) for row in rows) for i in range(len(head) - 1)]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row[:-1], widths)) + "  " + row[-1] for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths) + "  ------")

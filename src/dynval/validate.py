@@ -29,9 +29,11 @@ import numpy as np
 
 from . import tolerances as tol
 from .engine import Dynamics
-from .errors import DynvalError, ParameterError
+from .engine import QUANTITIES
+from .errors import DynvalError, ParameterError, UnsupportedModelError
+from .inputs import plural
 from .lint import require_checkable
-from .report import WIDENED, Check, Report
+from .report import SINGULAR_NOTE, WIDENED, Check, Report
 from .robot import Robot, load
 
 # ------------------------------------------------------------------ sampling
@@ -40,7 +42,8 @@ from .robot import Robot, load
 @dataclasses.dataclass(frozen=True)
 class States:
     """Sampled inputs, each (N, n): q, qd, qdd, tau; ``labels`` names each sample;
-    ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot)."""
+    ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot);
+    ``index`` (N,) each sample's index in the whole run (random sample i: i; named pose k: samples + k)."""
 
     q: np.ndarray
     qd: np.ndarray
@@ -48,45 +51,105 @@ class States:
     tau: np.ndarray
     labels: tuple
     fd_step: np.ndarray
+    index: np.ndarray | None = None
 
 
-def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
-    """Seeded states: q uniform within the joint limits (continuous joints and unlimited
-    revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m), then one row
-    per named pose. qd is uniform in +-pi rad/s (revolute) or +-half the travel per
-    second (prismatic), capped by the URDF velocity limit; qdd in +-2x that per
-    second; tau in +-(robot mass x |g| x reach) per joint, at least 1.
-    """
+#: :func:`validate` and :func:`dynval.validate_model` draw and compare the samples in chunks of this many random
+#: states (the named poses join the first chunk), so that a check's memory does not grow with ``samples``: the
+#: per-sample arrays of one chunk (both engines' terms, 2 nv finite-difference states per sample) are all it holds.
+#: 1000 is the default ``samples``: a check of the default size is one chunk, drawn exactly as before chunking.
+SAMPLE_CHUNK = 1000
+#: largest ``samples`` accepted: beyond, a check is hours of work (about 2.5 ms per sample on a 2-joint arm,
+#: measured on this 2-core machine; 1e9 samples is days), and 2**63 does not fit numpy's sizes
+MAX_SAMPLES = 10**9
+#: joint limits beyond +-SAMPLE_COORDINATE_LIMIT (rad or m) are sampled within it (with a note): at larger
+#: |q| the finite difference g = dV/dq loses its digits to rounding (eps |q| / FD_STEP > FD_RTOL at |q| ~ 1e5),
+#: and -1e308..1e308 is wider than a float64 (hi - lo overflows)
+SAMPLE_COORDINATE_LIMIT = 1e4
+
+
+@dataclasses.dataclass(frozen=True)
+class _Ranges:
+    """What :func:`sample_states` draws from, per coordinate: q in [lo, hi], qd within +-vel, tau within +-force."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    vel: np.ndarray
+    force: float
+    length: float
+    fd_step: np.ndarray
+    poses: tuple
+    floating: bool
+
+
+def _ranges(robot: Robot) -> _Ranges:
     m = robot.model
-    rng = np.random.default_rng(seed)
     joints = robot.coordinates  # mimic joints follow their sources
-    n = len(joints)
     revolute = np.array([j.type != "prismatic" for j in joints], dtype=bool)
     lo = np.array([j.lower for j in joints], dtype=float)
     hi = np.array([j.upper for j in joints], dtype=float)
     default = np.where(revolute, math.pi, 1.0)
     unlimited = ~(np.isfinite(lo) & np.isfinite(hi))
     lo, hi = np.where(unlimited, -default, lo), np.where(unlimited, default, hi)
+    lo, hi = (np.clip(x, -SAMPLE_COORDINATE_LIMIT, SAMPLE_COORDINATE_LIMIT) for x in (lo, hi))
     vel = np.where(revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
     vlim = np.array([j.velocity for j in joints], dtype=float)
     vel = np.where(np.isfinite(vlim) & (vlim > 0), np.minimum(vel, vlim), vel)
-    reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1))
-                  + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
-    force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
-    poses = list(robot.poses.items())
-    N = samples + len(poses)
-    q = rng.uniform(lo, hi, size=(N, n))
-    for k, (_, pose) in enumerate(poses):
-        q[samples + k] = pose
-    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * vel
-    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * vel
-    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * force
-    labels = tuple(f"random {i}" for i in range(samples)) + tuple(f"pose {name!r}" for name, _ in poses)
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge input: named by _overflow_error, not a warning
+        reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1))
+                      + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
+        force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
     length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
     fd_step = np.where(revolute, tol.FD_STEP, tol.FD_STEP * length)
-    if robot.floating_base:
-        q, qd, qdd, tau, fd_step = _floating_states(rng, q, qd, qdd, tau, fd_step, length, force)
-    return States(q, qd, qdd, tau, labels, fd_step)
+    return _Ranges(lo, hi, vel, force, length, fd_step, tuple(robot.poses.items()), robot.floating_base)
+
+
+def _draw(rng, r: _Ranges, rows: int, poses: tuple) -> tuple:
+    """``rows`` random states then one per pose in ``poses``: (q, qd, qdd, tau, fd_step), in today's draw order."""
+    N, n = rows + len(poses), len(r.lo)
+    q = r.lo + (r.hi - r.lo) * rng.random((N, n))  # = rng.uniform(lo, hi, (N, n)), bit for bit
+    for k, (_, pose) in enumerate(poses):
+        q[rows + k] = pose
+    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * r.vel
+    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * r.vel
+    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * r.force
+    if r.floating:
+        return _floating_states(rng, q, qd, qdd, tau, r.fd_step, r.length, r.force)
+    return q, qd, qdd, tau, r.fd_step
+
+
+def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
+    """Seeded states: q uniform within the joint limits (continuous joints and unlimited
+    revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m; limits beyond
+    +-:data:`SAMPLE_COORDINATE_LIMIT` at it), then one row
+    per named pose. qd is uniform in +-pi rad/s (revolute) or +-half the travel per
+    second (prismatic), capped by the URDF velocity limit; qdd in +-2x that per
+    second; tau in +-(robot mass x |g| x reach) per joint, at least 1.
+    All at once: :func:`sample_chunks` gives the same first chunk, and the rest in bounded chunks.
+    """
+    return next(sample_chunks(robot, samples, seed, chunk=samples))
+
+
+def sample_chunks(robot: Robot, samples: int = 1000, seed: int = 0, chunk: int = SAMPLE_CHUNK):
+    """:func:`sample_states` in chunks of at most ``chunk`` random states, from one seeded generator: the first
+    chunk (its random states, then the named poses) is drawn exactly as ``sample_states(robot, min(samples,
+    chunk), seed)``; each later chunk continues the generator. ``States.index`` gives each row's index in the
+    whole run (random sample i: i, named pose k: samples + k) and ``labels`` its label."""
+    r = _ranges(robot)
+    rng = np.random.default_rng(seed)
+    first = min(samples, chunk)
+    names = tuple(f"pose {name!r}" for name, _ in r.poses)
+    index = np.concatenate([np.arange(first), samples + np.arange(len(r.poses))])
+    yield _states(_draw(rng, r, first, r.poses), tuple(f"random {i}" for i in range(first)) + names, index)
+    for start in range(first, samples, chunk):
+        rows = min(chunk, samples - start)
+        yield _states(_draw(rng, r, rows, ()), tuple(f"random {i}" for i in range(start, start + rows)),
+                      np.arange(start, start + rows))
+
+
+def _states(drawn: tuple, labels: tuple, index: np.ndarray) -> States:
+    q, qd, qdd, tau, fd_step = drawn
+    return States(q, qd, qdd, tau, labels, fd_step, index)
 
 
 def _floating_states(rng, q, qd, qdd, tau, fd_step, length, force):
@@ -118,12 +181,26 @@ def _entry_name(names, shape, flat: int) -> str:
 
 
 def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None,
-            noise=None) -> Check:
+            noise=None, mask=None, skip="") -> Check:
     """Compare ``value`` with ``reference`` (both (N,) for scalars, or (N, n) / (N, n, n))
     sample by sample; the worst sample is the one with the largest error/bound ratio.
     ``inflate`` (N,) >= 1 widens the bound per sample (forward dynamics of an
     ill-conditioned M, see :func:`conditioning_inflation`); ``noise`` (N,) adds the
-    reference's own rounding error (a finite difference's ``eps |V| / h``)."""
+    reference's own rounding error (a finite difference's ``eps |V| / h``).
+    ``mask`` (N,) bool compares only those samples (``value`` and ``reference`` then hold only them, in order);
+    the others get a nan ratio, and with none left the row is skipped, ``skip`` saying why."""
+    if mask is not None and not np.all(mask):
+        N = len(mask)
+        if not np.any(mask):
+            return Check(quantity, engine, 0.0, 0.0, rtol, atol_factor * scale, True, -1, "", note, skipped=skip,
+                         ratios=np.full(N, np.nan))
+        rows = np.flatnonzero(mask)
+        sub = compare(quantity, engine, value, reference, names, scale, rtol=rtol, atol_factor=atol_factor,
+                      note=note, inflate=None if inflate is None else inflate[rows],
+                      noise=None if noise is None else noise[rows])
+        ratios = np.full(N, np.nan)
+        ratios[rows] = sub.ratios
+        return dataclasses.replace(sub, worst_sample=int(rows[sub.worst_sample]), ratios=ratios)
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
     diff = np.abs(value - reference).reshape(N, -1)
@@ -139,7 +216,7 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
     denom = np.maximum(ref, floor)
     rel = err / np.where(denom > 0, denom, 1.0)
     return Check(quantity, engine, float(err.max()), float(rel.max()), rtol, atol,
-                 bool(np.all(err <= bound)), worst, entry, note, ratios=ratio)
+                 bool(np.all(err <= bound)), worst, entry, note, ratios=ratio, order=float(ratio[worst]))
 
 
 def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
@@ -185,12 +262,7 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     M, C, Mdot = terms.get("M"), terms.get("C"), terms.get("Mdot")
     if M is not None:
         out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
-        eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
-        worst = int(np.argmin(eig[:, 0]))
-        cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
-        out.append(Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond),
-                         0.0, 0.0, bool(eig[:, 0].min() > 0), worst, "",
-                         f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"))
+        out.append(positive_definite(name, M))
     if C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
@@ -209,23 +281,127 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     return out
 
 
+def singular(M: np.ndarray) -> np.ndarray:
+    """(N,) bool: M (N, n, n) is singular at the sample, its smallest eigenvalue at most
+    ``tolerances.SINGULAR_RTOL`` times its largest (a massless subtree: forward dynamics undefined)."""
+    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    return eig[:, 0] <= tol.SINGULAR_RTOL * np.maximum(eig[:, -1], 0.0)
+
+
+def positive_definite(name: str, M: np.ndarray) -> Check:
+    """The "M positive definite" row of engine ``name``: the smallest eigenvalue > 0 at every sample, except
+    where M is singular (:func:`singular`: a massless subtree), where positive semi-definite (the smallest
+    eigenvalue >= -SINGULAR_RTOL x the largest) is what a correct engine gives, and the note says so."""
+    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    top = np.maximum(eig[:, -1], 0.0)
+    flat = eig[:, 0] <= tol.SINGULAR_RTOL * top
+    ok = np.where(flat, eig[:, 0] >= -tol.SINGULAR_RTOL * top, eig[:, 0] > 0)
+    worst = int(np.argmin(eig[:, 0]))
+    cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
+    note = f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"
+    if flat.any():
+        note += (f"; {SINGULAR_NOTE} at {plural(int(flat.sum()), 'sample')}: positive semi-definite there "
+                 "(a massless subtree)")
+    return Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond), 0.0, 0.0,
+                 bool(np.all(ok)), worst, "", note, order=-cond)
+
+
 #: the quantities :func:`validate` compares, in report order
 COMPARED = ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q")
 
 
-def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, list[str]]:
-    """The robot and its non-blocking lint errors as lines, after refusing bad arguments and
-    what cannot be checked (:func:`dynval.lint.require_checkable`, which raises with the reason)."""
-    robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
-    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
-        raise ParameterError(f"samples must be a positive integer, got {samples!r}")
+def check_arguments(samples, rtol, atol_factor, seed, **engines) -> None:
+    """Refuse, in one line naming the argument, a ``samples`` that is not an integer in 1 ..
+    :data:`MAX_SAMPLES` (a bool, 1.5, "3", 2**63), a ``seed`` that is not a non-negative integer, an ``rtol`` or
+    ``atol_factor`` that is not a finite number >= 0, and an engine (``candidate=``, ``reference=``) that is neither
+    None nor a :class:`~dynval.engine.Dynamics` (it needs ``terms``)."""
+    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or not 1 <= samples <= MAX_SAMPLES:
+        raise ParameterError(f"samples must be an integer from 1 to {MAX_SAMPLES:.0e}, got {samples!r}")
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
-    if not (rtol >= 0 and atol_factor >= 0):
-        raise ParameterError(f"rtol and atol_factor must be >= 0, got rtol={rtol!r}, atol_factor={atol_factor!r}")
-    lint = require_checkable(robot)
-    notes = [f"{f.severity} {f.code}: {f.element}: {f.message}" for f in lint.errors]
-    return robot, notes
+    for name, value in (("rtol", rtol), ("atol_factor", atol_factor)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(value) or value < 0:
+            raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+    for name, engine in engines.items():
+        if engine is not None and not callable(getattr(engine, "terms", None)):
+            raise ParameterError(f"{name} must be a dynval.engine.Dynamics (an engine with terms(q, qd, qdd, tau)), "
+                                 f"got {type(engine).__name__}")
+
+
+def prepare(robot_or_name, samples, rtol, atol_factor, seed=0, **engines):
+    """The robot and its lint report, after refusing bad arguments (:func:`check_arguments`) and
+    what cannot be checked (:func:`dynval.lint.require_checkable`, which raises with the reason)."""
+    check_arguments(samples, rtol, atol_factor, seed, **engines)
+    robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
+    return robot, require_checkable(robot)
+
+
+def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, list[str]]:
+    """The robot and its non-blocking lint errors as lines (:func:`prepare`)."""
+    robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed)
+    return robot, lint_lines(lint)
+
+
+def lint_lines(lint) -> list[str]:
+    """The lint errors that did not block the check, one line each (``Report.lint``)."""
+    return [f"{f.severity} {f.code}: {f.element}: {f.message}" for f in lint.errors]
+
+
+def lint_findings(lint) -> list[dict]:
+    """Every finding of the lint report as {"severity", "code", "element", "message"} (``Report.lint_findings``)."""
+    return [{"severity": f.severity, "code": f.code, "element": f.element, "message": f.message}
+            for f in lint.findings]
+
+
+def sampling_notes(robot) -> list[str]:
+    """A note per joint whose limits lie beyond +-:data:`SAMPLE_COORDINATE_LIMIT` (sampled within it)."""
+    return [f"joint {j.name!r}: limits {j.lower:g} .. {j.upper:g} are sampled within +-{SAMPLE_COORDINATE_LIMIT:g} "
+            f"{'m' if j.type == 'prismatic' else 'rad'} (float64 cannot sample or differentiate wider)"
+            for j in robot.coordinates
+            if max(abs(j.lower), abs(j.upper)) > SAMPLE_COORDINATE_LIMIT
+            and (math.isfinite(j.lower) and math.isfinite(j.upper))]
+
+
+#: an input above this magnitude (SI units) is named as the likely cause when a check overflows: the terms
+#: multiply up to about six inputs (m g L, m L^2 qd^2, ...), and 1e100 is far beyond any robot's data (1e10)
+OVERFLOW_INPUT = 1e100
+
+
+def model_inputs(robot) -> list[tuple[str, float]]:
+    """Every number the dynamics is computed from, as (what, magnitude): gravity, each joint's limits,
+    velocity limit, damping, spring, armature and origin, each link's mass, inertia and centre of mass."""
+    m = robot.model
+    out = [("gravity", float(np.max(np.abs(robot.gravity))))]
+    for k, j in enumerate(m.joints):
+        out += [(f"joint limits of {j.name!r}", max(abs(j.lower), abs(j.upper))),
+                (f"velocity limit of {j.name!r}", abs(j.velocity)), (f"damping of {j.name!r}", abs(j.damping)),
+                (f"armature of {j.name!r}", abs(j.armature)),
+                (f"origin of joint {j.name!r}", float(np.max(np.abs(j.origin[:3, 3]))))]
+    out += [(f"spring of {name!r}", abs(float(k))) for name, k in zip(robot.joint_names[-len(robot.stiffness):],
+                                                                       robot.stiffness)] if robot.stiffness.size else []
+    for b in (m.root_body,) + tuple(m.bodies):
+        link = b.links[0] if b.links else b.name
+        out += [(f"mass of link {link!r}", abs(b.mass)), (f"inertia of link {link!r}", float(np.max(np.abs(b.inertia)))),
+                (f"centre of mass of link {link!r}", float(np.max(np.abs(b.com))))]
+    return [(what, x) for what, x in out if math.isfinite(x)]
+
+
+def overflow_error(robot, where: str) -> UnsupportedModelError:
+    """The one-line error for a check whose ``where`` (a sampled state, a term) became inf or NaN: the inputs
+    above :data:`OVERFLOW_INPUT` that overflowed it, or the three largest when none is."""
+    inputs = sorted(model_inputs(robot), key=lambda item: -item[1])
+    huge = [item for item in inputs if item[1] > OVERFLOW_INPUT] or inputs[:3]
+    named = ", ".join(f"{what} = {x:.3g}" for what, x in huge)
+    return UnsupportedModelError(f"{robot.name} cannot be checked: {where} overflows float64 (inf or NaN); "
+                                 f"the input{'s' if len(huge) > 1 else ''} that overflow{'' if len(huge) > 1 else 's'}"
+                                 f": {named}")
+
+
+def _require_finite(robot, arrays: dict, what: str) -> None:
+    for name, a in arrays.items():
+        if not np.all(np.isfinite(a)):
+            raise overflow_error(robot, f"{what} {name}")
 
 
 def scales_of(P: dict, s: States) -> dict:
@@ -236,20 +412,32 @@ def scales_of(P: dict, s: States) -> dict:
     }
 
 
-def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both") -> list[Check]:
+def qdd_note(widest: float, skipped: int) -> str:
+    """The qdd row's note: the widest tolerance widening for cond(M) (when > 1), the samples skipped where M is
+    singular (when any)."""
+    parts = [f"{WIDENED} up to {widest:.3g}x for cond(M) (ill-conditioned M)"] if widest > 1.0 else []
+    if skipped:
+        parts.append(f"{SINGULAR_NOTE} at {plural(skipped, 'sample')}: forward dynamics skipped there")
+    return "; ".join(parts)
+
+
+def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both",
+                solvable=None) -> list[Check]:
     """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
-    engine is ``label``."""
+    engine is ``label``. ``solvable`` (N,) bool: the samples where M is not singular, the only ones whose "qdd"
+    the two dicts hold (default: every sample)."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
-    inflate = conditioning_inflation(reference["M"], rtol)
+    solvable = np.ones(len(reference["M"]), dtype=bool) if solvable is None else solvable
+    inflate = np.ones(len(solvable))
+    inflate[solvable] = conditioning_inflation(reference["M"][solvable], rtol)
     for quantity in COMPARED:
         if quantity not in candidate:
             continue
         extra = {}
         if quantity == "qdd":
-            extra["inflate"] = inflate
-            if inflate.max() > 1.0:
-                extra["note"] = f"{WIDENED} up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
+            extra = dict(inflate=inflate, mask=solvable, note=qdd_note(inflate.max(), int((~solvable).sum())),
+                         skip=f"{SINGULAR_NOTE} (a massless subtree) at every sample: forward dynamics undefined")
         out.append(compare(quantity, label, candidate[quantity], reference[quantity], names,
                            scales[tol.FAMILY[quantity]], **kw, **extra))
     return out
@@ -313,10 +501,13 @@ def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_fa
 
 
 def with_worst_states(checks: list[Check], s: States) -> list[Check]:
-    """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists)."""
+    """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists), label, and
+    index in the whole run (``s.index``: the rows' ``worst_sample`` index ``s`` on entry)."""
+    index = np.arange(len(s.q)) if s.index is None else s.index
     return [dataclasses.replace(c, worst_state={k: getattr(s, k)[c.worst_sample].tolist()
-                                                for k in ("q", "qd", "qdd", "tau")})
-            if 0 <= c.worst_sample < len(s.q) else c for c in checks]
+                                                for k in ("q", "qd", "qdd", "tau")},
+                                worst_sample=int(index[c.worst_sample]), worst_label=s.labels[c.worst_sample])
+            if 0 <= c.worst_sample < len(s.q) and not c.skipped else c for c in checks]
 
 
 def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float = tol.RTOL,
@@ -353,26 +544,99 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     >>> r.passed, r.check("M").max_abs < 1e-15, len(r.checks)
     (True, True, 27)
     """
-    robot, notes = setup(robot_or_name, samples, rtol, atol_factor, seed)
+    robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed, candidate=candidate, reference=reference)
     reference = robot.pinocchio if reference is None else reference
     candidate = robot.lagrangian if candidate is None else candidate
-    s = sample_states(robot, samples, seed)
     names = robot.joint_names
-    P = engine_terms(reference, s)
-    try:
-        L = engine_terms(candidate, s)
-    except DynvalError as e:
-        raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
-    scales = scales_of(P, s)
+    rows, first, widest, flat = None, None, 1.0, 0
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
+        for s in sample_chunks(robot, samples, seed):
+            _require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
+            P, L, solvable = chunk_terms(robot, reference, candidate, s)
+            if first is None:
+                first, scales = s, scales_of(P, s)
+            checks = comparisons(L, P, names, scales, rtol, atol_factor, solvable=solvable)
+            qdd = next(c for c in checks if c.quantity == "qdd")
+            widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+            flat += int((~solvable).sum())
+            props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
+            props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
+            skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
+            cqd = next((c for c in checks if c.quantity == "C qd"), None)
+            checks.append(coriolis_row(L["C"], P["C"], skews, cqd, names, scales, rtol, atol_factor))
+            if s is first:
+                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
+            rows = merge_rows(rows, with_worst_states(checks + props, s))
+    rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped else c
+            for c in rows]
     parser = [f"Pinocchio's URDF parser said (while building its model): {m}"
               for m in getattr(reference, "parser_messages", ())]
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes) + parser,
-                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
-    report.checks += comparisons(L, P, names, scales, rtol, atol_factor)
-    props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
-    props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
-    skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
-    report.checks.append(coriolis_row(L["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
-    props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
-    report.checks = with_worst_states(report.checks + props, s)
-    return report
+    singular_note = [f"{SINGULAR_NOTE} at {flat} of {samples + len(robot.poses)} samples (smallest eigenvalue "
+                     f"<= {tol.SINGULAR_RTOL:g} x largest: a massless subtree): forward dynamics (qdd) is not "
+                     "compared there; M, g, tau, T, V and the properties are"] if flat else []
+    return Report(robot.name, names, samples, seed, list(first.labels), rows, lint_lines(lint),
+                  list(robot.notes) + sampling_notes(robot) + parser + singular_note, robot.nq, robot.nv,
+                  robot.floating_base, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
+
+
+def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
+    """The qdd tolerance's widening for cond(M) on the solvable samples of a chunk (:func:`conditioning_inflation`)."""
+    return conditioning_inflation(M[solvable], rtol) if not qdd.skipped else np.ones(0)
+
+
+#: every quantity but forward dynamics (which needs M^-1: computed only where M is not singular)
+_BUT_QDD = tuple(q for q in QUANTITIES if q != "qdd")
+
+
+def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray]:
+    """Both engines' terms on the chunk ``s``, and (N,) bool the samples where the reference's M is not singular:
+    "qdd" holds only those rows. An input that overflows (the engines' inputs or the reference's terms inf or
+    NaN) raises :func:`overflow_error`; a candidate that raises, a one-line DynvalError naming it."""
+    def terms(engine, states, quantities):
+        try:
+            return engine.terms(states.q, states.qd, states.qdd, states.tau, quantities=quantities)
+        except DynvalError as e:
+            if "NaN or inf" in str(e) and any(x > OVERFLOW_INPUT for _, x in model_inputs(robot)):
+                raise overflow_error(robot, f"the {engine.name} engine's {str(e).split()[0]}") from None
+            if engine is reference:
+                raise
+            raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
+
+    P = terms(reference, s, _BUT_QDD)
+    _require_finite(robot, P, f"{reference.name}'s")
+    solvable = ~singular(P["M"])
+    sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
+    P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
+    if solvable.all():
+        return P, terms(candidate, s, QUANTITIES), solvable
+    L = terms(candidate, s, _BUT_QDD)
+    L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
+    return P, L, solvable
+
+
+def merge_rows(rows: list[Check] | None, chunk: list[Check]) -> list[Check]:
+    """The rows of the chunks so far merged with the next chunk's (:func:`merge`); a row only the earlier chunks
+    have (the regressor's, first chunk only) stays."""
+    if rows is None:
+        return chunk
+    new = {(c.quantity, c.engine): c for c in chunk}
+    return [merge(c, new[(c.quantity, c.engine)]) if (c.quantity, c.engine) in new else c for c in rows]
+
+
+def _badness(c: Check) -> tuple:
+    """Sorts a failing row above a passing one, then by how bad its worst sample is (``Check.order``)."""
+    return (not c.passed, -math.inf if c.order is None or c.order != c.order else c.order)
+
+
+def merge(a: Check, b: Check) -> Check:
+    """One row from two chunks' rows ``a`` (earlier) and ``b``: the larger errors, passed when both passed,
+    the worse of the two worst samples (with its state and note), ``a``'s per-sample ratios (the first chunk's);
+    a skipped side gives the other."""
+    if b.skipped:
+        return a
+    if a.skipped:
+        return dataclasses.replace(b, ratios=a.ratios)
+    worst = b if _badness(b) > _badness(a) else a
+    return dataclasses.replace(worst, max_abs=float(np.max([a.max_abs, b.max_abs])),
+                               max_rel=float(np.max([a.max_rel, b.max_rel])), passed=a.passed and b.passed,
+                               ratios=a.ratios, order=max(_badness(a)[1], _badness(b)[1]))
