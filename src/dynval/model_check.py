@@ -19,10 +19,12 @@ from .validate import (
     comparisons,
     coriolis_row,
     engine_terms,
+    lint_findings,
+    lint_lines,
+    prepare,
     properties,
     sample_states,
     scales_of,
-    setup,
     with_worst_states,
 )
 
@@ -151,7 +153,7 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
     (True, ['M', 'g', 'M symmetric', 'M positive definite'])
     """
     given = model_functions("validate_model", M=M, C=C, g=g, tau=tau)
-    robot, notes = setup(robot_or_urdf, samples, rtol, atol_factor, seed)
+    robot, lint = prepare(robot_or_urdf, samples, rtol, atol_factor, seed, reference=reference)
     reference = robot.pinocchio if reference is None else reference
     s = sample_states(robot, samples, seed)
     names, n = robot.joint_names, robot.nv
@@ -171,8 +173,9 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
         U["Mdot"] = P["Mdot"]
         skew = dict(rtol=rtol, atol_factor=atol_factor,
                     note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes),
-                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base, comparison=MODEL_COMPARISON)
+    report = Report(robot.name, names, samples, seed, list(s.labels), lint=lint_lines(lint), notes=list(robot.notes),
+                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base, comparison=MODEL_COMPARISON,
+                    n_poses=len(robot.poses), lint_findings=lint_findings(lint))
     report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor,
                                  label=MODEL_COMPARISON)
     props = properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)

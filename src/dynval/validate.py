@@ -130,11 +130,13 @@ def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     return next(sample_chunks(robot, samples, seed, chunk=samples))
 
 
-def sample_chunks(robot: Robot, samples: int = 1000, seed: int = 0, chunk: int = SAMPLE_CHUNK):
+def sample_chunks(robot: Robot, samples: int = 1000, seed: int = 0, chunk: int | None = None):
     """:func:`sample_states` in chunks of at most ``chunk`` random states, from one seeded generator: the first
     chunk (its random states, then the named poses) is drawn exactly as ``sample_states(robot, min(samples,
     chunk), seed)``; each later chunk continues the generator. ``States.index`` gives each row's index in the
-    whole run (random sample i: i, named pose k: samples + k) and ``labels`` its label."""
+    whole run (random sample i: i, named pose k: samples + k) and ``labels`` its label. ``chunk`` defaults to
+    :data:`SAMPLE_CHUNK`."""
+    chunk = SAMPLE_CHUNK if chunk is None else chunk
     r = _ranges(robot)
     rng = np.random.default_rng(seed)
     first = min(samples, chunk)
@@ -233,8 +235,8 @@ def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
 
 def _scale(values) -> float:
     """Median over samples of max|value| (a robot's typical size of a quantity)."""
-    v = np.abs(np.asarray(values, dtype=float)).reshape(len(values), -1)
-    return float(np.median(v.max(axis=1))) if v.size else 0.0
+    v = np.abs(np.asarray(values, dtype=float))
+    return float(np.median(v.reshape(len(v), -1).max(axis=1))) if v.size else 0.0
 
 
 def engine_terms(engine: Dynamics, s: States) -> dict:
