@@ -12,6 +12,7 @@ import pytest
 from bad_inputs import base_links, joint, link, urdf
 
 import dynval
+import dynval.inputs
 import dynval.lint
 from dynval.errors import DynvalError
 from dynval.model_check import validate_model
@@ -152,8 +153,8 @@ def test_limits_wider_than_a_float_are_sampled_within_a_bound(tmp_path):
         joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0")]))
     robot = dynval.load(path)
     s = sample_states(robot, 50, seed=0)
-    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dv.SAMPLE_COORDINATE_LIMIT
-    assert np.abs(s.q[:, 0]).max() > 0.1 * dv.SAMPLE_COORDINATE_LIMIT
+    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dynval.inputs.SAMPLE_COORDINATE_LIMIT
+    assert np.abs(s.q[:, 0]).max() > 0.1 * dynval.inputs.SAMPLE_COORDINATE_LIMIT
     assert np.all(np.isfinite(s.qd)) and np.all(np.isfinite(s.tau))
     (note,) = dv.sampling_notes(robot)
     assert "'j1'" in note and "1e+308" in note

@@ -10,11 +10,14 @@ amplitudes); :func:`finite_vector`, :func:`check_horizon`, :func:`check_toleranc
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
-from .errors import InputError, ParameterError
+from . import tolerances as tol
+
+from .errors import InputError, ParameterError, UnsupportedModelError
 
 
 def batch(n: int, **arrays) -> tuple[list[np.ndarray], bool]:
@@ -126,6 +129,147 @@ def check_points(points) -> int:
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
         raise ParameterError(f"points must be an integer >= 2, got {points!r}")
     return int(points)
+
+
+# --------------------------------------------------------------------------- a check's arguments and inputs (dynval.validate)
+#: largest ``samples`` accepted: beyond, a check is hours of work (about 2.5 ms per sample on a 2-joint arm,
+#: measured on this 2-core machine; 1e9 samples is days), and 2**63 does not fit numpy's sizes
+MAX_SAMPLES = 10**9
+def check_run_arguments(samples, rtol, atol_factor, seed, **engines) -> None:
+    """Refuse, in one line naming the argument, a ``samples`` that is not an integer in 1 ..
+    :data:`MAX_SAMPLES` (a bool, 1.5, "3", 2**63), a ``seed`` that is not a non-negative integer, an ``rtol`` or
+    ``atol_factor`` that is not a finite number >= 0, and an engine (``candidate=``, ``reference=``) that is neither
+    None nor a :class:`~dynval.engine.Dynamics` (it needs ``terms``)."""
+    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or not 1 <= samples <= MAX_SAMPLES:
+        raise ParameterError(f"samples must be an integer from 1 to {MAX_SAMPLES:.0e}, got {samples!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
+    for name, value in (("rtol", rtol), ("atol_factor", atol_factor)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(value) or value < 0:
+            raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+    for name, engine in engines.items():
+        if engine is not None and not callable(getattr(engine, "terms", None)):
+            raise ParameterError(f"{name} must be a dynval.engine.Dynamics (an engine with terms(q, qd, qdd, tau)), "
+                                 f"got {type(engine).__name__}")
+
+
+#: an input above this magnitude (SI units) is named as the likely cause when a check overflows: the terms
+#: multiply up to about six inputs (m g L, m L^2 qd^2, ...), and 1e100 is far beyond any robot's data (1e10)
+OVERFLOW_INPUT = 1e100
+
+
+def model_inputs(robot) -> list[tuple[str, float]]:  # a dynval.Robot (read, not imported: the layer above)
+    """Every number the dynamics is computed from, as (what, magnitude): gravity, each joint's limits,
+    velocity limit, damping, spring, armature and origin, each link's mass, inertia and centre of mass."""
+    m = robot.model
+    out = [("gravity", float(np.max(np.abs(robot.gravity))))]
+    for k, j in enumerate(m.joints):
+        out += [(f"joint limits of {j.name!r}", max(abs(j.lower), abs(j.upper))),
+                (f"velocity limit of {j.name!r}", abs(j.velocity)), (f"damping of {j.name!r}", abs(j.damping)),
+                (f"armature of {j.name!r}", abs(j.armature)),
+                (f"origin of joint {j.name!r}", float(np.max(np.abs(j.origin[:3, 3]))))]
+    out += [(f"spring of {name!r}", abs(float(k))) for name, k in zip(robot.joint_names[-len(robot.stiffness):],
+                                                                       robot.stiffness)] if robot.stiffness.size else []
+    for b in (m.root_body,) + tuple(m.bodies):
+        link = b.links[0] if b.links else b.name
+        out += [(f"mass of link {link!r}", abs(b.mass)), (f"inertia of link {link!r}", float(np.max(np.abs(b.inertia)))),
+                (f"centre of mass of link {link!r}", float(np.max(np.abs(b.com))))]
+    return [(what, x) for what, x in out if math.isfinite(x)]
+
+
+def overflow_error(robot, where: str) -> UnsupportedModelError:
+    """The one-line error for a check whose ``where`` (a sampled state, a term) became inf or NaN: the inputs
+    above :data:`OVERFLOW_INPUT` that overflowed it, or the three largest when none is."""
+    inputs = sorted(model_inputs(robot), key=lambda item: -item[1])
+    huge = [item for item in inputs if item[1] > OVERFLOW_INPUT] or inputs[:3]
+    named = ", ".join(f"{what} = {x:.3g}" for what, x in huge)
+    return UnsupportedModelError(f"{robot.name} cannot be checked: {where} overflows float64 (inf or NaN); "
+                                 f"the input{'s' if len(huge) > 1 else ''} that overflow{'' if len(huge) > 1 else 's'}"
+                                 f": {named}")
+
+
+def require_finite(robot, arrays: dict, what: str) -> None:
+    """Raise :func:`overflow_error` for the first of ``arrays`` ({name: array}) holding inf or NaN."""
+    for name, a in arrays.items():
+        if not np.all(np.isfinite(a)):
+            raise overflow_error(robot, f"{what} {name}")
+
+
+# --------------------------------------------------------------------------- the sampler's ranges (dynval.validate)
+#: joint limits beyond +-SAMPLE_COORDINATE_LIMIT (rad or m) are sampled within it (with a note): at larger
+#: |q| the finite difference g = dV/dq loses its digits to rounding (eps |q| / FD_STEP > FD_RTOL at |q| ~ 1e5),
+#: and -1e308..1e308 is wider than a float64 (hi - lo overflows)
+SAMPLE_COORDINATE_LIMIT = 1e4
+
+
+@dataclasses.dataclass(frozen=True)
+class SampleRanges:
+    """What :func:`sample_states` draws from, per coordinate: q in [lo, hi], qd within +-vel, tau within +-force."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    vel: np.ndarray
+    force: float
+    length: float
+    fd_step: np.ndarray
+    poses: tuple
+    floating: bool
+
+
+def sample_ranges(robot) -> SampleRanges:
+    """The ranges :func:`dynval.validate.sample_states` draws from for ``robot`` (a dynval.Robot, read only)."""
+    m = robot.model
+    joints = robot.coordinates  # mimic joints follow their sources
+    revolute = np.array([j.type != "prismatic" for j in joints], dtype=bool)
+    lo = np.array([j.lower for j in joints], dtype=float)
+    hi = np.array([j.upper for j in joints], dtype=float)
+    default = np.where(revolute, math.pi, 1.0)
+    unlimited = ~(np.isfinite(lo) & np.isfinite(hi))
+    lo, hi = np.where(unlimited, -default, lo), np.where(unlimited, default, hi)
+    lo, hi = (np.clip(x, -SAMPLE_COORDINATE_LIMIT, SAMPLE_COORDINATE_LIMIT) for x in (lo, hi))
+    vel = np.where(revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
+    vlim = np.array([j.velocity for j in joints], dtype=float)
+    vel = np.where(np.isfinite(vlim) & (vlim > 0), np.minimum(vel, vlim), vel)
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge input: named by _overflow_error, not a warning
+        reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1))
+                      + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
+        force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
+    length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
+    fd_step = np.where(revolute, tol.FD_STEP, tol.FD_STEP * length)
+    return SampleRanges(lo, hi, vel, force, length, fd_step, tuple(robot.poses.items()), robot.floating_base)
+
+
+def draw_states(rng, r: SampleRanges, rows: int, poses: tuple) -> tuple:
+    """``rows`` random states then one per pose in ``poses``: (q, qd, qdd, tau, fd_step), in today's draw order."""
+    N, n = rows + len(poses), len(r.lo)
+    q = r.lo + (r.hi - r.lo) * rng.random((N, n))  # = rng.uniform(lo, hi, (N, n)), bit for bit
+    for k, (_, pose) in enumerate(poses):
+        q[rows + k] = pose
+    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * r.vel
+    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * r.vel
+    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * r.force
+    if r.floating:
+        return floating_states(rng, q, qd, qdd, tau, r.fd_step, r.length, r.force)
+    return q, qd, qdd, tau, r.fd_step
+
+
+def floating_states(rng, q, qd, qdd, tau, fd_step, length, force):
+    """The base's part of the states, drawn after the joints' (so fixed-base streams are unchanged):
+    position uniform in a box of +-(robot size) m, orientation uniform on SO(3) (a normalised Gaussian
+    quaternion, x y z w), twist +-1 m/s and +-pi rad/s, its rate twice that per second, a wrench of
+    +-(robot weight x size); finite-difference steps as for prismatic and revolute joints."""
+    N = len(q)
+    quat = rng.normal(size=(N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    base_q = np.concatenate([rng.uniform(-length, length, (N, 3)), quat], axis=1)
+    rate = np.array([1.0, 1.0, 1.0, math.pi, math.pi, math.pi])
+    base_v = rng.uniform(-1.0, 1.0, (N, 6)) * rate
+    base_a = rng.uniform(-1.0, 1.0, (N, 6)) * 2.0 * rate
+    base_f = rng.uniform(-1.0, 1.0, (N, 6)) * force
+    step = np.array([tol.FD_STEP * length] * 3 + [tol.FD_STEP] * 3)
+    return (np.hstack([base_q, q]), np.hstack([base_v, qd]), np.hstack([base_a, qdd]), np.hstack([base_f, tau]),
+            np.concatenate([step, fd_step]))
 
 
 # --------------------------------------------------------------------------- text

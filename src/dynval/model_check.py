@@ -14,13 +14,11 @@ import numpy as np
 from . import tolerances as tol
 from .engine import Dynamics
 from .errors import DynvalError, ParameterError, one_line
-from .report import Report
+from .report import Report, lint_findings, lint_lines
 from .validate import (
     comparisons,
     coriolis_row,
     engine_terms,
-    lint_findings,
-    lint_lines,
     prepare,
     properties,
     sample_states,

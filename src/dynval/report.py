@@ -7,7 +7,9 @@ This module needs nothing from either (records and renderers only).
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -149,6 +151,46 @@ def _row_dict(c: Check) -> dict:
     if c.skipped:
         row["passed"] = None
     return row
+
+
+# ---- merging the rows of chunks (dynval.validate), lint findings as report data
+def merge_rows(rows: list[Check] | None, chunk: list[Check]) -> list[Check]:
+    """The rows of the chunks so far merged with the next chunk's (:func:`merge`); a row only the earlier chunks
+    have (the regressor's, first chunk only) stays."""
+    if rows is None:
+        return chunk
+    new = {(c.quantity, c.engine): c for c in chunk}
+    return [merge(c, new[(c.quantity, c.engine)]) if (c.quantity, c.engine) in new else c for c in rows]
+
+
+def _badness(c: Check) -> tuple:
+    """Sorts a failing row above a passing one, then by how bad its worst sample is (``Check.order``)."""
+    return (not c.passed, -math.inf if c.order is None or c.order != c.order else c.order)
+
+
+def merge(a: Check, b: Check) -> Check:
+    """One row from two chunks' rows ``a`` (earlier) and ``b``: the larger errors, passed when both passed,
+    the worse of the two worst samples (with its state and note), ``a``'s per-sample ratios (the first chunk's);
+    a skipped side gives the other."""
+    if b.skipped:
+        return a
+    if a.skipped:
+        return dataclasses.replace(b, ratios=a.ratios)
+    worst = b if _badness(b) > _badness(a) else a
+    return dataclasses.replace(worst, max_abs=float(np.max([a.max_abs, b.max_abs])),
+                               max_rel=float(np.max([a.max_rel, b.max_rel])), passed=a.passed and b.passed,
+                               ratios=a.ratios, order=max(_badness(a)[1], _badness(b)[1]))
+
+
+def lint_lines(lint) -> list[str]:
+    """The lint errors that did not block the check, one line each (``Report.lint``)."""
+    return [f"{f.severity} {f.code}: {f.element}: {f.message}" for f in lint.errors]
+
+
+def lint_findings(lint) -> list[dict]:
+    """Every finding of the lint report as {"severity", "code", "element", "message"} (``Report.lint_findings``)."""
+    return [{"severity": f.severity, "code": f.code, "element": f.element, "message": f.message}
+            for f in lint.findings]
 
 
 #: how a row's note begins when its tolerance was widened (q̈ for an ill-conditioned M): shown even when it passes

@@ -30,10 +30,11 @@ import numpy as np
 from . import tolerances as tol
 from .engine import Dynamics
 from .engine import QUANTITIES
-from .errors import DynvalError, ParameterError, UnsupportedModelError
-from .inputs import plural
+from .errors import DynvalError
+from .inputs import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
+from .inputs import OVERFLOW_INPUT, check_run_arguments, model_inputs, overflow_error, plural, require_finite
 from .lint import require_checkable
-from .report import SINGULAR_NOTE, WIDENED, Check, Report
+from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load
 
 # ------------------------------------------------------------------ sampling
@@ -59,65 +60,6 @@ class States:
 #: per-sample arrays of one chunk (both engines' terms, 2 nv finite-difference states per sample) are all it holds.
 #: 1000 is the default ``samples``: a check of the default size is one chunk, drawn exactly as before chunking.
 SAMPLE_CHUNK = 1000
-#: largest ``samples`` accepted: beyond, a check is hours of work (about 2.5 ms per sample on a 2-joint arm,
-#: measured on this 2-core machine; 1e9 samples is days), and 2**63 does not fit numpy's sizes
-MAX_SAMPLES = 10**9
-#: joint limits beyond +-SAMPLE_COORDINATE_LIMIT (rad or m) are sampled within it (with a note): at larger
-#: |q| the finite difference g = dV/dq loses its digits to rounding (eps |q| / FD_STEP > FD_RTOL at |q| ~ 1e5),
-#: and -1e308..1e308 is wider than a float64 (hi - lo overflows)
-SAMPLE_COORDINATE_LIMIT = 1e4
-
-
-@dataclasses.dataclass(frozen=True)
-class _Ranges:
-    """What :func:`sample_states` draws from, per coordinate: q in [lo, hi], qd within +-vel, tau within +-force."""
-
-    lo: np.ndarray
-    hi: np.ndarray
-    vel: np.ndarray
-    force: float
-    length: float
-    fd_step: np.ndarray
-    poses: tuple
-    floating: bool
-
-
-def _ranges(robot: Robot) -> _Ranges:
-    m = robot.model
-    joints = robot.coordinates  # mimic joints follow their sources
-    revolute = np.array([j.type != "prismatic" for j in joints], dtype=bool)
-    lo = np.array([j.lower for j in joints], dtype=float)
-    hi = np.array([j.upper for j in joints], dtype=float)
-    default = np.where(revolute, math.pi, 1.0)
-    unlimited = ~(np.isfinite(lo) & np.isfinite(hi))
-    lo, hi = np.where(unlimited, -default, lo), np.where(unlimited, default, hi)
-    lo, hi = (np.clip(x, -SAMPLE_COORDINATE_LIMIT, SAMPLE_COORDINATE_LIMIT) for x in (lo, hi))
-    vel = np.where(revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
-    vlim = np.array([j.velocity for j in joints], dtype=float)
-    vel = np.where(np.isfinite(vlim) & (vlim > 0), np.minimum(vel, vlim), vel)
-    with np.errstate(over="ignore", invalid="ignore"):  # a huge input: named by _overflow_error, not a warning
-        reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1))
-                      + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
-        force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
-    length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
-    fd_step = np.where(revolute, tol.FD_STEP, tol.FD_STEP * length)
-    return _Ranges(lo, hi, vel, force, length, fd_step, tuple(robot.poses.items()), robot.floating_base)
-
-
-def _draw(rng, r: _Ranges, rows: int, poses: tuple) -> tuple:
-    """``rows`` random states then one per pose in ``poses``: (q, qd, qdd, tau, fd_step), in today's draw order."""
-    N, n = rows + len(poses), len(r.lo)
-    q = r.lo + (r.hi - r.lo) * rng.random((N, n))  # = rng.uniform(lo, hi, (N, n)), bit for bit
-    for k, (_, pose) in enumerate(poses):
-        q[rows + k] = pose
-    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * r.vel
-    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * r.vel
-    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * r.force
-    if r.floating:
-        return _floating_states(rng, q, qd, qdd, tau, r.fd_step, r.length, r.force)
-    return q, qd, qdd, tau, r.fd_step
-
-
 def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     """Seeded states: q uniform within the joint limits (continuous joints and unlimited
     revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m; limits beyond
@@ -137,39 +79,21 @@ def sample_chunks(robot: Robot, samples: int = 1000, seed: int = 0, chunk: int |
     whole run (random sample i: i, named pose k: samples + k) and ``labels`` its label. ``chunk`` defaults to
     :data:`SAMPLE_CHUNK`."""
     chunk = SAMPLE_CHUNK if chunk is None else chunk
-    r = _ranges(robot)
+    r = sample_ranges(robot)
     rng = np.random.default_rng(seed)
     first = min(samples, chunk)
     names = tuple(f"pose {name!r}" for name, _ in r.poses)
     index = np.concatenate([np.arange(first), samples + np.arange(len(r.poses))])
-    yield _states(_draw(rng, r, first, r.poses), tuple(f"random {i}" for i in range(first)) + names, index)
+    yield _states(draw_states(rng, r, first, r.poses), tuple(f"random {i}" for i in range(first)) + names, index)
     for start in range(first, samples, chunk):
         rows = min(chunk, samples - start)
-        yield _states(_draw(rng, r, rows, ()), tuple(f"random {i}" for i in range(start, start + rows)),
+        yield _states(draw_states(rng, r, rows, ()), tuple(f"random {i}" for i in range(start, start + rows)),
                       np.arange(start, start + rows))
 
 
 def _states(drawn: tuple, labels: tuple, index: np.ndarray) -> States:
     q, qd, qdd, tau, fd_step = drawn
     return States(q, qd, qdd, tau, labels, fd_step, index)
-
-
-def _floating_states(rng, q, qd, qdd, tau, fd_step, length, force):
-    """The base's part of the states, drawn after the joints' (so fixed-base streams are unchanged):
-    position uniform in a box of +-(robot size) m, orientation uniform on SO(3) (a normalised Gaussian
-    quaternion, x y z w), twist +-1 m/s and +-pi rad/s, its rate twice that per second, a wrench of
-    +-(robot weight x size); finite-difference steps as for prismatic and revolute joints."""
-    N = len(q)
-    quat = rng.normal(size=(N, 4))
-    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
-    base_q = np.concatenate([rng.uniform(-length, length, (N, 3)), quat], axis=1)
-    rate = np.array([1.0, 1.0, 1.0, math.pi, math.pi, math.pi])
-    base_v = rng.uniform(-1.0, 1.0, (N, 6)) * rate
-    base_a = rng.uniform(-1.0, 1.0, (N, 6)) * 2.0 * rate
-    base_f = rng.uniform(-1.0, 1.0, (N, 6)) * force
-    step = np.array([tol.FD_STEP * length] * 3 + [tol.FD_STEP] * 3)
-    return (np.hstack([base_q, q]), np.hstack([base_v, qd]), np.hstack([base_a, qdd]), np.hstack([base_f, tau]),
-            np.concatenate([step, fd_step]))
 
 
 # ------------------------------------------------------------------ comparisons
@@ -312,29 +236,10 @@ def positive_definite(name: str, M: np.ndarray) -> Check:
 COMPARED = ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q")
 
 
-def check_arguments(samples, rtol, atol_factor, seed, **engines) -> None:
-    """Refuse, in one line naming the argument, a ``samples`` that is not an integer in 1 ..
-    :data:`MAX_SAMPLES` (a bool, 1.5, "3", 2**63), a ``seed`` that is not a non-negative integer, an ``rtol`` or
-    ``atol_factor`` that is not a finite number >= 0, and an engine (``candidate=``, ``reference=``) that is neither
-    None nor a :class:`~dynval.engine.Dynamics` (it needs ``terms``)."""
-    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or not 1 <= samples <= MAX_SAMPLES:
-        raise ParameterError(f"samples must be an integer from 1 to {MAX_SAMPLES:.0e}, got {samples!r}")
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
-    for name, value in (("rtol", rtol), ("atol_factor", atol_factor)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(value) or value < 0:
-            raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
-    for name, engine in engines.items():
-        if engine is not None and not callable(getattr(engine, "terms", None)):
-            raise ParameterError(f"{name} must be a dynval.engine.Dynamics (an engine with terms(q, qd, qdd, tau)), "
-                                 f"got {type(engine).__name__}")
-
-
 def prepare(robot_or_name, samples, rtol, atol_factor, seed=0, **engines):
     """The robot and its lint report, after refusing bad arguments (:func:`check_arguments`) and
     what cannot be checked (:func:`dynval.lint.require_checkable`, which raises with the reason)."""
-    check_arguments(samples, rtol, atol_factor, seed, **engines)
+    check_run_arguments(samples, rtol, atol_factor, seed, **engines)
     robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
     return robot, require_checkable(robot)
 
@@ -345,17 +250,6 @@ def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, lis
     return robot, lint_lines(lint)
 
 
-def lint_lines(lint) -> list[str]:
-    """The lint errors that did not block the check, one line each (``Report.lint``)."""
-    return [f"{f.severity} {f.code}: {f.element}: {f.message}" for f in lint.errors]
-
-
-def lint_findings(lint) -> list[dict]:
-    """Every finding of the lint report as {"severity", "code", "element", "message"} (``Report.lint_findings``)."""
-    return [{"severity": f.severity, "code": f.code, "element": f.element, "message": f.message}
-            for f in lint.findings]
-
-
 def sampling_notes(robot) -> list[str]:
     """A note per joint whose limits lie beyond +-:data:`SAMPLE_COORDINATE_LIMIT` (sampled within it)."""
     return [f"joint {j.name!r}: limits {j.lower:g} .. {j.upper:g} are sampled within +-{SAMPLE_COORDINATE_LIMIT:g} "
@@ -363,47 +257,6 @@ def sampling_notes(robot) -> list[str]:
             for j in robot.coordinates
             if max(abs(j.lower), abs(j.upper)) > SAMPLE_COORDINATE_LIMIT
             and (math.isfinite(j.lower) and math.isfinite(j.upper))]
-
-
-#: an input above this magnitude (SI units) is named as the likely cause when a check overflows: the terms
-#: multiply up to about six inputs (m g L, m L^2 qd^2, ...), and 1e100 is far beyond any robot's data (1e10)
-OVERFLOW_INPUT = 1e100
-
-
-def model_inputs(robot) -> list[tuple[str, float]]:
-    """Every number the dynamics is computed from, as (what, magnitude): gravity, each joint's limits,
-    velocity limit, damping, spring, armature and origin, each link's mass, inertia and centre of mass."""
-    m = robot.model
-    out = [("gravity", float(np.max(np.abs(robot.gravity))))]
-    for k, j in enumerate(m.joints):
-        out += [(f"joint limits of {j.name!r}", max(abs(j.lower), abs(j.upper))),
-                (f"velocity limit of {j.name!r}", abs(j.velocity)), (f"damping of {j.name!r}", abs(j.damping)),
-                (f"armature of {j.name!r}", abs(j.armature)),
-                (f"origin of joint {j.name!r}", float(np.max(np.abs(j.origin[:3, 3]))))]
-    out += [(f"spring of {name!r}", abs(float(k))) for name, k in zip(robot.joint_names[-len(robot.stiffness):],
-                                                                       robot.stiffness)] if robot.stiffness.size else []
-    for b in (m.root_body,) + tuple(m.bodies):
-        link = b.links[0] if b.links else b.name
-        out += [(f"mass of link {link!r}", abs(b.mass)), (f"inertia of link {link!r}", float(np.max(np.abs(b.inertia)))),
-                (f"centre of mass of link {link!r}", float(np.max(np.abs(b.com))))]
-    return [(what, x) for what, x in out if math.isfinite(x)]
-
-
-def overflow_error(robot, where: str) -> UnsupportedModelError:
-    """The one-line error for a check whose ``where`` (a sampled state, a term) became inf or NaN: the inputs
-    above :data:`OVERFLOW_INPUT` that overflowed it, or the three largest when none is."""
-    inputs = sorted(model_inputs(robot), key=lambda item: -item[1])
-    huge = [item for item in inputs if item[1] > OVERFLOW_INPUT] or inputs[:3]
-    named = ", ".join(f"{what} = {x:.3g}" for what, x in huge)
-    return UnsupportedModelError(f"{robot.name} cannot be checked: {where} overflows float64 (inf or NaN); "
-                                 f"the input{'s' if len(huge) > 1 else ''} that overflow{'' if len(huge) > 1 else 's'}"
-                                 f": {named}")
-
-
-def _require_finite(robot, arrays: dict, what: str) -> None:
-    for name, a in arrays.items():
-        if not np.all(np.isfinite(a)):
-            raise overflow_error(robot, f"{what} {name}")
 
 
 def scales_of(P: dict, s: States) -> dict:
@@ -553,7 +406,7 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     rows, first, widest, flat = None, None, 1.0, 0
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
-            _require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
+            require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
             P, L, solvable = chunk_terms(robot, reference, candidate, s)
             if first is None:
                 first, scales = s, scales_of(P, s)
@@ -605,7 +458,7 @@ def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.
             raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
 
     P = terms(reference, s, _BUT_QDD)
-    _require_finite(robot, P, f"{reference.name}'s")
+    require_finite(robot, P, f"{reference.name}'s")
     solvable = ~singular(P["M"])
     sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
     P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
@@ -614,31 +467,3 @@ def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.
     L = terms(candidate, s, _BUT_QDD)
     L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
     return P, L, solvable
-
-
-def merge_rows(rows: list[Check] | None, chunk: list[Check]) -> list[Check]:
-    """The rows of the chunks so far merged with the next chunk's (:func:`merge`); a row only the earlier chunks
-    have (the regressor's, first chunk only) stays."""
-    if rows is None:
-        return chunk
-    new = {(c.quantity, c.engine): c for c in chunk}
-    return [merge(c, new[(c.quantity, c.engine)]) if (c.quantity, c.engine) in new else c for c in rows]
-
-
-def _badness(c: Check) -> tuple:
-    """Sorts a failing row above a passing one, then by how bad its worst sample is (``Check.order``)."""
-    return (not c.passed, -math.inf if c.order is None or c.order != c.order else c.order)
-
-
-def merge(a: Check, b: Check) -> Check:
-    """One row from two chunks' rows ``a`` (earlier) and ``b``: the larger errors, passed when both passed,
-    the worse of the two worst samples (with its state and note), ``a``'s per-sample ratios (the first chunk's);
-    a skipped side gives the other."""
-    if b.skipped:
-        return a
-    if a.skipped:
-        return dataclasses.replace(b, ratios=a.ratios)
-    worst = b if _badness(b) > _badness(a) else a
-    return dataclasses.replace(worst, max_abs=float(np.max([a.max_abs, b.max_abs])),
-                               max_rel=float(np.max([a.max_rel, b.max_rel])), passed=a.passed and b.passed,
-                               ratios=a.ratios, order=max(_badness(a)[1], _badness(b)[1]))
