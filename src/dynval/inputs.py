@@ -141,7 +141,7 @@ def check_run_arguments(samples, rtol, atol_factor, seed, **engines) -> None:
     ``atol_factor`` that is not a finite number >= 0, and an engine (``candidate=``, ``reference=``) that is neither
     None nor a :class:`~dynval.engine.Dynamics` (it needs ``terms``)."""
     if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or not 1 <= samples <= MAX_SAMPLES:
-        raise ParameterError(f"samples must be an integer from 1 to {MAX_SAMPLES:.0e}, got {samples!r}")
+        raise ParameterError(f"samples must be a positive integer (at most {MAX_SAMPLES:.0e}), got {samples!r}")
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
     for name, value in (("rtol", rtol), ("atol_factor", atol_factor)):
