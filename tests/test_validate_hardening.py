@@ -230,3 +230,15 @@ def test_control_characters_in_names_do_not_make_lines_of_their_own():
         assert "\x1b" not in text and "\u2028" not in text and "q1\\npelican: PASS" in text
     assert json.loads(dataclass_report.to_json())["robots"][0]["robot"] == fake
     assert "\n" not in json.dumps(fake)
+
+
+def test_validate_model_runs_in_chunks_too(monkeypatch):
+    """A user's g wrong at one state of the third chunk: found with its global label; the report keeps one chunk."""
+    monkeypatch.setattr(dv, "SAMPLE_CHUNK", 10)
+    robot = dynval.load("pendulum")
+    bad = list(sample_chunks(robot, 35, seed=2, chunk=10))[2].q[4]  # random 24
+    g = robot.pinocchio.gravity
+    report = validate_model(robot, g=lambda q: g(q) + 1e-3 * np.all(q == bad), samples=35, seed=2)
+    row = report.check("g")
+    assert not row.passed and row.worst_label == "random 24" and row.worst_sample == 24
+    assert len(report.samples) == 10 + len(robot.poses) and report.n_samples == 35

@@ -132,8 +132,8 @@ def check_points(points) -> int:
 
 
 # --------------------------------------------------------------------------- a check's arguments and inputs (dynval.validate)
-#: largest ``samples`` accepted: beyond, a check is hours of work (about 2.5 ms per sample on a 2-joint arm,
-#: measured on this 2-core machine; 1e9 samples is days), and 2**63 does not fit numpy's sizes
+#: largest ``samples`` accepted: a check takes about 0.12 ms per sample on pelican (2 joints; 100000 samples in
+#: 15 s, measured on this 2-core machine), so 1e9 samples is some 33 hours, and 2**63 does not fit numpy's sizes
 MAX_SAMPLES = 10**9
 def check_run_arguments(samples, rtol, atol_factor, seed, **engines) -> None:
     """Refuse, in one line naming the argument, a ``samples`` that is not an integer in 1 ..

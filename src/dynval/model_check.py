@@ -14,14 +14,14 @@ import numpy as np
 from . import tolerances as tol
 from .engine import Dynamics
 from .errors import DynvalError, ParameterError, one_line
-from .report import Report, lint_findings, lint_lines
+from .report import Report, lint_findings, lint_lines, merge_rows
 from .validate import (
     comparisons,
     coriolis_row,
-    engine_terms,
+    NO_FORWARD_DYNAMICS,
     prepare,
     properties,
-    sample_states,
+    sample_chunks,
     scales_of,
     with_worst_states,
 )
@@ -153,10 +153,21 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
     given = model_functions("validate_model", M=M, C=C, g=g, tau=tau)
     robot, lint = prepare(robot_or_urdf, samples, rtol, atol_factor, seed, reference=reference)
     reference = robot.pinocchio if reference is None else reference
-    s = sample_states(robot, samples, seed)
     names, n = robot.joint_names, robot.nv
-    P = engine_terms(reference, s)
-    scales = scales_of(P, s)
+    rows, first = None, None
+    for s in sample_chunks(robot, samples, seed):  # bounded memory for any samples, as validate
+        P = reference.terms(s.q, s.qd, s.qdd, s.tau, quantities=NO_FORWARD_DYNAMICS)  # no M^-1: M may be singular
+        if first is None:
+            first, scales = s, scales_of(P, s)
+        rows = merge_rows(rows, with_worst_states(model_rows(given, reference, P, s, names, n, scales, rtol,
+                                                                 atol_factor), s))
+    return Report(robot.name, names, samples, seed, list(first.labels), rows, lint=lint_lines(lint),
+                  notes=list(robot.notes), nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base,
+                  comparison=MODEL_COMPARISON, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
+
+
+def model_rows(given: dict, reference, P: dict, s, names, n: int, scales: dict, rtol, atol_factor) -> list:
+    """The rows of :func:`validate_model` on one chunk ``s`` of states, ``P`` the ``reference``'s terms there."""
     U = model_terms(given, s, n)
     skew = None
     if "C" in given and "M" in given:
@@ -171,15 +182,12 @@ def validate_model(robot_or_urdf, M=None, C=None, g=None, tau=None, *, samples: 
         U["Mdot"] = P["Mdot"]
         skew = dict(rtol=rtol, atol_factor=atol_factor,
                     note="S + S^T = 0, S = Mdot - 2C, Mdot from Pinocchio (no M given)")
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=lint_lines(lint), notes=list(robot.notes),
-                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base, comparison=MODEL_COMPARISON,
-                    n_poses=len(robot.poses), lint_findings=lint_findings(lint))
-    report.checks += comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor,
-                                 label=MODEL_COMPARISON)
+    checks = comparisons({k: v for k, v in U.items() if k != "Mdot"}, P, names, scales, rtol, atol_factor,
+                         label=MODEL_COMPARISON)
     props = properties("model", None, U, s, names, scales, rtol, atol_factor, skew=skew)
     if "C" in U:
         skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
-        report.checks.append(coriolis_row(U["C"], P["C"], skews, report.check("C qd"), names, scales,
-                                          rtol, atol_factor, label=MODEL_COMPARISON))
-    report.checks = with_worst_states(report.checks + props, s)
-    return report
+        cqd = next((c for c in checks if c.quantity == "C qd"), None)
+        checks.append(coriolis_row(U["C"], P["C"], skews, cqd, names, scales, rtol, atol_factor,
+                                   label=MODEL_COMPARISON))
+    return checks + props

@@ -59,6 +59,8 @@ class States:
 #: states (the named poses join the first chunk), so that a check's memory does not grow with ``samples``: the
 #: per-sample arrays of one chunk (both engines' terms, 2 nv finite-difference states per sample) are all it holds.
 #: 1000 is the default ``samples``: a check of the default size is one chunk, drawn exactly as before chunking.
+#: Measured: ``dynval check pelican --samples N`` peaks at 282 MB RSS for N = 1e3, 1e4 and 1e5 alike (before
+#: chunking: 385 MB at 1e5, about +1 GB per 1e6 samples).
 SAMPLE_CHUNK = 1000
 def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     """Seeded states: q uniform within the joint limits (continuous joints and unlimited
@@ -262,7 +264,7 @@ def sampling_notes(robot) -> list[str]:
 def scales_of(P: dict, s: States) -> dict:
     """The robot's typical size of each quantity family, from the reference's values."""
     return {
-        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P["qdd"]),
+        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P.get("qdd", ())),
         "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
     }
 
@@ -440,7 +442,7 @@ def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
 
 
 #: every quantity but forward dynamics (which needs M^-1: computed only where M is not singular)
-_BUT_QDD = tuple(q for q in QUANTITIES if q != "qdd")
+NO_FORWARD_DYNAMICS = tuple(q for q in QUANTITIES if q != "qdd")
 
 
 def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray]:
@@ -457,13 +459,13 @@ def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.
                 raise
             raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
 
-    P = terms(reference, s, _BUT_QDD)
+    P = terms(reference, s, NO_FORWARD_DYNAMICS)
     require_finite(robot, P, f"{reference.name}'s")
     solvable = ~singular(P["M"])
     sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
     P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
     if solvable.all():
         return P, terms(candidate, s, QUANTITIES), solvable
-    L = terms(candidate, s, _BUT_QDD)
+    L = terms(candidate, s, NO_FORWARD_DYNAMICS)
     L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
     return P, L, solvable
