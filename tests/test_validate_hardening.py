@@ -242,3 +242,21 @@ def test_validate_model_runs_in_chunks_too(monkeypatch):
     row = report.check("g")
     assert not row.passed and row.worst_label == "random 24" and row.worst_sample == 24
     assert len(report.samples) == 10 + len(robot.poses) and report.n_samples == 35
+
+
+def test_draws_for_samples_up_to_a_chunk_are_the_unchunked_sampler_s():
+    """The draw order before chunking, written out (numpy's uniform per array): the first chunk is bit for bit it,
+    so every figure of a check of at most SAMPLE_CHUNK samples stays."""
+    robot = dynval.load("puma560")
+    samples, n = 40, robot.nv
+    rng = np.random.default_rng(9)
+    r = dynval.inputs.sample_ranges(robot)
+    N = samples + len(robot.poses)
+    q = rng.uniform(r.lo, r.hi, size=(N, n))
+    q[samples:] = [robot.poses[k] for k in robot.poses]
+    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * r.vel
+    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * r.vel
+    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * r.force
+    s = next(sample_chunks(robot, samples, seed=9))
+    for a, b in zip((q, qd, qdd, tau), (s.q, s.qd, s.qdd, s.tau)):
+        np.testing.assert_array_equal(a, b)

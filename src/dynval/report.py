@@ -243,17 +243,21 @@ def summary(report) -> str:
 
 #: what a lint finding means for the verdict, said beside the findings in every rendering
 LINT_VERDICT = ("lint errors that do not block a check and lint warnings do not change PASS/FAIL; "
-                "they are reported (see 'dynval lint')")
+                "they are reported, see 'dynval lint'")
 
 
 def lint_line(report) -> str:
-    """One line counting the report's lint findings by severity, and what they mean for the verdict; "" if none."""
+    """One line counting the report's lint findings by severity, with their codes, and what they mean for the
+    verdict; "" if none."""
     findings = report.lint_findings
     if not findings:
         return ""
-    counts = ", ".join(plural(n, s) for s in ("error", "warning", "info")
-                       if (n := sum(f["severity"] == s for f in findings)))
-    return f"lint: {counts} ({LINT_VERDICT})"
+    parts = []
+    for severity in ("error", "warning", "info"):
+        codes = [f["code"] for f in findings if f["severity"] == severity]
+        if codes:
+            parts.append(f"{plural(len(codes), severity)} ({', '.join(sorted(set(codes)))})")
+    return f"lint: {', '.join(parts)}: {LINT_VERDICT}"
 
 
 def _worst_states(report) -> list[str]:
