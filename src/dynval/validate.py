@@ -29,9 +29,12 @@ import numpy as np
 
 from . import tolerances as tol
 from .engine import Dynamics
-from .errors import DynvalError, ParameterError
+from .engine import QUANTITIES
+from .errors import DynvalError
+from .inputs import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
+from .inputs import OVERFLOW_INPUT, check_run_arguments, model_inputs, overflow_error, plural, require_finite
 from .lint import require_checkable
-from .report import WIDENED, Check, Report
+from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load
 
 # ------------------------------------------------------------------ sampling
@@ -40,7 +43,8 @@ from .robot import Robot, load
 @dataclasses.dataclass(frozen=True)
 class States:
     """Sampled inputs, each (N, n): q, qd, qdd, tau; ``labels`` names each sample;
-    ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot)."""
+    ``fd_step`` (n,) the finite-difference step per joint (rad, or m scaled to the robot);
+    ``index`` (N,) each sample's index in the whole run (random sample i: i; named pose k: samples + k)."""
 
     q: np.ndarray
     qd: np.ndarray
@@ -48,63 +52,50 @@ class States:
     tau: np.ndarray
     labels: tuple
     fd_step: np.ndarray
+    index: np.ndarray | None = None
 
 
+#: :func:`validate` and :func:`dynval.validate_model` draw and compare the samples in chunks of this many random
+#: states (the named poses join the first chunk), so that a check's memory does not grow with ``samples``: the
+#: per-sample arrays of one chunk (both engines' terms, 2 nv finite-difference states per sample) are all it holds.
+#: 1000 is the default ``samples``: a check of the default size is one chunk, drawn exactly as before chunking.
+#: Measured: ``dynval check pelican --samples N`` peaks at 282 MB RSS for N = 1e3, 1e4 and 1e5 alike (before
+#: chunking: 385 MB at 1e5, about +1 GB per 1e6 samples).
+SAMPLE_CHUNK = 1000
 def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     """Seeded states: q uniform within the joint limits (continuous joints and unlimited
-    revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m), then one row
+    revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m; limits beyond
+    +-:data:`SAMPLE_COORDINATE_LIMIT` at it), then one row
     per named pose. qd is uniform in +-pi rad/s (revolute) or +-half the travel per
     second (prismatic), capped by the URDF velocity limit; qdd in +-2x that per
     second; tau in +-(robot mass x |g| x reach) per joint, at least 1.
+    All at once: :func:`sample_chunks` gives the same first chunk, and the rest in bounded chunks.
     """
-    m = robot.model
+    return next(sample_chunks(robot, samples, seed, chunk=samples))
+
+
+def sample_chunks(robot: Robot, samples: int = 1000, seed: int = 0, chunk: int | None = None):
+    """:func:`sample_states` in chunks of at most ``chunk`` random states, from one seeded generator: the first
+    chunk (its random states, then the named poses) is drawn exactly as ``sample_states(robot, min(samples,
+    chunk), seed)``; each later chunk continues the generator. ``States.index`` gives each row's index in the
+    whole run (random sample i: i, named pose k: samples + k) and ``labels`` its label. ``chunk`` defaults to
+    :data:`SAMPLE_CHUNK`."""
+    chunk = SAMPLE_CHUNK if chunk is None else chunk
+    r = sample_ranges(robot)
     rng = np.random.default_rng(seed)
-    joints = robot.coordinates  # mimic joints follow their sources
-    n = len(joints)
-    revolute = np.array([j.type != "prismatic" for j in joints], dtype=bool)
-    lo = np.array([j.lower for j in joints], dtype=float)
-    hi = np.array([j.upper for j in joints], dtype=float)
-    default = np.where(revolute, math.pi, 1.0)
-    unlimited = ~(np.isfinite(lo) & np.isfinite(hi))
-    lo, hi = np.where(unlimited, -default, lo), np.where(unlimited, default, hi)
-    vel = np.where(revolute, math.pi, np.maximum((hi - lo) / 2, 1e-3))
-    vlim = np.array([j.velocity for j in joints], dtype=float)
-    vel = np.where(np.isfinite(vlim) & (vlim > 0), np.minimum(vel, vlim), vel)
-    reach = float(np.sum(np.linalg.norm(m.placement[:, :3, 3], axis=-1))
-                  + np.max(np.linalg.norm(m.com, axis=-1), initial=0.0))
-    force = max(1.0, m.total_mass * float(np.linalg.norm(robot.gravity)) * max(reach, 1.0))
-    poses = list(robot.poses.items())
-    N = samples + len(poses)
-    q = rng.uniform(lo, hi, size=(N, n))
-    for k, (_, pose) in enumerate(poses):
-        q[samples + k] = pose
-    qd = rng.uniform(-1.0, 1.0, size=(N, n)) * vel
-    qdd = rng.uniform(-1.0, 1.0, size=(N, n)) * 2.0 * vel
-    tau = rng.uniform(-1.0, 1.0, size=(N, n)) * force
-    labels = tuple(f"random {i}" for i in range(samples)) + tuple(f"pose {name!r}" for name, _ in poses)
-    length = max(reach, 1e-3)  # prismatic steps scale with the robot, angles do not
-    fd_step = np.where(revolute, tol.FD_STEP, tol.FD_STEP * length)
-    if robot.floating_base:
-        q, qd, qdd, tau, fd_step = _floating_states(rng, q, qd, qdd, tau, fd_step, length, force)
-    return States(q, qd, qdd, tau, labels, fd_step)
+    first = min(samples, chunk)
+    names = tuple(f"pose {name!r}" for name, _ in r.poses)
+    index = np.concatenate([np.arange(first), samples + np.arange(len(r.poses))])
+    yield _states(draw_states(rng, r, first, r.poses), tuple(f"random {i}" for i in range(first)) + names, index)
+    for start in range(first, samples, chunk):
+        rows = min(chunk, samples - start)
+        yield _states(draw_states(rng, r, rows, ()), tuple(f"random {i}" for i in range(start, start + rows)),
+                      np.arange(start, start + rows))
 
 
-def _floating_states(rng, q, qd, qdd, tau, fd_step, length, force):
-    """The base's part of the states, drawn after the joints' (so fixed-base streams are unchanged):
-    position uniform in a box of +-(robot size) m, orientation uniform on SO(3) (a normalised Gaussian
-    quaternion, x y z w), twist +-1 m/s and +-pi rad/s, its rate twice that per second, a wrench of
-    +-(robot weight x size); finite-difference steps as for prismatic and revolute joints."""
-    N = len(q)
-    quat = rng.normal(size=(N, 4))
-    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
-    base_q = np.concatenate([rng.uniform(-length, length, (N, 3)), quat], axis=1)
-    rate = np.array([1.0, 1.0, 1.0, math.pi, math.pi, math.pi])
-    base_v = rng.uniform(-1.0, 1.0, (N, 6)) * rate
-    base_a = rng.uniform(-1.0, 1.0, (N, 6)) * 2.0 * rate
-    base_f = rng.uniform(-1.0, 1.0, (N, 6)) * force
-    step = np.array([tol.FD_STEP * length] * 3 + [tol.FD_STEP] * 3)
-    return (np.hstack([base_q, q]), np.hstack([base_v, qd]), np.hstack([base_a, qdd]), np.hstack([base_f, tau]),
-            np.concatenate([step, fd_step]))
+def _states(drawn: tuple, labels: tuple, index: np.ndarray) -> States:
+    q, qd, qdd, tau, fd_step = drawn
+    return States(q, qd, qdd, tau, labels, fd_step, index)
 
 
 # ------------------------------------------------------------------ comparisons
@@ -118,12 +109,26 @@ def _entry_name(names, shape, flat: int) -> str:
 
 
 def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None,
-            noise=None) -> Check:
+            noise=None, mask=None, skip="") -> Check:
     """Compare ``value`` with ``reference`` (both (N,) for scalars, or (N, n) / (N, n, n))
     sample by sample; the worst sample is the one with the largest error/bound ratio.
     ``inflate`` (N,) >= 1 widens the bound per sample (forward dynamics of an
     ill-conditioned M, see :func:`conditioning_inflation`); ``noise`` (N,) adds the
-    reference's own rounding error (a finite difference's ``eps |V| / h``)."""
+    reference's own rounding error (a finite difference's ``eps |V| / h``).
+    ``mask`` (N,) bool compares only those samples (``value`` and ``reference`` then hold only them, in order);
+    the others get a nan ratio, and with none left the row is skipped, ``skip`` saying why."""
+    if mask is not None and not np.all(mask):
+        N = len(mask)
+        if not np.any(mask):
+            return Check(quantity, engine, 0.0, 0.0, rtol, atol_factor * scale, True, -1, "", note, skipped=skip,
+                         ratios=np.full(N, np.nan))
+        rows = np.flatnonzero(mask)
+        sub = compare(quantity, engine, value, reference, names, scale, rtol=rtol, atol_factor=atol_factor,
+                      note=note, inflate=None if inflate is None else inflate[rows],
+                      noise=None if noise is None else noise[rows])
+        ratios = np.full(N, np.nan)
+        ratios[rows] = sub.ratios
+        return dataclasses.replace(sub, worst_sample=int(rows[sub.worst_sample]), ratios=ratios)
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
     diff = np.abs(value - reference).reshape(N, -1)
@@ -139,7 +144,7 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
     denom = np.maximum(ref, floor)
     rel = err / np.where(denom > 0, denom, 1.0)
     return Check(quantity, engine, float(err.max()), float(rel.max()), rtol, atol,
-                 bool(np.all(err <= bound)), worst, entry, note, ratios=ratio)
+                 bool(np.all(err <= bound)), worst, entry, note, ratios=ratio, order=float(ratio[worst]))
 
 
 def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
@@ -156,8 +161,8 @@ def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
 
 def _scale(values) -> float:
     """Median over samples of max|value| (a robot's typical size of a quantity)."""
-    v = np.abs(np.asarray(values, dtype=float)).reshape(len(values), -1)
-    return float(np.median(v.max(axis=1))) if v.size else 0.0
+    v = np.abs(np.asarray(values, dtype=float))
+    return float(np.median(v.reshape(len(v), -1).max(axis=1))) if v.size else 0.0
 
 
 def engine_terms(engine: Dynamics, s: States) -> dict:
@@ -185,12 +190,7 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     M, C, Mdot = terms.get("M"), terms.get("C"), terms.get("Mdot")
     if M is not None:
         out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
-        eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
-        worst = int(np.argmin(eig[:, 0]))
-        cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
-        out.append(Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond),
-                         0.0, 0.0, bool(eig[:, 0].min() > 0), worst, "",
-                         f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"))
+        out.append(positive_definite(name, M))
     if C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
@@ -209,47 +209,92 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     return out
 
 
+def singular(M: np.ndarray) -> np.ndarray:
+    """(N,) bool: M (N, n, n) is singular at the sample, its smallest eigenvalue at most
+    ``tolerances.SINGULAR_RTOL`` times its largest (a massless subtree: forward dynamics undefined)."""
+    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    return eig[:, 0] <= tol.SINGULAR_RTOL * np.maximum(eig[:, -1], 0.0)
+
+
+def positive_definite(name: str, M: np.ndarray) -> Check:
+    """The "M positive definite" row of engine ``name``: the smallest eigenvalue > 0 at every sample, except
+    where M is singular (:func:`singular`: a massless subtree), where positive semi-definite (the smallest
+    eigenvalue >= -SINGULAR_RTOL x the largest) is what a correct engine gives, and the note says so."""
+    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    top = np.maximum(eig[:, -1], 0.0)
+    flat = eig[:, 0] <= tol.SINGULAR_RTOL * top
+    ok = np.where(flat, eig[:, 0] >= -tol.SINGULAR_RTOL * top, eig[:, 0] > 0)
+    worst = int(np.argmin(eig[:, 0]))
+    cond = float(eig[worst, 0] / eig[worst, -1]) if eig[worst, -1] > 0 else -math.inf
+    note = f"smallest eigenvalue {eig[worst, 0]:.3g}, ratio to largest {cond:.3g}"
+    if flat.any():
+        note += (f"; {SINGULAR_NOTE} at {plural(int(flat.sum()), 'sample')}: positive semi-definite there "
+                 "(a massless subtree)")
+    return Check("M positive definite", name, max(0.0, -float(eig[:, 0].min())), max(0.0, -cond), 0.0, 0.0,
+                 bool(np.all(ok)), worst, "", note, order=-cond)
+
+
 #: the quantities :func:`validate` compares, in report order
 COMPARED = ("M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q")
 
 
-def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, list[str]]:
-    """The robot and its non-blocking lint errors as lines, after refusing bad arguments and
+def prepare(robot_or_name, samples, rtol, atol_factor, seed=0, **engines):
+    """The robot and its lint report, after refusing bad arguments (:func:`check_arguments`) and
     what cannot be checked (:func:`dynval.lint.require_checkable`, which raises with the reason)."""
+    check_run_arguments(samples, rtol, atol_factor, seed, **engines)
     robot = robot_or_name if isinstance(robot_or_name, Robot) else load(robot_or_name)
-    if not isinstance(samples, (int, np.integer)) or isinstance(samples, bool) or samples < 1:
-        raise ParameterError(f"samples must be a positive integer, got {samples!r}")
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
-    if not (rtol >= 0 and atol_factor >= 0):
-        raise ParameterError(f"rtol and atol_factor must be >= 0, got rtol={rtol!r}, atol_factor={atol_factor!r}")
-    lint = require_checkable(robot)
-    notes = [f"{f.severity} {f.code}: {f.element}: {f.message}" for f in lint.errors]
-    return robot, notes
+    return robot, require_checkable(robot)
+
+
+def setup(robot_or_name, samples, rtol, atol_factor, seed=0) -> tuple[Robot, list[str]]:
+    """The robot and its non-blocking lint errors as lines (:func:`prepare`)."""
+    robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed)
+    return robot, lint_lines(lint)
+
+
+def sampling_notes(robot) -> list[str]:
+    """A note per joint whose limits lie beyond +-:data:`SAMPLE_COORDINATE_LIMIT` (sampled within it)."""
+    return [f"joint {j.name!r}: limits {j.lower:g} .. {j.upper:g} are sampled within +-{SAMPLE_COORDINATE_LIMIT:g} "
+            f"{'m' if j.type == 'prismatic' else 'rad'} (float64 cannot sample or differentiate wider)"
+            for j in robot.coordinates
+            if max(abs(j.lower), abs(j.upper)) > SAMPLE_COORDINATE_LIMIT
+            and (math.isfinite(j.lower) and math.isfinite(j.upper))]
 
 
 def scales_of(P: dict, s: States) -> dict:
     """The robot's typical size of each quantity family, from the reference's values."""
     return {
-        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P["qdd"]),
+        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P.get("qdd", ())),
         "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
     }
 
 
-def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both") -> list[Check]:
+def qdd_note(widest: float, skipped: int) -> str:
+    """The qdd row's note: the widest tolerance widening for cond(M) (when > 1), the samples skipped where M is
+    singular (when any)."""
+    parts = [f"{WIDENED} up to {widest:.3g}x for cond(M) (ill-conditioned M)"] if widest > 1.0 else []
+    if skipped:
+        parts.append(f"{SINGULAR_NOTE} at {plural(skipped, 'sample')}: forward dynamics skipped there")
+    return "; ".join(parts)
+
+
+def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both",
+                solvable=None) -> list[Check]:
     """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
-    engine is ``label``."""
+    engine is ``label``. ``solvable`` (N,) bool: the samples where M is not singular, the only ones whose "qdd"
+    the two dicts hold (default: every sample)."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
-    inflate = conditioning_inflation(reference["M"], rtol)
+    solvable = np.ones(len(reference["M"]), dtype=bool) if solvable is None else solvable
+    inflate = np.ones(len(solvable))
+    inflate[solvable] = conditioning_inflation(reference["M"][solvable], rtol)
     for quantity in COMPARED:
         if quantity not in candidate:
             continue
         extra = {}
         if quantity == "qdd":
-            extra["inflate"] = inflate
-            if inflate.max() > 1.0:
-                extra["note"] = f"{WIDENED} up to {inflate.max():.3g}x for cond(M) (ill-conditioned M)"
+            extra = dict(inflate=inflate, mask=solvable, note=qdd_note(inflate.max(), int((~solvable).sum())),
+                         skip=f"{SINGULAR_NOTE} (a massless subtree) at every sample: forward dynamics undefined")
         out.append(compare(quantity, label, candidate[quantity], reference[quantity], names,
                            scales[tol.FAMILY[quantity]], **kw, **extra))
     return out
@@ -313,10 +358,13 @@ def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_fa
 
 
 def with_worst_states(checks: list[Check], s: States) -> list[Check]:
-    """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists)."""
+    """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists), label, and
+    index in the whole run (``s.index``: the rows' ``worst_sample`` index ``s`` on entry)."""
+    index = np.arange(len(s.q)) if s.index is None else s.index
     return [dataclasses.replace(c, worst_state={k: getattr(s, k)[c.worst_sample].tolist()
-                                                for k in ("q", "qd", "qdd", "tau")})
-            if 0 <= c.worst_sample < len(s.q) else c for c in checks]
+                                                for k in ("q", "qd", "qdd", "tau")},
+                                worst_sample=int(index[c.worst_sample]), worst_label=s.labels[c.worst_sample])
+            if 0 <= c.worst_sample < len(s.q) and not c.skipped else c for c in checks]
 
 
 def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float = tol.RTOL,
@@ -353,26 +401,71 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     >>> r.passed, r.check("M").max_abs < 1e-15, len(r.checks)
     (True, True, 27)
     """
-    robot, notes = setup(robot_or_name, samples, rtol, atol_factor, seed)
+    robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed, candidate=candidate, reference=reference)
     reference = robot.pinocchio if reference is None else reference
     candidate = robot.lagrangian if candidate is None else candidate
-    s = sample_states(robot, samples, seed)
     names = robot.joint_names
-    P = engine_terms(reference, s)
-    try:
-        L = engine_terms(candidate, s)
-    except DynvalError as e:
-        raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
-    scales = scales_of(P, s)
+    rows, first, widest, flat = None, None, 1.0, 0
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
+        for s in sample_chunks(robot, samples, seed):
+            require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
+            P, L, solvable = chunk_terms(robot, reference, candidate, s)
+            if first is None:
+                first, scales = s, scales_of(P, s)
+            checks = comparisons(L, P, names, scales, rtol, atol_factor, solvable=solvable)
+            qdd = next(c for c in checks if c.quantity == "qdd")
+            widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+            flat += int((~solvable).sum())
+            props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
+            props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
+            skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
+            cqd = next((c for c in checks if c.quantity == "C qd"), None)
+            checks.append(coriolis_row(L["C"], P["C"], skews, cqd, names, scales, rtol, atol_factor))
+            if s is first:
+                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
+            rows = merge_rows(rows, with_worst_states(checks + props, s))
+    rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped else c
+            for c in rows]
     parser = [f"Pinocchio's URDF parser said (while building its model): {m}"
               for m in getattr(reference, "parser_messages", ())]
-    report = Report(robot.name, names, samples, seed, list(s.labels), lint=notes, notes=list(robot.notes) + parser,
-                    nq=robot.nq, nv=robot.nv, floating_base=robot.floating_base)
-    report.checks += comparisons(L, P, names, scales, rtol, atol_factor)
-    props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
-    props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
-    skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
-    report.checks.append(coriolis_row(L["C"], P["C"], skews, report.check("C qd"), names, scales, rtol, atol_factor))
-    props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
-    report.checks = with_worst_states(report.checks + props, s)
-    return report
+    singular_note = [f"{SINGULAR_NOTE} at {flat} of {samples + len(robot.poses)} samples (smallest eigenvalue "
+                     f"<= {tol.SINGULAR_RTOL:g} x largest: a massless subtree): forward dynamics (qdd) is not "
+                     "compared there; M, g, tau, T, V and the properties are"] if flat else []
+    return Report(robot.name, names, samples, seed, list(first.labels), rows, lint_lines(lint),
+                  list(robot.notes) + sampling_notes(robot) + parser + singular_note, robot.nq, robot.nv,
+                  robot.floating_base, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
+
+
+def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
+    """The qdd tolerance's widening for cond(M) on the solvable samples of a chunk (:func:`conditioning_inflation`)."""
+    return conditioning_inflation(M[solvable], rtol) if not qdd.skipped else np.ones(0)
+
+
+#: every quantity but forward dynamics (which needs M^-1: computed only where M is not singular)
+NO_FORWARD_DYNAMICS = tuple(q for q in QUANTITIES if q != "qdd")
+
+
+def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray]:
+    """Both engines' terms on the chunk ``s``, and (N,) bool the samples where the reference's M is not singular:
+    "qdd" holds only those rows. An input that overflows (the engines' inputs or the reference's terms inf or
+    NaN) raises :func:`overflow_error`; a candidate that raises, a one-line DynvalError naming it."""
+    def terms(engine, states, quantities):
+        try:
+            return engine.terms(states.q, states.qd, states.qdd, states.tau, quantities=quantities)
+        except DynvalError as e:
+            if "NaN or inf" in str(e) and any(x > OVERFLOW_INPUT for _, x in model_inputs(robot)):
+                raise overflow_error(robot, f"the {engine.name} engine's {str(e).split()[0]}") from None
+            if engine is reference:
+                raise
+            raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
+
+    P = terms(reference, s, NO_FORWARD_DYNAMICS)
+    require_finite(robot, P, f"{reference.name}'s")
+    solvable = ~singular(P["M"])
+    sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
+    P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
+    if solvable.all():
+        return P, terms(candidate, s, QUANTITIES), solvable
+    L = terms(candidate, s, NO_FORWARD_DYNAMICS)
+    L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
+    return P, L, solvable
