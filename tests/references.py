@@ -22,8 +22,6 @@ ZOO_UNCHECKABLE = {
     "icub": "joint 'r_wrist_prosup': M\\(q\\) is singular",  # massless bodies between the wrist joints
     "romeo": "joint 'LHand': everything it moves is massless",  # massless hands
     "romeo_laas_small": "link 'body': inertia has a negative principal moment",  # -0.02 kg m^2 on the trunk
-    "talos_full": "The parent joint of the mimic joint is not in the kinematic tree",  # pin 4.1 with mimic=True
-    "talos_full_box": "The parent joint of the mimic joint is not in the kinematic tree",
 }
 ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base and name not in ZOO_UNCHECKABLE]
 #: the engines every robot has, by attribute name of :class:`dynval.Robot` (the ``engine`` fixture's parameters)

@@ -123,6 +123,13 @@ def _resolve(follows: dict) -> dict:
     return out
 
 
+def pin_takes_mimic(follows: dict) -> bool:
+    """Whether pin 4.1's ``mimic=True`` models these {mimic joint: (source, multiplier, offset)} right: not a
+    chain (a source that is itself a mimic joint: "Pinocchio cannot build"), no multiplier 0 (it builds an M
+    that is not positive definite). Otherwise the adapter reduces the model built without mimic itself."""
+    return all(source not in follows and gain != 0.0 for source, gain, _ in follows.values())
+
+
 class PinocchioDynamics:
     """Pinocchio's answers for a :class:`dynval.Robot`, in dynval's coordinates.
 
@@ -133,26 +140,77 @@ class PinocchioDynamics:
 
     def __init__(self, robot, joints: tuple | None = None, mimic: bool = True):
         """``joints`` names dynval's coordinates (default ``robot.joint_names``; "all": every joint of
-        Pinocchio's model, in its order); ``mimic`` builds mimic joints as such (pin's ``mimic=True``)."""
+        Pinocchio's model, in its order); ``mimic`` builds mimic joints as such (pin's ``mimic=True``) where
+        pin 4.1 can (:func:`pin_takes_mimic`), else reduces the model built without them (``projected``)."""
         self.floating = bool(getattr(robot, "floating_base", False))
         self._robot_model = robot.model  # joint names and order only: never its numbers
         try:
-            # mimic joints follow their sources (no coordinate of their own); a free-flyer comes first:
-            # q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
+            armature, damping, follows = read_joint_extras(robot.urdf_path)
+        except (ET.ParseError, ValueError, TypeError) as e:
+            raise URDFError(f"{robot.urdf_path}: cannot read armature or damping: {e}") from None
+        follows = follows if mimic else {}
+        #: True when every method is the model built without mimic, reduced by x = G q + b (:meth:`_project`):
+        #: a mimic tree pin 4.1's ``mimic=True`` refuses or gets wrong (:func:`pin_takes_mimic`)
+        self.projected = bool(follows) and not pin_takes_mimic(follows)
+        if not self.projected:
+            try:
+                self.model, self.parser_messages = self._build(robot, mimic=bool(follows))
+            except URDFError:
+                if not follows:
+                    raise
+                self.projected = True  # e.g. talos_full: "The parent joint of the mimic joint is not in the tree"
+        names = joints if joints == "all" else tuple(robot.joint_names if joints is None else joints)
+        self.unmimicked = None
+        if follows:
+            for name, (source, gain, _) in _resolve(follows).items():  # a mimic joint's rotor and damper act on
+                for extra in (armature, damping):                     # its source, times gain^2
+                    if name in extra:
+                        extra[source] = extra.get(source, 0.0) + gain * gain * extra.pop(name)
+            # pin 4.1 refuses mimic joints in ABA, the energies and the derivatives, and its computeCoriolisMatrix
+            # disagrees with its own nonLinearEffects there (C v != nle - g): those come from the same URDF built
+            # without mimic (every joint a coordinate), projected onto the independent ones (see _project)
+            self.unmimicked = PinocchioDynamics(robot, "all", mimic=False)
+        if self.projected:
+            self.model, self.data = self.unmimicked.model, self.unmimicked.data
+            #: what Pinocchio's C++ URDF parser printed while building the model (see below)
+            self.parser_messages = self.unmimicked.parser_messages
+            self.nv = self.n = len(names)
+            self.nq = self.nv + (1 if self.floating else 0)
+            self.joint_names = names
+        else:
+            self._coordinates(robot, names)
+        names = self.joint_names
+        if follows:
+            self.G, self.offset = self._mimic_map(follows)
+        #: armature in dynval's coordinates, kg m^2 or kg (a mimic joint's moved onto its source, as above)
+        self.armature = np.array([armature.get(n, 0.0) for n in names])
+        if not self.projected:
+            self.model.armature = self._to_v(self.armature)
+        self.damping = np.array([damping.get(n, 0.0) for n in names])
+        springs = robot.springs  # catalogue data by joint name (no URDF element)
+        self.stiffness = np.array([springs.get(n, 0.0) for n in names])
+
+    def _build(self, robot, mimic: bool):
+        """(Pinocchio's model of the robot's URDF, what its C++ parser printed): a free-flyer first when the
+        robot floats and the URDF has no floating joint of its own; mimic joints as such with ``mimic``."""
+        try:
+            # a free-flyer comes first: q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
             own = _xml_root(robot.urdf_path).find("joint[@type='floating']") is not None
             root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: a free-flyer
             with _stderr_of_cpp() as said:
-                self.model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
+                model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
         #: what Pinocchio's C++ URDF parser printed while building the model (urdfdom's "Error: ..." for an
         #: element it skipped, e.g. a visual's mesh scale of four numbers), one line each; validate notes them
-        self.parser_messages = _parser_messages(said)
+        return model, _parser_messages(said)
+
+    def _coordinates(self, robot, names: tuple) -> None:
+        """dynval's coordinates ``names`` in Pinocchio's model: indices, continuous joints, gravity."""
         self.data = self.model.createData()
         base = 6 if self.floating else 0
-        if joints == "all":  # after the universe (and the free-flyer)
-            joints = BASE_VELOCITY_NAMES[:base] + tuple(self.model.names)[1 + (1 if self.floating else 0):]
-        names = tuple(robot.joint_names if joints is None else joints)
+        if names == "all":  # after the universe (and the free-flyer)
+            names = BASE_VELOCITY_NAMES[:base] + tuple(self.model.names)[1 + (1 if self.floating else 0):]
         if self.model.nv != len(names):
             raise UnsupportedModelError(
                 f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} coordinates")
@@ -174,27 +232,6 @@ class PinocchioDynamics:
         self.nq = self.nv + (1 if self.floating else 0)
         self.joint_names = names
         self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
-        try:
-            armature, damping, follows = read_joint_extras(robot.urdf_path)
-        except (ET.ParseError, ValueError, TypeError) as e:
-            raise URDFError(f"{robot.urdf_path}: cannot read armature or damping: {e}") from None
-        self.unmimicked = None
-        if mimic and follows:
-            for name, (source, gain, _) in _resolve(follows).items():  # a mimic joint's rotor and damper act on
-                for extra in (armature, damping):                     # its source, times gain^2
-                    if name in extra:
-                        extra[source] = extra.get(source, 0.0) + gain * gain * extra.pop(name)
-            # pin 4.1 refuses mimic joints in ABA, the energies and the derivatives, and its computeCoriolisMatrix
-            # disagrees with its own nonLinearEffects there (C v != nle - g): those come from the same URDF built
-            # without mimic (every joint a coordinate), projected onto the independent ones (see _project)
-            self.unmimicked = PinocchioDynamics(robot, "all", mimic=False)
-            self.G, self.offset = self._mimic_map(follows)
-        #: armature in dynval's coordinates, kg m^2 or kg (a mimic joint's moved onto its source, as above)
-        self.armature = np.array([armature.get(n, 0.0) for n in names])
-        self.model.armature = self._to_v(self.armature)
-        self.damping = np.array([damping.get(n, 0.0) for n in names])
-        springs = robot.springs  # catalogue data by joint name (no URDF element)
-        self.stiffness = np.array([springs.get(n, 0.0) for n in names])
 
     def _mimic_map(self, follows: dict) -> tuple[np.ndarray, np.ndarray]:
         """(G, b): the unmimicked model's coordinates from these, x = G q + b, from this module's own reading
@@ -204,6 +241,9 @@ class PinocchioDynamics:
         G, b = np.zeros((len(full), self.nv)), np.zeros(len(full))
         resolved = _resolve(follows)
         for row, name in enumerate(full):
+            if name not in column and (name not in resolved or resolved[name][0] not in column):
+                raise UnsupportedModelError(f"joint {name!r} of Pinocchio's model is neither one of dynval's "
+                                            f"coordinates nor a mimic joint of one")
             if name in column:
                 G[row, column[name]] = 1.0
             else:
@@ -272,6 +312,10 @@ class PinocchioDynamics:
         if not self.floating:
             return unbatch(q + v, single)
         out = np.concatenate([q[:, :7], q[:, 7:] + v[:, 6:]], axis=1)
+        if self.projected:  # the same free-flyer in the unmimicked model
+            x = np.concatenate([q[:, :7], q[:, 7:] @ self.G[6:, 6:].T + self.offset[6:]], axis=1)
+            out[:, :7] = self.unmimicked.integrate(x, v @ self.G.T)[:, :7]
+            return unbatch(out, single)
         for k, (qp, vp) in enumerate(zip(self._to_q(q), self._to_v(v))):
             out[k, :7] = pin.integrate(self.model, qp, vp)[:7]
         return unbatch(out, single)
@@ -283,20 +327,31 @@ class PinocchioDynamics:
 
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q):
-        """M(q) by CRBA, armature included, (n, n) or (N, n, n)."""
+        """M(q) by CRBA, armature included, (n, n) or (N, n, n); ``projected``: G^T M G (:meth:`_project`)."""
+        if self.projected:
+            return self._project("mass_matrix", q)
         return self._call(pin.crba, "vv", q=q)
+
+    def rigid_inverse_dynamics(self, q, qd, qdd):
+        """rnea(q, qd, qdd) (armature included, no damping or springs), (n,) or (N, n), N m or N."""
+        if self.projected:
+            return self._project("rigid_inverse_dynamics", q, qd, qdd)
+        return self._call(pin.rnea, "v", q=q, qd=qd, qdd=qdd)
 
     def inverse_dynamics(self, q, qd, qdd):
         """tau = rnea(q, qd, qdd) + B qd + K q."""
-        tau = self._call(pin.rnea, "v", q=q, qd=qd, qdd=qdd)
-        return tau + self.passive_forces(q, qd)
+        return self.rigid_inverse_dynamics(q, qd, qdd) + self.passive_forces(q, qd)
 
     def nonlinear_effects(self, q, qd):
-        """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects."""
+        """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects; ``projected``: G^T h (:meth:`_project`)."""
+        if self.projected:
+            return self._project("nonlinear_effects", q, qd)
         return self._call(pin.nonLinearEffects, "v", q=q, qd=qd)
 
     def gravity(self, q):
-        """g(q) by computeGeneralizedGravity."""
+        """g(q) by computeGeneralizedGravity; ``projected``: G^T g (:meth:`_project`)."""
+        if self.projected:
+            return self._project("gravity", q)
         return self._call(pin.computeGeneralizedGravity, "v", q=q)
 
     def gravity_jacobian(self, q):
@@ -307,8 +362,8 @@ class PinocchioDynamics:
 
     def _project(self, method: str, q, *rates, rows_only: bool = False):
         """``method`` of the unmimicked model at x = G q + b and the rates (qd, qdd, ...) times G, projected
-        back: G^T X G for a matrix (G^T X with ``rows_only``: a regressor's rows), the value itself for an
-        energy (the energies are the same function of the state)."""
+        back: G^T X G for a matrix (G^T X with ``rows_only``: a regressor's rows), G^T x for a generalised force
+        (virtual work), the value itself for an energy (the energies are the same function of the state)."""
         names = ("qd", "qdd")[:len(rates)]
         (q, *rates), single = batch_state(self.nq, self.nv, q=q, **dict(zip(names, rates)))
         nb = 6 if self.floating else 0  # a free-flyer's 7 / 6 coordinates are the same in both models
@@ -317,6 +372,8 @@ class PinocchioDynamics:
         value = getattr(self.unmimicked, method)(*args)
         if np.ndim(value) == 3:
             value = self.G.T @ value if rows_only else self.G.T @ value @ self.G
+        elif np.ndim(value) == 2:
+            value = value @ self.G
         return unbatch(value, single)
 
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
@@ -334,6 +391,9 @@ class PinocchioDynamics:
         """qdd = aba(q, qd, tau - B qd - K q); with mimic joints (which pin 4.1's ABA refuses) M qdd = u - h from
         crba and nonLinearEffects."""
         (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
+        if self.projected:
+            u = tau - self.passive_forces(q, qd) - self.nonlinear_effects(q, qd)
+            return unbatch(np.linalg.solve(self.mass_matrix(q), u[..., None])[..., 0], single)
         fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
         return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
 
