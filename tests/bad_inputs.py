@@ -188,7 +188,7 @@ CASES = [
          with_link2(mass=-1)),
     Case("indefinite-inertia", "an inertia with a negative principal moment", "unphysical:inertia-not-psd", "",
          with_link2(izz=-0.005)),
-    Case("massless-subtree", "a joint moving nothing with mass (M singular)", "blocked:massless-subtree", "",
+    Case("massless-subtree", "a joint moving nothing with mass (M singular: qdd not checked)", "lint:massless-subtree", "",
          lambda tmp: urdf(links=base_links('<link name="l2"/>'))),
     Case("triangle-inequality", "principal moments 0.001 + 0.001 < 0.005", "lint:triangle-inequality", "",
          with_link2(ixx=0.001, iyy=0.001)),
@@ -210,4 +210,21 @@ CASES = [
     Case("mesh-on-fifo", "a mesh file that is a FIFO (meshes are never opened)", "accepted", "",
          lambda tmp: urdf(links=base_links(link().replace(
              "</link>", f'<visual><geometry><mesh filename="file://{_fifo(tmp)}"/></geometry></visual></link>')))),
+    # H6
+    Case("inertia-1e308", "ixx = 1e308 beside 0.1 (its symmetric part overflows)", "blocked:magnitude-out-of-range", "",
+         with_link2(ixx=1e308, iyy=0.1, izz=0.1)),
+    Case("masses-1e-300", "every mass and inertia 1e-300 (below what Pinocchio holds)", "blocked:mass-scale-too-small",
+         "", lambda tmp: urdf(links=['<link name="base"/>', link("l1", 1e-300, 1e-302, 1e-302, 1e-302),
+                                     link("l2", 1e-300, 1e-302, 1e-302, 1e-302)])),
+    Case("mimic-multiplier-0", "a mimic joint with multiplier 0 (held at its offset)", "accepted", "",
+         lambda tmp: urdf(links=base_links(link()) + [link("l3", 0.2, 0.002, 0.002, 0.002)],
+                          joints=base_joints(joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0")) + [
+                              joint("j3", "revolute", "l1", "l3", xyz="0 0.1 0",
+                                    extra='<mimic joint="j2" multiplier="0" offset="0.3"/>')])),
+    Case("mimic-chain", "j3 mimics j2, which mimics j1 (resolved to j1 on both sides)", "accepted", "",
+         lambda tmp: urdf(links=base_links(link()) + [link("l3", 0.2, 0.002, 0.002, 0.002)],
+                          joints=base_joints(joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0",
+                                                   extra='<mimic joint="j1" multiplier="2"/>')) + [
+                              joint("j3", "revolute", "l2", "l3", xyz="0.2 0 0",
+                                    extra='<mimic joint="j2" multiplier="-0.5" offset="0.1"/>')])),
 ]

@@ -19,8 +19,6 @@ CATALOGUE = list(catalogue.definitions())
 ZOO_UNCHECKABLE = {
     "alex_psyonic_hands": "mimics a missing joint 'index_q1'",  # <mimic> names a joint the file lacks
     "ur_ur3": "<robot> has no name attribute",  # urdfdom (Pinocchio) refuses it too
-    "icub": "joint 'r_wrist_prosup': M\\(q\\) is singular",  # massless bodies between the wrist joints
-    "romeo": "joint 'LHand': everything it moves is massless",  # massless hands
     "romeo_laas_small": "link 'body': inertia has a negative principal moment",  # -0.02 kg m^2 on the trunk
 }
 ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base and name not in ZOO_UNCHECKABLE]

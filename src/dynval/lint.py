@@ -11,8 +11,10 @@ and per model:
   that scale (the 100x typo) (warnings), where the scale is the farthest child-joint
   origin or point of the link's primitive collision/visual geometry (its origin offset included);
 - a link with geometry but no ``<inertial>`` (warning: it is taken as massless);
-- a moving joint whose whole subtree is massless, or M(q) singular at sampled
-  configurations (errors: forward dynamics is undefined).
+- a moving joint whose whole subtree is massless (its mimic joints' subtrees included), or M(q) singular at
+  sampled configurations (errors: forward dynamics is undefined, so qdd is not checked; M, g, tau, T, V still are);
+- magnitudes double precision cannot carry through the dynamics (:data:`MAX_MAGNITUDE`, :data:`MAX_M_SCALE`,
+  :data:`MIN_TOTAL_MASS`) and a robot with no mass at all (errors that block the check).
 
 ``dynval check`` refuses a model with a finding whose code is in :data:`BLOCKING`.
 """
@@ -35,8 +37,8 @@ from .schema import Finding, check_document
 
 #: findings that make a model impossible to cross-check; dynval check refuses them
 BLOCKING = frozenset({
-    "negative-mass", "inertia-not-psd", "massless-subtree", "singular-mass-matrix", "too-many-joints",
-    "no-moving-joints",
+    "negative-mass", "inertia-not-psd", "massless-robot", "too-many-joints", "no-moving-joints",
+    "magnitude-out-of-range", "mass-scale-too-small",
 })
 #: per-link findings no engine can compute with: :func:`dynval.load` refuses them (in a moving link) as check does
 UNPHYSICAL = frozenset({"negative-mass", "inertia-not-psd"})
@@ -44,6 +46,21 @@ UNPHYSICAL = frozenset({"negative-mass", "inertia-not-psd"})
 #: adapter's Mdot alone takes nv + 1 RNEA derivatives per sample
 MAX_CHECK_JOINTS = 128
 SEVERITIES = ("error", "warning", "info")
+#: the largest |value| of a mass (kg), an inertia entry (kg m^2) or an origin coordinate (m) dynval checks. Beyond
+#: it, m L^2 and the engines' squares (M qd^2, norms) overflow: a 2-link arm with masses and inertias scaled by
+#: 1e150 passes every row, by 1e175 fails Mdot, C qd and qdd; ixx = 1e308 made lint's symmetric part inf (measured,
+#: issue 20). 1e100 keeps m L^2 below 1e300 and leaves room for velocities.
+MAX_MAGNITUDE = 1e100
+#: the largest |M_ij| (kg m^2 or kg) at the sampled configurations dynval checks: the same arm passed with M up to
+#: 1.5e148 and failed from 1.5e173 (squares of M's scale overflow past ~1e154; measured)
+MAX_M_SCALE = 1e150
+#: Pinocchio reads the CoM of a body lighter than about 5e-16 kg wrong (its lever divided by a floor: 0.1 m read
+#: as 0.02 m at 1e-16 kg, 2e-10 m at 1e-20 kg; pin 4.1, measured): a lighter moving body is a warning
+PIN_MASS_FLOOR = 1e-15
+#: the least total mass (kg) of what moves that dynval checks: the 2-link arm with every mass and inertia scaled
+#: by 1e-15 passes every row, by 1e-20 fails M, Mdot, C qd, h, tau... (Pinocchio's floor above); 1e-12 keeps three
+#: decades from it
+MIN_TOTAL_MASS = 1e-12
 
 
 @dataclass
@@ -118,7 +135,8 @@ def _link_findings(urdf) -> list[Finding]:
     offsets: dict[str, list[float]] = {}
     for j in urdf.joints:
         if j.origin is not None:
-            offsets.setdefault(j.parent, []).append(float(np.linalg.norm(j.origin[:3, 3])))
+            out += _magnitudes(f"joint {j.name!r}", {"origin xyz": j.origin[:3, 3]}, "m")
+            offsets.setdefault(j.parent, []).append(math.hypot(*j.origin[:3, 3]))  # (no overflow at 1e308)
     for link in urdf.links:
         ine = link.inertial
         if ine is None:
@@ -128,9 +146,19 @@ def _link_findings(urdf) -> list[Finding]:
             continue
         el = f"link {link.name!r}"
         m = float(ine.mass or 0.0)
-        scale = _link_scale(link, offsets.get(link.name, []))
+        scale = min(_link_scale(link, offsets.get(link.name, [])), MAX_MAGNITUDE)  # (a joint's 1e308 is its finding)
         I = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
-        lam = np.linalg.eigvalsh(0.5 * (I + I.T))
+        com = 0.0 if ine.origin is None else math.hypot(*ine.origin[:3, 3])
+        huge = (_magnitudes(el, {"mass": m}, "kg") + _magnitudes(el, {"inertia": I}, "kg m^2")
+                + _magnitudes(el, {"inertial origin xyz": [0.0] if ine.origin is None else ine.origin[:3, 3]}, "m"))
+        if huge:  # its physics would overflow (a symmetric part of 1e308 + 1e308): the magnitude is the finding
+            out += huge
+            continue
+        if 0 < m < PIN_MASS_FLOOR and com > 0:
+            out.append(Finding("warning", "mass-below-pinocchio-floor", el,
+                               f"mass {m:g} kg < {PIN_MASS_FLOOR:g} kg: Pinocchio reads its CoM nearer the link origin "
+                               "than the file has it (the engines differ by about m r^2)", m))
+        lam = np.linalg.eigvalsh(I / 2 + I.T / 2)
         noise = tol.INERTIA_NOISE_RTOL * max(m, 0.0) * max(scale, 0.1) ** 2 + tol.INERTIA_NOISE_ATOL
         if np.max(np.abs(lam)) <= noise:  # rounding noise of a zero tensor: read as zero
             lam = np.zeros(3)
@@ -148,7 +176,6 @@ def _link_findings(urdf) -> list[Finding]:
                                f"mass 0 kg but inertia up to {big:.4g} kg m^2", big))
         elif m > 0 and big == 0:
             out.append(Finding("info", "point-mass", el, f"point mass {m:g} kg (zero inertia)", m))
-        com = 0.0 if ine.origin is None else float(np.linalg.norm(ine.origin[:3, 3]))
         if scale >= 0.01 and com > max(10 * scale, 0.05):
             out.append(Finding("warning", "com-far", el,
                                f"CoM {com:.4g} m from the link origin, link scale {scale:.4g} m", com))
@@ -158,6 +185,18 @@ def _link_findings(urdf) -> list[Finding]:
                 out.append(Finding("warning", "implausible-inertia", el,
                                    f"radius of gyration {rg:.4g} m for mass {m:g} kg and link scale {scale:.4g} m "
                                    f"(an inertia {rg * rg / max(scale, 0.01) ** 2:.3g}x m L^2: a typo?)", rg))
+    return out
+
+
+def _magnitudes(element: str, values: dict, unit: str) -> list[Finding]:
+    """A blocking finding for each named value (a number or an array) with an entry beyond :data:`MAX_MAGNITUDE`."""
+    out = []
+    for what, value in values.items():
+        big = float(np.max(np.abs(np.asarray(value, dtype=float))))
+        if big > MAX_MAGNITUDE:
+            out.append(Finding("error", "magnitude-out-of-range", element,
+                               f"{what} has an entry of magnitude {big:.3g} {unit}, beyond {MAX_MAGNITUDE:g}: its "
+                               f"dynamics overflow double precision", big))
     return out
 
 
@@ -173,36 +212,58 @@ def _model_findings(model, rng, floating: bool = False) -> list[Finding]:
     the root link when ``floating``)."""
     out = []
     if model.n == 0 and not floating:
-        return [Finding("error", "no-moving-joints", f"robot {model.name!r}", "has no moving joints: nothing to check")]
-    if floating and model.total_mass + model.root_body.mass == 0:
-        return [Finding("error", "massless-subtree", f"link {model.root!r}",
-                        "the floating base carries no mass: M is singular, forward dynamics undefined")]
+        return [Finding("error", "no-moving-joints", f"robot {model.name!r}",
+                        "has no moving joints: nothing to check on a fixed base; --floating-base (floating_base=True) "
+                        "checks it as a free body")]
+    moving = model.total_mass + (model.root_body.mass if floating else 0.0)
+    if floating and moving == 0:
+        return [Finding("error", "massless-robot", f"link {model.root!r}",
+                        "the floating base carries no mass: M is singular, nothing to check")]
+    if 0 < moving < MIN_TOTAL_MASS:
+        return [Finding("error", "mass-scale-too-small", f"robot {model.name!r}",
+                        f"what moves weighs {moving:.3g} kg in all, below {MIN_TOTAL_MASS:g} kg: Pinocchio cannot hold "
+                        f"bodies that light (below {PIN_MASS_FLOOR:g} kg it moves their CoM)", moving)]
     if model.n > MAX_CHECK_JOINTS:
         out.append(Finding("error", "too-many-joints", f"robot {model.name!r}",
                            f"{model.n} moving joints, more than dynval check handles ({MAX_CHECK_JOINTS})", model.n))
         return out
-    for i, joint in enumerate(model.joints):
-        sub = model.subtree(i)
-        if model.mass[sub].sum() == 0 and np.abs(model.inertia[sub]).sum() == 0 and model.armature[i] == 0:
-            out.append(Finding("error", "massless-subtree", f"joint {joint.name!r}",
-                               "everything it moves is massless: M is singular, forward dynamics undefined"))
+    G = model.mimic_map()[0]  # a coordinate moves its own subtree and those of the mimic joints that follow it
+    for k, i in enumerate(model.independent):
+        moved = [j for j in range(model.n) if G[j, k] != 0]
+        sub = np.logical_or.reduce([model.subtree(j) for j in moved])
+        if model.mass[sub].sum() == 0 and np.abs(model.inertia[sub]).sum() == 0 and not model.armature[moved].any():
+            out.append(Finding("error", "massless-subtree", f"joint {model.joints[i].name!r}",
+                               "everything it moves is massless: M is singular, so qdd is not checked (forward "
+                               "dynamics undefined); M, g, tau, T, V still are"))
     if out:
+        if len(out) == len(model.independent) and not floating:
+            return [Finding("error", "massless-robot", f"robot {model.name!r}",
+                            "nothing it moves has mass: M = 0, nothing to check")]
         return out
     joints = [model.joints[i] for i in model.independent]  # mimic joints follow their sources
     lo = np.array([j.lower if math.isfinite(j.lower) else -math.pi for j in joints])
     hi = np.array([j.upper if math.isfinite(j.upper) else math.pi for j in joints])
+    with np.errstate(over="ignore"):  # limits of +-1e308: their span overflows the sampler; the unlimited range instead
+        wide = ~np.isfinite(hi - lo)
+    lo, hi = np.where(wide, -math.pi, lo), np.where(wide, math.pi, hi)
     q = np.vstack([np.zeros(len(joints)), rng.uniform(np.minimum(lo, hi), np.maximum(lo, hi), (4, len(joints)))])
     engine = LagrangianDynamics(model, floating=floating)
     if floating:  # the base at the origin, unrotated (M does not depend on the base pose's position)
         q = np.hstack([np.zeros((len(q), 6)), np.ones((len(q), 1)), q])
     M = engine.mass_matrix(q)
+    big = float(np.max(np.abs(M)))
+    if not big <= MAX_M_SCALE:
+        return [Finding("error", "magnitude-out-of-range", f"robot {model.name!r}",
+                        f"M(q) has entries of magnitude {big:.3g}, beyond {MAX_M_SCALE:g}: its dynamics overflow "
+                        "double precision", big)]
     eig = np.linalg.eigvalsh(M)
     worst = int(np.argmin(eig[:, 0] / np.maximum(eig[:, -1], np.finfo(float).tiny)))
     if eig[worst, 0] <= tol.SINGULAR_RTOL * eig[worst, -1]:
         weak = engine.joint_names[int(np.argmin(np.diag(M[worst])))]
         out.append(Finding("error", "singular-mass-matrix", f"joint {weak!r}",
                            f"M(q) is singular at q = {np.round(q[worst], 3).tolist()} (smallest eigenvalue "
-                           f"{eig[worst, 0]:.3g}, largest {eig[worst, -1]:.3g})", float(eig[worst, 0])))
+                           f"{eig[worst, 0]:.3g}, largest {eig[worst, -1]:.3g}): qdd is not checked; M, g, tau, T, V "
+                           "still are", float(eig[worst, 0])))
     return out
 
 
@@ -242,7 +303,8 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     if floating:
         report.findings.append(Finding("info", "floating-base", f"link {model.root!r}",
                                        "carries a free-flyer (nq = n + 7, nv = n + 6)"))
-    report.findings += _model_findings(model, np.random.default_rng(seed), floating)
+    if not any(f.code == "magnitude-out-of-range" and f.severity == "error" for f in report.findings):
+        report.findings += _model_findings(model, np.random.default_rng(seed), floating)  # (else M would overflow)
     return report
 
 

@@ -393,7 +393,7 @@ class PinocchioDynamics:
         (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
         if self.projected:
             u = tau - self.passive_forces(q, qd) - self.nonlinear_effects(q, qd)
-            return unbatch(np.linalg.solve(self.mass_matrix(q), u[..., None])[..., 0], single)
+            return unbatch(solve_mass_matrix(self.mass_matrix(q), u), single)
         fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
         return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
 
@@ -449,9 +449,17 @@ class PinocchioDynamics:
         return unbatch(out, single)
 
 
+def solve_mass_matrix(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of M x = b, M (..., n, n), b (..., n); a singular M is an UnsupportedModelError (qdd is undefined)."""
+    try:
+        return np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise UnsupportedModelError("mass matrix is singular (massless subtree?): forward dynamics undefined") from None
+
+
 def crba_forward_dynamics(model, data, q, v, u):
     """qdd of one state from M qdd = u - h, crba and nonLinearEffects (for a model ABA refuses)."""
-    return np.linalg.solve(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
+    return solve_mass_matrix(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
 
 
 def rnea_mass_matrix_rate(model, data, q, v):
