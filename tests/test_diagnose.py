@@ -114,3 +114,40 @@ def test_base_parameters_refuse_bad_input():
                             ({"rtol": 0.0}, "rtol must be > 0")):
         with pytest.raises(dynval.DynvalError, match=message):
             base_parameters("pelican", **kwargs)
+
+
+# H6 (issue 20, item 17): g alone determines masses and first moments only; print() gives the CLI's text
+FIRST_MOMENTS = ("m ", "mx ", "my ", "mz ")
+
+
+def test_g_alone_names_only_the_parameters_g_determines():
+    """Every m2 of Kelly's g is 2.5: g determines the pelican's 4 first-moment base parameters (of 6); the two
+    that differ are named with their fitted values (those of the URDF with m2 = 2.5), no rotational inertia
+    (before: 'Iyy link1 + 0.0676 m link2' and 'Iyy link2' were named, fitted as 0)."""
+    d = diagnose("pelican", g=_kelly(m2=2.5)["g"])
+    assert d.consistent and (len(d.base), d.total) == (4, 6)
+    for row in d.base.K:  # each determined parameter combines masses and first moments only
+        assert all(d.base.labels[j].startswith(FIRST_MOMENTS) for j in np.nonzero(row)[0])
+    assert {x.combination for x in d.differences} == {"mz link1 - 0.26 m link2", "mz link2"}
+    truth = d.base.of(dynval.load("pelican", m2=2.5).pinocchio.inertial_parameters())
+    np.testing.assert_allclose(d.fitted, truth, rtol=1e-9, atol=1e-12)
+    assert "4 of 6 base parameters fitted (those g determines)" in to_text(d)
+    assert "g determines 4 of the robot's 6 base parameters" in " ".join(d.notes)
+
+
+def test_g_alone_of_a_correct_model_names_nothing():
+    d = diagnose("pelican", g=_kelly()["g"])
+    assert d.consistent and not d.differences and d.realisable is None, to_text(d)
+
+
+def test_every_term_given_fits_every_base_parameter():
+    d = diagnose("pelican", **_kelly())
+    assert len(d.base) == d.total == len(base_parameters("pelican")) == 6 and " of 6" not in to_text(d)
+
+
+def test_print_of_a_diagnosis_is_the_cli_text(capsys):
+    d = diagnose("pelican", **_kelly(c21="qd[1]"))
+    print(d)
+    out = capsys.readouterr().out
+    assert out == to_text(d) + "\n" and out.startswith("pelican: diagnosis of the model's M, C qd, g")
+    assert "Diagnosis(" not in out and "structure wrong" in out

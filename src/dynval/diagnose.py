@@ -7,7 +7,9 @@ least squares, each term's rows scaled by that term's size on the URDF:
 
 1. the residual is at rounding level (``tolerances.DIAGNOSE_RTOL``): the model *is* a rigid-body model of
    this structure. The base parameters that differ from the URDF's are named with the physical parameters
-   they combine; the URDF's pi changed least (2-norm) to match them is tested for physical realisability
+   they combine (only those the given terms determine: g alone, say, sees masses and first moments, the base
+   parameters of the potential energy, never a rotational inertia; :func:`identified`); the URDF's pi changed
+   least (2-norm) to match them is tested for physical realisability
    (pseudo-inertia positive semidefinite, Wensing, Kim & Slotine 2018);
 2. otherwise the structure is wrong: the residual of the fit is split by term (M, C, g, tau) and by entry
    (joint pairs), each with its share, and each term is fitted alone to say whether it is a rigid-body term
@@ -27,7 +29,7 @@ import numpy as np
 
 from . import inertial
 from . import tolerances as tol
-from .base_parameters import BaseParameters, base_parameters
+from .base_parameters import BaseParameters, base_parameters, independent_columns
 from .errors import ParameterError
 from .model_check import model_functions, model_terms
 from .validate import sample_states, setup
@@ -56,6 +58,8 @@ class Difference:
 class Diagnosis:
     """Result of :func:`diagnose`.
 
+    ``base`` the base parameters the given terms determine (all of the robot's, ``total``, when M, C or tau is
+    given; fewer for g alone: :func:`identified`), ``fitted`` their fitted values;
     ``consistent`` True when the fit's residual is at rounding level; ``residual`` {term: max error of the fit
     over the term's scale}; ``alone`` {term: the same for the term fitted by itself}; ``share`` {term: its
     share of the fit's squared (scaled) residual}; ``entries`` {term: [(entry, share of the term's squared
@@ -79,6 +83,11 @@ class Diagnosis:
     samples: int
     seed: int
     notes: list = field(default_factory=list)
+    total: int = 0  # the robot's number of base parameters (over every term)
+
+    def __str__(self) -> str:
+        """The CLI's text (:func:`to_text`)."""
+        return to_text(self)
 
     def to_dict(self) -> dict:
         """The diagnosis as JSON-ready data."""
@@ -119,6 +128,29 @@ def _blocks(dyn, s, kept, n, terms, matrix_C: bool) -> tuple[dict, np.ndarray | 
     if "tau" in terms:
         out["tau"] = Y(s.qd, s.qdd)
     return out, C
+
+
+def identified(base: BaseParameters, W: np.ndarray) -> BaseParameters:
+    """The base parameters that the given terms determine, as a :class:`BaseParameters` over the same physical ones.
+
+    ``W`` (rows, r) stacks the given terms' regressor blocks in ``base``'s columns. Its columns are offered in
+    base order to :func:`~dynval.base_parameters.independent_columns` (rank tolerance ``base.rtol``); a column
+    that adds nothing is regrouped into the kept ones as :func:`~dynval.base_parameters.base_parameters` does
+    (W_dropped = W_kept c, least squares): gamma = beta_kept + c beta_dropped, K = K_kept + c K_dropped. With
+    M, C qd or tau among the terms that is ``base`` itself; g alone keeps the combinations of masses and first
+    moments (the base parameters of the potential energy) and drops every rotational inertia (a zero column).
+    """
+    kept = sorted(independent_columns(W, range(len(base)), base.rtol))
+    if len(kept) == len(base):
+        return base
+    dropped = [j for j in range(len(base)) if j not in set(kept)]
+    coef = np.zeros((len(kept), len(dropped)))
+    if kept and dropped:
+        coef, *_ = np.linalg.lstsq(W[:, kept], W[:, dropped], rcond=None)
+        coef[np.abs(coef) < tol.BASE_COEF_ATOL * max(1.0, float(np.abs(coef).max()))] = 0.0
+    K = base.K[kept] + coef @ base.K[dropped]
+    return BaseParameters(base.robot, base.labels, tuple(base.kept[i] for i in kept), K,
+                          base.values[kept] + coef @ base.values[dropped], base.rtol, base.samples)
 
 
 def _link(label: str) -> str:
@@ -232,6 +264,11 @@ def diagnose(robot_or_name, M=None, C=None, g=None, tau=None, *, samples: int = 
         ref = A[t] @ base.values
         scale[t] = float(np.median(np.abs(ref.reshape(len(s.q), -1)).max(axis=1))) or 1.0
     stack = np.concatenate([A[t] / scale[t] for t in terms])
+    n_base, full = len(base), base
+    base = identified(full, stack)  # only what the given terms determine is fitted, and named
+    cols = [full.kept.index(k) for k in base.kept]
+    stack, A = stack[:, cols], {t: a[:, cols] for t, a in A.items()}
+    C_block = None if C_block is None else C_block[..., cols]
     rhs = np.concatenate([b[t] / scale[t] for t in terms])
     beta, *_ = np.linalg.lstsq(stack, rhs, rcond=None)
     resid = {t: (A[t] @ beta - b[t]) / scale[t] for t in terms}
@@ -269,15 +306,21 @@ def diagnose(robot_or_name, M=None, C=None, g=None, tau=None, *, samples: int = 
                              "pseudo-inertia positive semidefinite exist (found from the URDF's)" if realisable else
                              f"not found physically realisable: the best parameters found leave body {link}'s "
                              f"pseudo-inertia with eigenvalue {lowest:.3g} (a local search from the URDF's)")
+    if len(base) < n_base:
+        notes.append(f"{', '.join(terms)} determine{'s' if len(terms) == 1 else ''} {len(base)} of the robot's {n_base} "
+                     f"base parameters: only those are fitted and named")
     return Diagnosis(robot.name, terms, base, beta, consistent, residual, alone, share, entries,
-                     tuple(differences), realisable, realisability, rtol, len(s.q), seed, notes)
+                     tuple(differences), realisable, realisability, rtol, len(s.q), seed, notes, n_base)
 
 
 def to_text(d: Diagnosis) -> str:
     """The diagnosis as text: the verdict, then the differing base parameters or where the residual lives."""
     fit = ", ".join(f"{t} {d.residual[t]:.2e}" for t in d.terms)
+    fitted = f"{len(d.base)} base parameters fitted" if len(d.base) >= d.total else (
+        f"{len(d.base)} of {d.total} base parameters fitted (those {', '.join(d.terms)} "
+        f"determine{'s' if len(d.terms) == 1 else ''})")
     lines = [f"{d.robot}: diagnosis of the model's {', '.join(d.terms)} on {d.samples} states (seed {d.seed}), "
-             f"{len(d.base)} base parameters fitted; residual over each term's scale: {fit} (rtol {d.rtol:g})"]
+             f"{fitted}; residual over each term's scale: {fit} (rtol {d.rtol:g})"]
     if d.consistent:
         if not d.differences:
             lines.append("  consistent, and the same as the URDF: every base parameter agrees")
