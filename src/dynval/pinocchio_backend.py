@@ -13,7 +13,10 @@ A floating base is Pinocchio's ``JointModelFreeFlyer`` (q = position, quaternion
 base twist in the base frame), or the URDF's own floating joint. Mimic joints are built as such
 (``mimic=True``); where pin 4.1 refuses mimic joints (ABA, energies, derivatives) or its
 ``computeCoriolisMatrix`` breaks C v = nle - g, the adapter evaluates the same URDF built without
-mimic and projects it by x = G q + b from its own reading of the ``<mimic>`` elements.
+mimic and projects it by x = G q + b from its own reading of the ``<mimic>`` elements. Where pin 4.1
+cannot build the mimic model at all (a chain of mimic joints; talos_full's "The parent joint of the mimic
+joint is not in the kinematic tree") or is given a multiplier of 0, every method is that projection
+(``projected``): G^T M G, G^T g, G^T h, G^T rnea, the energies, and qdd from M qdd = u - h.
 
 All methods take one configuration (n,) or a batch (N, n) and return the matching
 shape; the batch is a loop over Pinocchio calls (C++ per sample).
