@@ -95,7 +95,7 @@ class Diagnosis:
                 "samples": self.samples, "seed": self.seed, "residual": self.residual, "alone": self.alone,
                 "share": self.share, "entries": {k: [[e, s] for e, s in v] for k, v in self.entries.items()},
                 "differences": [d.to_dict() for d in self.differences], "realisable": self.realisable,
-                "realisability": self.realisability,
+                "realisability": self.realisability, "robot_base_parameters": self.total,
                 "base_parameters": [{"combination": self.base.combination(i), "urdf": float(self.base.values[i]),
                                      "fitted": float(self.fitted[i])} for i in range(len(self.base))]}
 
