@@ -131,7 +131,8 @@ def test_g_alone_names_only_the_parameters_g_determines():
     assert {x.combination for x in d.differences} == {"mz link1 - 0.26 m link2", "mz link2"}
     truth = d.base.of(dynval.load("pelican", m2=2.5).pinocchio.inertial_parameters())
     np.testing.assert_allclose(d.fitted, truth, rtol=1e-9, atol=1e-12)
-    assert "4 of 6 base parameters fitted (those g determines)" in to_text(d) and d.to_dict()["robot_base_parameters"] == 6
+    assert "4 of 6 base parameters fitted (those g determines)" in to_text(d)
+    assert d.to_dict()["robot_base_parameters"] == 6
     assert "g determines 4 of the robot's 6 base parameters" in " ".join(d.notes)
 
 

@@ -17,7 +17,8 @@ def _arm(field: str, value: float) -> str:
     if field == "mass":
         return urdf(links=base_links(link(mass=v)))
     if field in ("ixx", "ixy"):
-        return urdf(links=base_links(link().replace(f'{field}="{"0.005" if field == "ixx" else "0"}"', f'{field}="{v}"')))
+        old = f'{field}="{"0.005" if field == "ixx" else "0"}"'
+        return urdf(links=base_links(link().replace(old, f'{field}="{v}"')))
     if field == "inertial-origin":
         return urdf(links=base_links(link().replace('xyz="0.1 0 0"', f'xyz="{v} 0 0"')))
     if field == "joint-origin":

@@ -307,8 +307,9 @@ def diagnose(robot_or_name, M=None, C=None, g=None, tau=None, *, samples: int = 
                              f"not found physically realisable: the best parameters found leave body {link}'s "
                              f"pseudo-inertia with eigenvalue {lowest:.3g} (a local search from the URDF's)")
     if len(base) < n_base:
-        notes.append(f"{', '.join(terms)} determine{'s' if len(terms) == 1 else ''} {len(base)} of the robot's {n_base} "
-                     f"base parameters: only those are fitted and named")
+        verb = "determines" if len(terms) == 1 else "determine"
+        notes.append(f"{', '.join(terms)} {verb} {len(base)} of the robot's {n_base} base parameters: only those are "
+                     f"fitted and named")
     return Diagnosis(robot.name, terms, base, beta, consistent, residual, alone, share, entries,
                      tuple(differences), realisable, realisability, rtol, len(s.q), seed, notes, n_base)
 
