@@ -122,3 +122,14 @@ def test_a_robot_with_no_mass_at_all_is_blocked(tmp_path):
     path = tmp_path / "nothing.urdf"
     path.write_text(urdf(links=['<link name="base"/>', '<link name="l1"/>', '<link name="l2"/>']))
     assert [f.code for f in lint(path).blocking] == ["massless-robot"]
+
+
+@pytest.mark.parametrize(("name", "code", "element"), [("romeo", "massless-subtree", "joint 'LHand'"),
+                                                       ("icub", "singular-mass-matrix", "joint 'r_wrist_prosup'")])
+def test_a_singular_M_is_an_error_that_does_not_block(name, code, element):
+    """romeo's massless hands and icub's wrist make M singular: lint still reports it as an error, and check goes on
+    (M, g, tau, T, V checked; qdd skipped). Before: both were refused ('cannot be checked')."""
+    report = lint(name)
+    found = [f for f in report.errors if f.code == code]
+    assert found and found[0].element == element and "qdd is not checked" in found[0].message
+    assert not report.passed and report.blocking == []
