@@ -293,14 +293,14 @@ def test_piped_check_prints_each_report_as_it_finishes():
 
 
 def test_check_goes_on_past_a_robot_it_cannot_check(tmp_path):
-    """Several robots, one refused by lint (a joint that moves nothing with mass: M singular): the others are
-    still checked and reported; the refused one gets its one-line error and the exit code is 2."""
-    from bad_inputs import base_links, urdf
+    """Several robots, one refused (a negative mass: no engine can compute with it): the others are still checked
+    and reported; the refused one gets its one-line error and the exit code is 2."""
+    from bad_inputs import urdf
 
-    bad = tmp_path / "massless.urdf"
-    bad.write_text(urdf(links=base_links('<link name="l2"/>')))
+    bad = tmp_path / "negative_mass.urdf"
+    bad.write_text(urdf().replace('<mass value="1"/>', '<mass value="-1"/>', 1))
     code, out, err = run("check", "pendulum", str(bad), "pelican", "--samples", "20", "-q")
     assert code == 2 and "Traceback" not in err
     assert "pendulum: PASS" in out and "pelican: PASS" in out
-    assert "2/3 robots passed, 0 failed, 1 not checked: massless.urdf" in out
+    assert "2/3 robots passed, 0 failed, 1 not checked: negative_mass.urdf" in out
     assert len([line for line in err.splitlines() if line.startswith("dynval: error:")]) == 1, err

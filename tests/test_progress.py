@@ -50,7 +50,18 @@ def test_short_work_says_nothing(monkeypatch):
     assert err.getvalue() == ""
 
 
-def test_a_single_robot_check_shows_progress(fast_progress, capsys):
-    """`dynval check ROBOT` was silent for the 23-30 s of a first run (the heartbeat names the robot)."""
+def test_a_single_robot_check_shows_progress(fast_progress, capsys, monkeypatch):
+    """`dynval check ROBOT` was silent for the 23-30 s of a first run (the heartbeat names the robot). The check is
+    made to last 0.3 s (a warm check of the pendulum can end before the first beat)."""
+    import importlib
+
+    module = importlib.import_module("dynval.validate")  # dynval.validate is the function
+    real = module.validate
+
+    def slow(*args, **kwargs):
+        time.sleep(0.3)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "validate", slow)
     assert main(["check", "pendulum", "--samples", "5", "-q"]) == 0
     assert "dynval: checking pendulum (1/1): 0 % (" in capsys.readouterr().err

@@ -9,11 +9,11 @@ import sys
 
 import numpy as np
 import pytest
-from bad_inputs import base_links, joint, link, urdf
 
 import dynval
 import dynval.inputs
 import dynval.lint
+from bad_inputs import base_links, joint, link, urdf
 from dynval.errors import DynvalError
 from dynval.model_check import validate_model
 from dynval.report import Check, Report, to_markdown, to_text
@@ -136,6 +136,14 @@ OVERFLOWS = {
 }
 
 
+#: what the refusal says: a mass, inertia or origin beyond lint's MAX_MAGNITUDE is refused by lint (naming the element
+#: and field) before any engine computes; what lint does not bound (damping, gravity) by validate, naming the input
+SAID = {"damping of 'j2'": ("damping of 'j2' = 1e+308", "overflows float64"),
+        "origin of joint 'j2'": ("joint 'j2': origin xyz", "overflow double precision"),
+        "mass of link 'l1'": ("link 'l1': mass", "overflow double precision"),
+        "gravity": ("gravity", "overflows float64")}
+
+
 @pytest.mark.parametrize("what", list(OVERFLOWS))
 def test_an_input_that_overflows_is_named(what, tmp_path):
     made = OVERFLOWS[what]()
@@ -143,7 +151,7 @@ def test_an_input_that_overflows_is_named(what, tmp_path):
     with pytest.raises(DynvalError) as e:
         validate(target, samples=5)
     message = str(e.value)
-    assert what in message and "overflows float64" in message and "\n" not in message
+    assert all(part in message for part in SAID[what]) and "\n" not in message, message
 
 
 def test_limits_wider_than_a_float_are_sampled_within_a_bound(tmp_path):
@@ -185,7 +193,8 @@ def test_a_partly_singular_M_skips_qdd_at_those_samples_only(monkeypatch):
     monkeypatch.setattr(dv, "singular", lambda M: singular(M) | (np.arange(len(M)) % 3 == 0))
     report = validate(robot, samples=30)
     qdd = report.check("qdd")
-    assert not qdd.skipped and qdd.passed and f"M singular at {len(range(0, 30 + len(robot.poses), 3))} samples" in qdd.note
+    singular = len(range(0, 30 + len(robot.poses), 3))
+    assert not qdd.skipped and qdd.passed and f"M singular at {singular} samples" in qdd.note
     assert np.isnan(qdd.ratios[::3]).all() and not np.isnan(qdd.ratios[1::3]).any()
     assert qdd.worst_sample % 3 != 0
 

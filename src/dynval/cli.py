@@ -23,7 +23,8 @@ from .commands import (
     cmd_step,
     cmd_urdf,
 )
-from .errors import DynvalError, one_line, shorten
+from .errors import DynvalError, one_line
+from .inputs import shown
 
 
 class _Parser(argparse.ArgumentParser):
@@ -223,14 +224,14 @@ def main(argv=None) -> int:
         print(f"dynval: error: {e}", file=sys.stderr)
         return 2
     except OSError as e:  # the file system refused a path the user gave (too long, a device, a full disk, ...)
-        where = f": {shorten(str(e.filename))}" if e.filename is not None else ""
+        where = f": {shown(str(e.filename))}" if e.filename is not None else ""
         print(f"dynval: error: {e.strerror or type(e).__name__}{where}", file=sys.stderr)
         return 2
     except Exception as e:  # a bug in dynval: one line that says so, never a traceback (DYNVAL_DEBUG=1 shows it)
         if os.environ.get(DEBUG_VARIABLE):
             raise
         print(f"dynval: internal error (a bug in dynval; please report it with the command line, or rerun with "
-              f"{DEBUG_VARIABLE}=1 for the traceback): {shorten(one_line(e))}", file=sys.stderr)
+              f"{DEBUG_VARIABLE}=1 for the traceback): {shown(one_line(e))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("dynval: interrupted", file=sys.stderr)

@@ -14,7 +14,8 @@ from pathlib import Path
 from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
-from .errors import DynvalError, ParameterError, one_line, shorten
+from .errors import DynvalError, ParameterError, one_line
+from .inputs import shown
 from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress
 
@@ -390,9 +391,9 @@ def _load_model_functions(path: str) -> dict:
     try:
         is_file = file.is_file()
     except OSError as e:
-        raise ParameterError(f"model file {shorten(path)}: {e.strerror}") from None
+        raise ParameterError(f"model file {shown(path)}: {e.strerror}") from None
     if not is_file:
-        raise ParameterError(f"no such model file: {shorten(path)}")
+        raise ParameterError(f"no such model file: {shown(path)}")
     name = "dynval_user_model_" + "".join(ch if ch.isalnum() else "_" for ch in file.stem)
     loader = importlib.machinery.SourceFileLoader(name, str(file))
     spec = importlib.util.spec_from_loader(name, loader)

@@ -16,23 +16,6 @@ def one_line(e: BaseException) -> str:
     return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
-#: the longest user-given value (a path, a name) a message quotes in full
-SHOWN = 200
-
-
-def shorten(text: str, limit: int = SHOWN) -> str:
-    """``text`` as a message quotes it: at most ``limit`` characters, the middle elided.
-
-    >>> shorten("a" * 10, 6)
-    'aa…aaa'
-    """
-    text = str(text)
-    if len(text) <= limit:
-        return text
-    head = (limit - 1) // 2
-    return text[:head] + "…" + text[len(text) - (limit - 1 - head):]
-
-
 class DynvalError(Exception):
     """Base class of every error dynval raises on purpose."""
 

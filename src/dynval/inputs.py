@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 from . import tolerances as tol
-
 from .errors import InputError, ParameterError, UnsupportedModelError
 
 
@@ -151,7 +150,7 @@ def check_points(points, values_per_point: int = 0, name: str = "points") -> int
     return points
 
 
-# --------------------------------------------------------------------------- a check's arguments and inputs (dynval.validate)
+# ------------------------------------------------------------ a check's arguments and inputs (dynval.validate)
 #: largest ``samples`` accepted: a check takes about 0.12 ms per sample on pelican (2 joints; 100000 samples in
 #: 15 s, measured on this 2-core machine), so 1e9 samples is some 33 hours, and 2**63 does not fit numpy's sizes
 MAX_SAMPLES = 10**9
@@ -184,7 +183,7 @@ def model_inputs(robot) -> list[tuple[str, float]]:  # a dynval.Robot (read, not
     velocity limit, damping, spring, armature and origin, each link's mass, inertia and centre of mass."""
     m = robot.model
     out = [("gravity", float(np.max(np.abs(robot.gravity))))]
-    for k, j in enumerate(m.joints):
+    for j in m.joints:
         out += [(f"joint limits of {j.name!r}", max(abs(j.lower), abs(j.upper))),
                 (f"velocity limit of {j.name!r}", abs(j.velocity)), (f"damping of {j.name!r}", abs(j.damping)),
                 (f"armature of {j.name!r}", abs(j.armature)),
@@ -193,7 +192,8 @@ def model_inputs(robot) -> list[tuple[str, float]]:  # a dynval.Robot (read, not
                                                                        robot.stiffness)] if robot.stiffness.size else []
     for b in (m.root_body,) + tuple(m.bodies):
         link = b.links[0] if b.links else b.name
-        out += [(f"mass of link {link!r}", abs(b.mass)), (f"inertia of link {link!r}", float(np.max(np.abs(b.inertia)))),
+        out += [(f"mass of link {link!r}", abs(b.mass)),
+                (f"inertia of link {link!r}", float(np.max(np.abs(b.inertia)))),
                 (f"centre of mass of link {link!r}", float(np.max(np.abs(b.com))))]
     return [(what, x) for what, x in out if math.isfinite(x)]
 
@@ -305,6 +305,26 @@ def printable(text) -> str:
     if s.isprintable():
         return s
     return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in s)
+
+
+#: the longest a path or name is shown in a message, in characters (a 5000-character path stays one readable line)
+MAX_SHOWN = 200
+
+
+def shown(text) -> str:
+    """``text`` (a path or a name) for a one-line message: :func:`printable`, and when longer than
+    :data:`MAX_SHOWN`, its first and last characters around "..." with its length.
+
+    >>> text = shown("a" * 300)
+    >>> len(text), text[98:105], text[-17:]
+    (170, 'aa...aa', ' (300 characters)')
+    >>> shown("two\\nlines")
+    'two\\\\nlines'
+    """
+    text = printable(text)
+    if len(text) <= MAX_SHOWN:
+        return text
+    return f"{text[:MAX_SHOWN // 2]}...{text[-MAX_SHOWN // 4:]} ({len(text)} characters)"
 
 
 def plural(n: int, noun: str) -> str:

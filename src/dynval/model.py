@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import URDFError
-from .schema import check_document, decode_xml, shown
+from .inputs import shown
+from .schema import check_document, decode_xml
 from .xmlns import DRAKE_TAG
 
 MAX_URDF_BYTES = 64 * 1024 * 1024

@@ -16,9 +16,9 @@ from .engine import Dynamics
 from .errors import DynvalError, ParameterError, one_line
 from .report import Report, lint_findings, lint_lines, merge_rows
 from .validate import (
+    NO_FORWARD_DYNAMICS,
     comparisons,
     coriolis_row,
-    NO_FORWARD_DYNAMICS,
     prepare,
     properties,
     sample_chunks,

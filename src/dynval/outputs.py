@@ -6,7 +6,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .errors import ParameterError, shorten
+from .errors import ParameterError
+from .inputs import shown
 
 
 def write(path, text: str) -> None:
@@ -32,7 +33,7 @@ def exit_code(verdicts) -> int:
 def named(target, e: BaseException) -> str:
     """A refusal's message, prefixed with the target (a file's name or a robot's) unless it already names it."""
     text, label = str(e), os.path.basename(str(target)) or str(target)
-    return text if label in text else f"{shorten(str(target))}: {text}"
+    return text if label in text else f"{shown(str(target))}: {text}"
 
 
 def check_outputs(args) -> None:
@@ -52,7 +53,7 @@ def check_output(path, option: str, plot: bool = False) -> None:
     try:
         is_dir, parent_is_dir, exists = p.is_dir(), parent.is_dir(), p.exists()
     except OSError as e:  # a name too long for the file system, a loop of links, ...
-        raise ParameterError(f"{option} {shorten(path)}: {e.strerror}") from None
+        raise ParameterError(f"{option} {shown(path)}: {e.strerror}") from None
     if is_dir:
         raise ParameterError(f"{option} {path}: is a directory")
     if not parent_is_dir:

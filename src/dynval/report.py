@@ -276,7 +276,8 @@ def to_text(report) -> str:
     rows = [_HEAD] + list(_rows(report))
     widths = [max(len(r[i]) for r in rows) for i in range(len(_HEAD) - 1)]
     lint = lint_line(report)
-    lines = [summary(report)] + [f"  note: {printable(note)}" for note in report.notes] + ([f"  {lint}"] if lint else [])
+    lines = [summary(report)] + [f"  note: {printable(note)}" for note in report.notes]
+    lines += [f"  {lint}"] if lint else []
     for k, r in enumerate(rows):
         lines.append("  " + "  ".join(r[i].ljust(widths[i]) for i in range(len(widths))) + "  " + r[-1])
         if k == 0:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import URDFError
+from .inputs import shown
 from .xmlns import DRAKE_TAG
 
 URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -41,26 +42,6 @@ MAX_TREE_DEPTH = 256
 #: has 130 links; Pinocchio's build time grows faster than linearly with the links of a wide tree (measured,
 #: pin 4.1: 2000 revolute joints on one root 2.2 s and 118 MB, 10 000 50 s and 615 MB, 30 000 over 300 s and 2 GB)
 MAX_LINKS = 2000
-
-
-#: the longest a path or name is shown in a message, in characters (a 5000-character path stays one readable line)
-MAX_SHOWN = 200
-
-
-def shown(text) -> str:
-    """``text`` (a path or a name) for a one-line message: control characters escaped, and when longer than
-    :data:`MAX_SHOWN`, its first and last characters around "..." with its length.
-
-    >>> text = shown("a" * 300)
-    >>> len(text), text[98:105], text[-17:]
-    (170, 'aa...aa', ' (300 characters)')
-    >>> shown("two\\nlines")
-    'two\\\\nlines'
-    """
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
-    if len(text) <= MAX_SHOWN:
-        return text
-    return f"{text[:MAX_SHOWN // 2]}...{text[-MAX_SHOWN // 4:]} ({len(text)} characters)"
 
 
 #: how the first bytes tell the encoding (XML 1.0, Appendix F): (prefix, codec, length of its byte-order mark);

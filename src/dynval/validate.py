@@ -28,11 +28,19 @@ import math
 import numpy as np
 
 from . import tolerances as tol
-from .engine import Dynamics
-from .engine import QUANTITIES
+from .engine import QUANTITIES, Dynamics
 from .errors import DynvalError
-from .inputs import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
-from .inputs import OVERFLOW_INPUT, check_run_arguments, model_inputs, overflow_error, plural, require_finite
+from .inputs import (
+    OVERFLOW_INPUT,
+    SAMPLE_COORDINATE_LIMIT,
+    check_run_arguments,
+    draw_states,
+    model_inputs,
+    overflow_error,
+    plural,
+    require_finite,
+    sample_ranges,
+)
 from .lint import require_checkable
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load

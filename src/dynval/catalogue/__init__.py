@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 
 from ..constants import STANDARD_GRAVITY  # noqa: F401 (re-exported: dynval.catalogue.STANDARD_GRAVITY)
 from ..errors import ParameterError, UnknownRobotError
-from ..inputs import finite_float
-from ..schema import shown
+from ..inputs import finite_float, shown
 from . import urdf_writer
 
 

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import ParameterError, UnknownRobotError
-from ..schema import shown
+from ..inputs import shown
 from . import definitions, unknown_name_message
 from . import example_robot_data as erd
 
