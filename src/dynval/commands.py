@@ -15,7 +15,7 @@ from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError, one_line
-from .inputs import shown
+from .inputs import plural, printable, shown
 from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress
 
@@ -79,6 +79,8 @@ def cmd_show(args) -> int:
     """A catalogue robot (summary, source, parameters, named poses with their values), or a zoo model or URDF
     file (source, DOF, base, joint types, body masses)."""
     robot = _load(args, args.name)
+    lines = []
+    print = lines.append  # noqa: A001 (each line escaped below: names are data)
     d = catalogue.definitions().get(args.name)
     print(f"{robot.name}: {d.summary if d else f'URDF robot {robot.model.name!r}'}")
     print(f"source: {d.source if d else robot.source}")
@@ -99,6 +101,7 @@ def cmd_show(args) -> int:
         print("named poses (q, rad or m):")
         for pose, q in robot.poses.items():
             print(f"  {pose:<12} " + ", ".join(f"{j} = {v:.6g}" for j, v in zip(robot.joint_names, q)))
+    sys.stdout.write("".join(printable(line) + "\n" for line in lines))
     return 0
 
 
@@ -161,10 +164,16 @@ def cmd_lint(args) -> int:
 
 def _lint_notes(report) -> None:
     """The lint findings a check ran despite, on stderr, with what their severity means for the verdict: nothing
-    (the verdict is on the dynamics; a finding that would make the check meaningless refuses it instead)."""
+    (the verdict is on the dynamics; a finding that would make the check meaningless refuses it instead). Each
+    error on a line of its own, the warnings counted on one."""
+    robot = printable(report.robot)
     for line in report.lint:
-        print(f"dynval: lint {report.robot}: {line} (does not block the check and does not change its verdict; "
+        print(f"dynval: lint {robot}: {printable(line)} (does not block the check and does not change its verdict; "
               "see 'dynval lint')", file=sys.stderr)
+    warnings = sorted(f["code"] for f in report.lint_findings if f["severity"] == "warning")
+    if warnings:
+        print(f"dynval: lint {robot}: {plural(len(warnings), 'warning')} ({', '.join(sorted(set(warnings)))}; they do "
+              "not change the verdict; see 'dynval lint')", file=sys.stderr)
 
 
 def cmd_check(args) -> int:

@@ -31,6 +31,7 @@ import numpy as np
 from . import tolerances as tol
 from .catalogue.resolve import default_floating_base, resolve_urdf
 from .errors import DynvalError, UnsupportedModelError
+from .inputs import plural, printable
 from .lagrange import LagrangianDynamics
 from .model import XML_QUIRKS, build_model, parse_urdf, parse_xml, read_xml
 from .schema import Finding, check_document
@@ -93,11 +94,12 @@ class LintReport:
 
     def to_text(self) -> str:
         if not self.findings:
-            return f"{self.target}: clean"
-        width = max(len(f.element) for f in self.findings)
-        lines = [f"{f.severity:<7} {f.element:<{width}}  {f.code:<24} {f.message}" for f in self.findings]
-        counts = ", ".join(f"{sum(f.severity == s for f in self.findings)} {s}(s)" for s in SEVERITIES)
-        return "\n".join(lines + [f"{self.target}: {counts}"])
+            return printable(f"{self.target}: clean")
+        width = max(len(printable(f.element)) for f in self.findings)
+        lines = [f"{f.severity:<7} {printable(f.element):<{width}}  {f.code:<24} {printable(f.message)}"
+                 for f in self.findings]
+        counts = ", ".join(plural(sum(f.severity == s for f in self.findings), s) for s in SEVERITIES)
+        return "\n".join(lines + [printable(f"{self.target}: {counts}")])
 
 
 def _jsonable(v):

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import ParameterError
+from .inputs import printable
 
 
 def save_figure(fig, path, option: str = "--plot") -> None:
@@ -185,7 +186,7 @@ def plot_check(reports, path):
 
     # one robot: every row; several: the rows with a per-sample ratio (a sign test has no margin to colour)
     rows = [(c.quantity, c.engine) for c in reports[0].checks if len(reports) == 1 or c.ratios is not None]
-    label = [q if e in ("both", "model vs pinocchio") else f"{q} [{e}]" for q, e in rows]
+    label = [printable(q if e in ("both", "model vs pinocchio") else f"{q} [{e}]") for q, e in rows]
     if len(reports) == 1:
         r = reports[0]
         checks = {(c.quantity, c.engine): c for c in r.checks}
@@ -194,8 +195,9 @@ def plot_check(reports, path):
         at_row = blended_transform_factory(ax.transAxes, ax.transData)
         for k, key in enumerate(rows):
             c = checks[key]
-            if c.ratios is None:  # a sign test (M positive definite): its verdict and note, no per-sample ratio
-                ax.text(0.01, k, f"{'pass' if c.passed else 'FAIL'}: {c.note} (no per-sample ratio)",
+            if c.ratios is None or c.skipped:  # a sign test (M positive definite) or a skipped row: verdict, note
+                verdict = "skipped" if c.skipped else ("pass" if c.passed else "FAIL")
+                ax.text(0.01, k, printable(f"{verdict}: {c.skipped or c.note} (no per-sample ratio)"),
                         transform=at_row, va="center", fontsize=7, color="tab:blue" if c.passed else "tab:red")
                 continue
             y = np.maximum(np.asarray(c.ratios, dtype=float), _RATIO_FLOOR)
@@ -206,7 +208,10 @@ def plot_check(reports, path):
         ax.set_yticks(range(len(rows)), label, fontsize=7)
         ax.invert_yaxis()
         ax.set_xlabel(f"error / tolerance per sample (below {_RATIO_FLOOR:g}: drawn at it)")
-        ax.set_title(f"{r.robot}: {'PASS' if r.passed else 'FAIL'}, {len(r.samples)} samples, seed {r.seed}",
+        total = r.n_samples + r.poses
+        shown_samples = f"{len(r.samples)} samples" if len(r.samples) == total else \
+            f"the first {len(r.samples)} of {total} samples (worst of all: in the report)"
+        ax.set_title(printable(f"{r.robot}: {'PASS' if r.passed else 'FAIL'}, {shown_samples}, seed {r.seed}"),
                      fontsize=10)
         ax.legend(fontsize=7, loc="lower right")
         ax.grid(True, axis="x", lw=0.4, alpha=0.6)
@@ -220,7 +225,7 @@ def plot_check(reports, path):
         ax = fig.subplots()
         image = ax.imshow(grid, aspect="auto", cmap="RdYlGn_r", vmin=-12, vmax=2)
         ax.set_xticks(range(len(rows)), label, rotation=90, fontsize=7)
-        ax.set_yticks(range(len(reports)), [r.robot for r in reports], fontsize=7)
+        ax.set_yticks(range(len(reports)), [printable(r.robot) for r in reports], fontsize=7)
         fig.colorbar(image, ax=ax, label="log10(error / tolerance)")
         ax.set_title("dynval check: worst sample's error over tolerance per row (> 0 fails)", fontsize=10)
     save_figure(fig, path)

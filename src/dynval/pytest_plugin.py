@@ -118,6 +118,8 @@ class DynvalRow(pytest.Item):
     def runtest(self):
         if self.error is not None:
             raise DynvalFailure(self.error)
+        if self.row.skipped:  # e.g. qdd where M is singular at every sample: not a pass
+            pytest.skip(self.row.skipped)
         if not self.row.passed:
             from .report import to_text
 

@@ -378,7 +378,7 @@ def step_text(r, robot) -> str:
     if any(r.max_difference(e) > tol.LINEAR_AGREEMENT_FACTOR * r.rtol * scale for e in r.nonlinear):
         lines.append("  (the curves part: the plant is nonlinear at this step size; a smaller --amplitude stays closer "
                      "to the linear model)")
-    return "\n".join(lines)
+    return "\n".join(printable(line) for line in lines)  # names are data: no line of their own
 
 
 def simulation_text(sim, robot) -> str:
@@ -398,7 +398,7 @@ def simulation_text(sim, robot) -> str:
         lines.append(f"largest trajectory difference {a} vs {b}: "
                      f"|dq| = {dq:.3g} {units[jq]} (joint {jq}, t = {tq:.4g} s), "
                      f"|dqd| = {dv:.3g} {units[jv]}/s (joint {jv}, t = {tv:.4g} s)")
-    return "\n".join(lines)
+    return "\n".join(printable(line) for line in lines)  # names are data: no line of their own
 
 
 # ---------------------------------------------------------------- sweeps (dynval check --zoo)

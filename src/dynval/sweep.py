@@ -55,10 +55,12 @@ class SweepResult:
     lint: tuple = field(default_factory=tuple)
 
     def worst(self) -> dict[str, float]:
-        """{quantity: largest relative error} over the comparisons (engine report.comparison) of the report."""
+        """{quantity: largest relative error} over the comparisons (engine report.comparison) of the report; a
+        skipped row (q̈ of a singular M) has none."""
         if self.report is None:
             return {}
-        return {c.quantity: c.max_rel for c in self.report.checks if c.engine == self.report.comparison}
+        return {c.quantity: c.max_rel for c in self.report.checks
+                if c.engine == self.report.comparison and not c.skipped}
 
     def to_dict(self) -> dict:
         out = {"robot": self.robot, "target": self.target, "nq": self.nq, "nv": self.nv,
