@@ -98,6 +98,10 @@ class LagrangianDynamics:
 
     def _terms(self, q, qd, qdd, tau, quantities) -> dict:
         """:meth:`terms` of checked (N, nq), (N, nv) arrays."""
+        # C-ordered, aligned, native float64 (no copy when they are): the same values give the same bits whatever
+        # the caller's layout or dtype (numpy's sums over qd, qdd and tau run in one order; the core, which also
+        # needs them writable, is compiled once: composite.plain)
+        q, qd, qdd, tau = (np.require(a, np.float64, ("C", "A")) for a in (q, qd, qdd, tau))
         N = q.shape[0]
         # the configuration terms need no memory beyond their results: one chunk; else bound the temporaries
         step = N if set(quantities) <= _CONFIGURATION else max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))

@@ -37,21 +37,148 @@ second derivatives are symmetric averages (:func:`~.kinematics.support_weights`)
 1/2 V_base x s_j`` and each pair (i != j) of base coordinates gets ``-1/2 (s_i x s_j) . Hc`` in P (and in
 dg/dq, with Ic a0); Mdot keeps the axes fixed in the base body, ``sdot_j = V_base x s_j``.
 
-The loops are in :mod:`.composite_loops`, compiled with numba (``cache=True``: once per machine into
-numba's cache, then loaded); this module turns a model into their tables and a batch into their inputs.
+The loops are in :mod:`.composite_loops`, compiled with numba; this module turns a model into their tables
+and a batch into their inputs, and gives the compiled functions their disk cache (:func:`cached`: compiled
+once per machine, then loaded). Every file of that cache carries a SHA-256 of its content, checked before numba
+reads it: numba's own files are unchecked, and a truncated or garbled one ended every run in a traceback
+(UnpicklingError, EOFError, OverflowError, UnicodeDecodeError) or killed the process while loading or running
+its machine code (SIGILL, SIGSEGV, an LLVM abort), each measured on byte-flipped copies. A file that fails the
+check is removed, with a note on stderr, and the function compiled again (as on a first run); where numba finds
+no writable cache directory, the functions compile for the run only, with a note. Every array reaches the core
+C-ordered, aligned, writable float64 (int64, bool), so that no input layout or dtype makes numba compile another
+specialisation (read-only, non-contiguous, Fortran-ordered, float32, integer or big-endian arrays are copied).
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
+import io
+import os
+import pickle
+import sys
 from dataclasses import dataclass
 
 import numpy as np
+from numba.core import caching
 
 from .. import spatial
 from ..model import Model
 from . import mimic
 from .composite_loops import core, joint_table
 from .kinematics import support_weights
+from .sincos import cos_sin_array
+
+#: what each file of the compiled functions' disk cache starts with, before the SHA-256 (32 bytes) of the rest,
+#: numba's own content (:class:`_CheckedCacheFile`); a new format gets a new tag
+CACHE_TAG = b"dynval numba cache 1\n"
+_noted: set[str] = set()
+
+
+def _note(message: str) -> None:
+    """``dynval: note: message`` on stderr, once per process."""
+    if message not in _noted:
+        _noted.add(message)
+        print(f"dynval: note: {message}", file=sys.stderr, flush=True)
+
+
+class _CheckedCacheFile(caching.IndexDataCacheFile):
+    """numba's index (.nbi) and data (.nbc) files, each written as :data:`CACHE_TAG`, the SHA-256 of the
+    content and the content, and checked before numba unpickles it. A file that fails (truncated, garbled,
+    written by another dynval, or unreadable once checked) is removed with a note and read as absent, so that
+    numba compiles again and writes it anew (the file names and contents are numba's own)."""
+
+    @contextlib.contextmanager
+    def _open_for_write(self, filepath):
+        content = io.BytesIO()
+        yield content
+        data = content.getvalue()
+        with super()._open_for_write(filepath) as f:  # numba's: a temporary file, then an atomic rename
+            f.write(CACHE_TAG + hashlib.sha256(data).digest() + data)
+
+    def _checked(self, path, parse, absent):
+        """``parse(content)`` of cache file ``path`` once its checksum holds; ``absent`` when there is no such
+        file, or (after removing it, with a note) when it fails."""
+        try:
+            with open(path, "rb") as f:
+                raw = f.read()
+        except FileNotFoundError:
+            return absent
+        except OSError as e:  # a directory in its place, no permission: as absent (numba will fail to write it)
+            _note(f"cannot read numba cache file {path} ({e.strerror}); compiling again")
+            return absent
+        head = len(CACHE_TAG) + hashlib.sha256().digest_size
+        data = raw[head:]
+        if raw[:len(CACHE_TAG)] == CACHE_TAG and raw[len(CACHE_TAG):head] == hashlib.sha256(data).digest():
+            try:
+                return parse(data)
+            except Exception:  # noqa: BLE001 - numba's content that no longer loads: as damaged (a compile)
+                pass
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+        _note(f"numba cache file {path} is damaged (fails its checksum: truncated, garbled or written by "
+              f"another dynval); removed, compiling again (as on a first run)")
+        return absent
+
+    def _load_index(self):
+        def parse(data):
+            stream = io.BytesIO(data)
+            if pickle.load(stream) != self._version:  # another numba's index: stale, not damaged
+                return {}
+            stamp, overloads = pickle.loads(stream.read())
+            return overloads if stamp == self._source_stamp else {}  # the source changed: stale
+
+        return self._checked(self._index_path, parse, {})
+
+    def _load_data(self, name):
+        return self._checked(self._data_path(name), pickle.loads, None)  # None: numba compiles
+
+
+class _CheckedCache(caching.FunctionCache):
+    """numba's per-function disk cache with :class:`_CheckedCacheFile` files; a load or a save that fails
+    anyway (a numba that cannot rebuild a checked entry; a full or read-only disk) costs a compile or the
+    cache, with a note, never the run."""
+
+    def __init__(self, py_func):
+        super().__init__(py_func)
+        self._cache_file = _CheckedCacheFile(self._cache_path, self._impl.filename_base,
+                                             self._impl.locator.get_source_stamp())
+
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception as e:  # noqa: BLE001 - any failure to load a cache entry means: compile
+            _note(f"numba could not load {self._py_func.__name__} from its cache in {self._cache_path} "
+                  f"({type(e).__name__}: {e}); compiling again")
+            with contextlib.suppress(Exception):
+                self.flush()  # an empty index: the entry is compiled and written anew
+            return None
+
+    def save_overload(self, sig, data):
+        try:
+            super().save_overload(sig, data)
+        except Exception as e:  # noqa: BLE001 - the function is compiled; only the cache is lost
+            _note(f"numba could not write {self._py_func.__name__}'s cache in {self._cache_path} "
+                  f"({type(e).__name__}: {e}); compiled for this run only")
+
+
+def cached(dispatcher):
+    """Give a numba dispatcher the checked disk cache (:class:`_CheckedCache`, in numba's cache directory:
+    ``NUMBA_CACHE_DIR``, else the module's ``__pycache__``, else the user's cache directory) and return it;
+    where none of them is writable, leave it compiling in memory, with a note (every run then compiles)."""
+    if not hasattr(dispatcher, "py_func"):  # NUMBA_DISABLE_JIT: a plain Python function
+        return dispatcher
+    try:
+        dispatcher._cache = _CheckedCache(dispatcher.py_func)  # what numba's enable_caching() does, checked
+    except (RuntimeError, OSError):  # numba's "cannot cache function ...: no locator available for file ..."
+        _note("numba finds no writable cache directory (NUMBA_CACHE_DIR, the package's __pycache__, the user's "
+              "cache directory): the compiled core is compiled for this run only; set NUMBA_CACHE_DIR to a "
+              "writable directory to keep it")
+    return dispatcher
+
+
+cached(core)
+cached(cos_sin_array)
 
 
 @dataclass(frozen=True)
@@ -124,6 +251,14 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
                   stores=stores, adds=writes[~first], dense=bool(first.sum() == nv * nv))
 
 
+def plain(x, dtype=np.float64) -> np.ndarray:
+    """``x`` as the core's arguments are compiled: a C-ordered, aligned, writable ndarray of native ``dtype``;
+    ``x`` itself when it is one, else a copy (numba keys a compiled specialisation by dtype, layout and
+    writability: a read-only, strided, Fortran-ordered, float32, integer or big-endian q would compile another
+    core, a minute's work, and keep both in numba's cache)."""
+    return np.require(x, dtype=dtype, requirements=("C", "A", "W", "E"))
+
+
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
           derivatives: bool = False, gravity_jacobian: bool = False, mass_matrix: bool = True,
           gravity_terms: bool = True) -> dict:
@@ -161,15 +296,19 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         (N, nv, nv), ``[:, j, l] = dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices
         projected G^T X G with them.
     """
+    # C-ordered, aligned, writable float64 (read in place when it is one, as a user's batch is, so that only the
+    # results take memory): the core's one compiled specialisation, whatever the caller's layout or dtype
+    q = plain(q)
     N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
     if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
         raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
     X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
     velocities = qd is not None
-    # read in place when already C-ordered float (a user's batch is), so that only the results take memory
-    q = np.ascontiguousarray(q, dtype=float)
-    rates = np.ascontiguousarray(qd, dtype=float) if velocities else np.zeros((N, 0))
+    rates = plain(qd) if velocities else np.zeros((N, 0))
+    if velocities and rates.shape != (N, tab.nv):
+        raise ValueError(f"the core's qd is ({N}, {tab.nv}) for this tree, got {rates.shape}")
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
+    derivatives, gravity_jacobian = bool(derivatives), bool(gravity_jacobian)
     wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
     nv = tab.nv
     # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
@@ -178,9 +317,11 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
            for k, w in wanted.items()}
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
-    core(tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, tab.chart, tab.column, tab.gain,
-         tab.offset, tab.stores, tab.adds, tab.pair_weight, tab.pair_armature, q, tab.revolute, rates,
-         np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives, gravity_jacobian,
-         out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
+    index, flag = np.int64, np.bool_
+    core(plain(tab.parent, index), plain(tab.joint), plain(tab.pair_a, index), plain(tab.pair_b, index),
+         plain(tab.pair_chart), int(tab.chart), plain(tab.column, index), plain(tab.gain), plain(tab.offset),
+         plain(tab.stores, index), plain(tab.adds, index), plain(tab.pair_weight), plain(tab.pair_armature), q,
+         plain(tab.revolute, flag), rates, np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives,
+         gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}

@@ -18,9 +18,11 @@ from .spatial_tuples import crf, crm, cross3, dot, plus, rotate
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
-#: compiled once per machine into numba's cache; ``contract`` lets a * b + c be one fused multiply-add (one
-#: rounding instead of two; no reassociation, IEEE semantics otherwise)
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
+#: ``contract`` lets a * b + c be one fused multiply-add (one rounding instead of two; no reassociation, IEEE
+#: semantics otherwise); no ``cache``: :mod:`.composite` gives the core its checked disk cache (compiled once
+#: per machine, then loaded), so that a damaged cache file or no writable cache directory costs a compile, not
+#: the run
+_JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
 # Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
 # X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), the axis X_R a and the origin in the parent body,

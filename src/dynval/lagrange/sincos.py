@@ -40,7 +40,7 @@ def cos_sin(x):
     return (-cos_k if ((quadrant + 1) & 2) == 2 else cos_k), (-sin_k if (quadrant & 2) == 2 else sin_k)
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})  # as the core's
+@nb.njit(nogil=True, error_model="numpy", fastmath={"contract"})  # as the core's (cached by .composite)
 def cos_sin_array(x, cos_out, sin_out):
     """cos and sin of every element of x (1-d, |x| < SINCOS_LIMIT), by :func:`cos_sin` (the core computes
     them block by block, :func:`.composite_loops._trig`; this form is what the tests hold to libm)."""
