@@ -250,7 +250,7 @@ def test_check_without_writable_cache_directory(tmp_path):
 @pytest.mark.slow  # compiles the core again in a fresh process (see above)
 def test_check_with_a_garbled_core_cache_file(tmp_path):
     """The core's own entry (this session's, copied into a copy of the package's __pycache__, numba's in-tree
-    cache) with 16 bytes flipped at 2 % of the .nbc: before, the process died of SIGILL running that code."""
+    cache) with 16 bytes flipped at 2 % of its .nbc: before, the process died of SIGILL running that code."""
     dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
     source = Path(core.stats.cache_path)
     entry = sorted(source.glob("composite_loops.core-*"))
@@ -260,12 +260,13 @@ def test_check_with_a_garbled_core_cache_file(tmp_path):
     (package / "lagrange" / "__pycache__").mkdir()
     for p in entry:
         shutil.copy2(p, package / "lagrange" / "__pycache__" / p.name)
-    (damaged,) = [package / "lagrange" / "__pycache__" / p.name for p in entry if p.suffix == ".nbc"]
-    _damage(damaged, "flip:0.02")
+    damaged = [package / "lagrange" / "__pycache__" / p.name for p in entry if p.suffix == ".nbc"]
+    for path in damaged:  # one per specialisation numba has compiled (one, since the inputs are normalised)
+        _damage(path, "flip:0.02")
     env = _env(tmp_path)
     env["PYTHONPATH"] = str(tmp_path / "pkg")
     proc = _check_pelican(env, tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     notes = [line for line in proc.stderr.splitlines() if line.startswith(NOTE)]
-    assert len(notes) == 1 and str(damaged) in notes[0], proc.stderr
-    assert "pelican: PASS" in proc.stdout
+    assert len(notes) == 1 and any(str(path) in notes[0] for path in damaged), proc.stderr
+    assert "Traceback" not in proc.stderr and "pelican: PASS" in proc.stdout

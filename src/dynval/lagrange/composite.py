@@ -39,14 +39,15 @@ dg/dq, with Ic a0); Mdot keeps the axes fixed in the base body, ``sdot_j = V_bas
 
 The loops are in :mod:`.composite_loops`, compiled with numba; this module turns a model into their tables
 and a batch into their inputs, and gives the compiled functions their disk cache (:func:`cached`: compiled
-once per machine, then loaded). Every file of that cache carries a SHA-256 of its content, checked before numba
-reads it: numba's own files are unchecked, and a truncated or garbled one ended every run in a traceback
-(UnpicklingError, EOFError, OverflowError, UnicodeDecodeError) or killed the process while loading or running
-its machine code (SIGILL, SIGSEGV, an LLVM abort), each measured on byte-flipped copies. A file that fails the
-check is removed, with a note on stderr, and the function compiled again (as on a first run); where numba finds
-no writable cache directory, the functions compile for the run only, with a note. Every array reaches the core
-C-ordered, aligned, writable float64 (int64, bool), so that no input layout or dtype makes numba compile another
-specialisation (read-only, non-contiguous, Fortran-ordered, float32, integer or big-endian arrays are copied).
+once per machine, then loaded). Every file of that cache carries a SHA-256 of its content, checked before
+numba reads it: numba's own files are unchecked, and a truncated or garbled one ended every run in a
+traceback (UnpicklingError, EOFError, OverflowError, UnicodeDecodeError) or killed the process while loading
+or running its machine code (SIGILL, SIGSEGV, an LLVM abort), seen on truncated, emptied and byte-flipped
+copies. A file that fails the check is removed, with a note on stderr, and the function compiled again (as on
+a first run); where numba finds no writable cache directory, the functions compile for the run only, with a
+note. Every array reaches the core C-ordered, aligned, writable float64 (int64, bool), so that no input layout
+or dtype makes numba compile another specialisation (read-only, non-contiguous, Fortran-ordered, float32,
+integer or big-endian arrays are copied, :func:`plain`).
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ class _CheckedCacheFile(caching.IndexDataCacheFile):
         if raw[:len(CACHE_TAG)] == CACHE_TAG and raw[len(CACHE_TAG):head] == hashlib.sha256(data).digest():
             try:
                 return parse(data)
-            except Exception:  # noqa: BLE001 - numba's content that no longer loads: as damaged (a compile)
+            except Exception:  # numba's content that no longer loads: as damaged (a compile)
                 pass
         with contextlib.suppress(OSError):
             os.unlink(path)
@@ -147,7 +148,7 @@ class _CheckedCache(caching.FunctionCache):
     def load_overload(self, sig, target_context):
         try:
             return super().load_overload(sig, target_context)
-        except Exception as e:  # noqa: BLE001 - any failure to load a cache entry means: compile
+        except Exception as e:  # any failure to load a cache entry means: compile
             _note(f"numba could not load {self._py_func.__name__} from its cache in {self._cache_path} "
                   f"({type(e).__name__}: {e}); compiling again")
             with contextlib.suppress(Exception):
@@ -157,7 +158,7 @@ class _CheckedCache(caching.FunctionCache):
     def save_overload(self, sig, data):
         try:
             super().save_overload(sig, data)
-        except Exception as e:  # noqa: BLE001 - the function is compiled; only the cache is lost
+        except Exception as e:  # the function is compiled; only the cache is lost
             _note(f"numba could not write {self._py_func.__name__}'s cache in {self._cache_path} "
                   f"({type(e).__name__}: {e}); compiled for this run only")
 
