@@ -57,7 +57,8 @@ def test_sweep_table_and_figures_escape_the_name(hostile, tmp_path):
     _no_fake_line(rep.sweep_table([result]))
     report = dynval.validate(hostile, samples=5)
     texts = []
-    for fig in (plots.plot_check([report], tmp_path / "one.png"), plots.plot_check([report, report], tmp_path / "two.png")):
+    figures = plots.plot_check([report], tmp_path / "one.png"), plots.plot_check([report, report], tmp_path / "two.png")
+    for fig in figures:
         for ax in fig.axes:
             texts += [ax.get_title()] + [t.get_text() for t in ax.get_yticklabels() + ax.get_xticklabels() + ax.texts]
     assert texts and not any("\n" in t or "\r" in t for t in texts), [t for t in texts if "\n" in t]
