@@ -28,9 +28,12 @@ armature), nonlinear_effects is h = C qd + g.
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import os
+import signal
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 from functools import lru_cache, partial
 from pathlib import Path
@@ -62,6 +65,44 @@ def _stderr_of_cpp():
             os.close(saved)
             sink.seek(0)
             said.append(sink.read().decode(errors="replace"))
+
+
+#: how long a trial build in a child process may take (s) before the child is stopped and the build runs in this
+#: process anyway (a child that hangs is not a child that crashed); MAX_LINKS files build in about 2 s
+PROBE_SECONDS = 60.0
+
+
+def _crashes(build) -> str:
+    """Run ``build()`` (Pinocchio's URDF reader) once in a forked child and tell how it ended: "" when it returned
+    or raised (the real build, in this process, then gives its result or its error), else the signal that killed
+    it ("SIGSEGV"). A reader that crashes kills only the child: that file gets a one-line refusal, and the run
+    goes on with the next (dynval's own limits keep the crashes it knows from the reader; this catches the others).
+    Where there is no fork (Windows), "" at once."""
+    if not hasattr(os, "fork"):
+        return ""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: build, say nothing (urdfdom prints to fd 2), leave without Python's clean-up
+        code = 0
+        try:
+            faulthandler.disable()  # a crash here is the answer, not news (pytest's handler would print it)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+            build()
+        except BaseException:  # noqa: BLE001 (any error is the real build's to report)
+            code = 1
+        os._exit(code)
+    deadline = time.monotonic() + PROBE_SECONDS
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return ""
+        time.sleep(0.002)
+    return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
 
 
 def _parser_messages(said: list[str]) -> tuple[str, ...]:
@@ -200,8 +241,15 @@ class PinocchioDynamics:
             # a free-flyer comes first: q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
             own = _xml_root(robot.urdf_path).find("joint[@type='floating']") is not None
             root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: a free-flyer
+            def build():
+                return pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
+
+            crash = _crashes(build)
+            if crash:
+                raise UnsupportedModelError(f"Pinocchio's URDF reader crashes on {robot.urdf_path} ({crash}, in a "
+                                            "child process dynval started to try it): not checked")
             with _stderr_of_cpp() as said:
-                model = pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
+                model = build()
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
         #: what Pinocchio's C++ URDF parser printed while building the model (urdfdom's "Error: ..." for an

@@ -30,6 +30,7 @@ import numpy as np
 from . import tolerances as tol
 from .errors import DynvalError, InputError, ParameterError, UnsupportedModelError
 from .inputs import RATE_LENGTH, batch, finite_vector, unbatch
+from .lint import require_checkable
 
 #: the engines, by the name of the Robot attribute that holds them
 ENGINES = ("pinocchio", "lagrangian")
@@ -47,12 +48,15 @@ def get_engine(robot, engine: str):
 
 
 def check_engines(robot, engines, *, allow_empty: bool = False) -> tuple:
-    """A sequence of engine names (not a bare string), each valid, or a one-line ParameterError."""
+    """A sequence of engine names (not a bare string), each valid, or a one-line ParameterError; and a robot the
+    engines can compute with (:func:`dynval.lint.require_checkable`: what ``dynval check`` refuses, a simulation
+    refuses too, before any integration; e.g. an origin of 1e300 m, whose dynamics overflow)."""
     if isinstance(engines, str) or not (allow_empty or engines):
         need = "a sequence" if allow_empty else "a non-empty sequence"
         raise ParameterError(f"engines must be {need} of {ENGINES}, got {engines!r}")
     for e in engines:
         get_engine(robot, e)
+    require_checkable(robot)
     return tuple(engines)
 
 

@@ -1,0 +1,45 @@
+"""A URDF reader that crashes the process (Pinocchio's urdfdom: a segfault deep in its recursion) takes only a
+child process with it: Pinocchio's model is first built in a forked child, and a file whose build kills the child
+is refused in one line; the run goes on with the other robots (issue 20, item 1). dynval's own limits
+(schema.MAX_TREE_DEPTH, MAX_LINKS) keep the crash it knows from the reader; this holds for the others."""
+
+import ctypes
+import os
+import signal
+
+import pytest
+
+from dynval import pinocchio_backend
+from dynval.cli import main
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the trial build needs os.fork (POSIX)")
+
+
+def test_a_child_that_crashes_is_named_by_its_signal():
+    assert pinocchio_backend._crashes(lambda: ctypes.string_at(0)) == "SIGSEGV"
+    assert pinocchio_backend._crashes(lambda: os.kill(os.getpid(), signal.SIGABRT)) == "SIGABRT"
+
+
+def test_a_child_that_returns_or_raises_is_no_crash():
+    assert pinocchio_backend._crashes(lambda: 42) == ""
+    assert pinocchio_backend._crashes(lambda: 1 / 0) == ""  # the real build, in-process, reports its own error
+
+
+def test_a_reader_that_crashes_on_one_file_costs_that_file_only(tmp_path, monkeypatch, capsys):
+    """check pendulum crash.urdf pelican: Pinocchio's reader (here made to segfault on that one file) kills only
+    the trial child; crash.urdf is one line naming the signal, the other two are checked, exit 2."""
+    crash = tmp_path / "crash.urdf"
+    assert main(["urdf", "pelican", "-o", str(crash)]) == 0
+    real = pinocchio_backend.pin.buildModelFromUrdf
+
+    def reader(path, *args, **kwargs):
+        if os.path.basename(str(path)) == "crash.urdf":
+            ctypes.string_at(0)  # what urdfdom did on a 6000-link chain
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(pinocchio_backend.pin, "buildModelFromUrdf", reader)
+    capsys.readouterr()
+    assert main(["check", "pendulum", str(crash), "pelican", "--samples", "5", "-q"]) == 2
+    out, err = capsys.readouterr()
+    assert "pendulum: PASS" in out and "pelican: PASS" in out and "1 not checked: crash.urdf" in out
+    assert "Pinocchio's URDF reader crashes on" in err and "(SIGSEGV" in err and "Traceback" not in err
