@@ -2,7 +2,7 @@
 
 Layers, lowest first; a module may import from its own layer or below, never above:
 
-    foundation  errors, tolerances, inputs, spatial, xmlns, constants
+    foundation  errors, tolerances, inputs, spatial, xmlns, native, constants
     model       catalogue, schema, model, inertial
     engines     engine (the interface), lagrange, pinocchio_backend, symbolic
     lint        lint
@@ -29,7 +29,7 @@ import dynval
 SRC = Path(dynval.__file__).parent
 
 LAYERS = (
-    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants"}),
+    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "native", "constants"}),
     ("model", {"catalogue", "schema", "model", "inertial"}),
     ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
     ("lint", {"lint"}),

@@ -237,17 +237,10 @@ def _check_pelican(env, tmp):
                            str(tmp / "r.json")], env=env, capture_output=True, text=True, timeout=1800)
 
 
+# No end-to-end check without a writable cache directory: it compiled the whole core (67 s of CI) to show what
+# test_no_writable_cache_directory_compiles_for_the_run_with_one_note shows on cos_sin_array through the same
+# cache class and numba's real locator list.
 @pytest.mark.slow  # compiles the core in a fresh process: 45 s on an idle machine, several minutes on a busy one
-def test_check_without_writable_cache_directory(tmp_path):
-    env = _package_without_cache(tmp_path)
-    proc = _check_pelican(env, tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    notes = [line for line in proc.stderr.splitlines() if line.startswith(NOTE)]
-    assert len(notes) == 1 and "no writable cache directory" in notes[0], proc.stderr
-    assert "Traceback" not in proc.stderr and "pelican: PASS" in proc.stdout
-
-
-@pytest.mark.slow  # compiles the core again in a fresh process (see above)
 def test_check_with_a_garbled_core_cache_file(tmp_path):
     """The core's own entry (this session's, copied into a copy of the package's __pycache__, numba's in-tree
     cache) with 16 bytes flipped at 2 % of its .nbc: before, the process died of SIGILL running that code."""

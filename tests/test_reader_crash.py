@@ -9,20 +9,20 @@ import signal
 
 import pytest
 
-from dynval import pinocchio_backend
+from dynval import native, pinocchio_backend
 from dynval.cli import main
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the trial build needs os.fork (POSIX)")
 
 
 def test_a_child_that_crashes_is_named_by_its_signal():
-    assert pinocchio_backend._crashes(lambda: ctypes.string_at(0)) == "SIGSEGV"
-    assert pinocchio_backend._crashes(lambda: os.kill(os.getpid(), signal.SIGABRT)) == "SIGABRT"
+    assert native.crashes(lambda: ctypes.string_at(0)) == "SIGSEGV"
+    assert native.crashes(lambda: os.kill(os.getpid(), signal.SIGABRT)) == "SIGABRT"
 
 
 def test_a_child_that_returns_or_raises_is_no_crash():
-    assert pinocchio_backend._crashes(lambda: 42) == ""
-    assert pinocchio_backend._crashes(lambda: 1 / 0) == ""  # the real build, in-process, reports its own error
+    assert native.crashes(lambda: 42) == ""
+    assert native.crashes(lambda: 1 / 0) == ""  # the real build, in-process, reports its own error
 
 
 def test_a_reader_that_crashes_on_one_file_costs_that_file_only(tmp_path, monkeypatch, capsys):

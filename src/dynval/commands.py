@@ -15,7 +15,7 @@ from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError, one_line
-from .inputs import plural, printable, shown
+from .inputs import printable, shown
 from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress
 
@@ -163,17 +163,12 @@ def cmd_lint(args) -> int:
 
 
 def _lint_notes(report) -> None:
-    """The lint findings a check ran despite, on stderr, with what their severity means for the verdict: nothing
-    (the verdict is on the dynamics; a finding that would make the check meaningless refuses it instead). Each
-    error on a line of its own, the warnings counted on one."""
-    robot = printable(report.robot)
+    """The lint errors a check ran despite, on stderr, with what they mean for the verdict: nothing (the verdict is
+    on the dynamics; a finding that would make the check meaningless refuses it instead). Warnings are in the
+    report (its lint line and JSON), not here."""
     for line in report.lint:
-        print(f"dynval: lint {robot}: {printable(line)} (does not block the check and does not change its verdict; "
-              "see 'dynval lint')", file=sys.stderr)
-    warnings = sorted(f["code"] for f in report.lint_findings if f["severity"] == "warning")
-    if warnings:
-        print(f"dynval: lint {robot}: {plural(len(warnings), 'warning')} ({', '.join(sorted(set(warnings)))}; they do "
-              "not change the verdict; see 'dynval lint')", file=sys.stderr)
+        print(f"dynval: lint {printable(report.robot)}: {printable(line)} (does not block the check and does not "
+              "change its verdict; see 'dynval lint')", file=sys.stderr)
 
 
 def cmd_check(args) -> int:

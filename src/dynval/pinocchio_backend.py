@@ -27,13 +27,6 @@ armature), nonlinear_effects is h = C qd + g.
 
 from __future__ import annotations
 
-import contextlib
-import faulthandler
-import os
-import signal
-import sys
-import tempfile
-import time
 import xml.etree.ElementTree as ET
 from functools import lru_cache, partial
 from pathlib import Path
@@ -46,63 +39,8 @@ from .engine import QUANTITIES, terms_by_methods
 from .errors import InputError, UnsupportedModelError, URDFError
 from .inputs import batch_state, unbatch
 from .model import BASE_VELOCITY_NAMES, normalise_xml
+from .native import captured_stderr, crashes
 from .xmlns import DRAKE_TAG
-
-
-@contextlib.contextmanager
-def _stderr_of_cpp():
-    """Collect what C++ code writes to file descriptor 2 in the block (urdfdom prints its parse errors there,
-    past Python's sys.stderr); yields a list that holds the text afterwards."""
-    said: list[str] = []
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield said
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            said.append(sink.read().decode(errors="replace"))
-
-
-#: how long a trial build in a child process may take (s) before the child is stopped and the build runs in this
-#: process anyway (a child that hangs is not a child that crashed); MAX_LINKS files build in about 2 s
-PROBE_SECONDS = 60.0
-
-
-def _crashes(build) -> str:
-    """Run ``build()`` (Pinocchio's URDF reader) once in a forked child and tell how it ended: "" when it returned
-    or raised (the real build, in this process, then gives its result or its error), else the signal that killed
-    it ("SIGSEGV"). A reader that crashes kills only the child: that file gets a one-line refusal, and the run
-    goes on with the next (dynval's own limits keep the crashes it knows from the reader; this catches the others).
-    Where there is no fork (Windows), "" at once."""
-    if not hasattr(os, "fork"):
-        return ""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    pid = os.fork()
-    if pid == 0:  # the child: build, say nothing (urdfdom prints to fd 2), leave without Python's clean-up
-        code = 0
-        try:
-            faulthandler.disable()  # a crash here is the answer, not news (pytest's handler would print it)
-            os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
-            build()
-        except BaseException:  # noqa: BLE001 (any error is the real build's to report)
-            code = 1
-        os._exit(code)
-    deadline = time.monotonic() + PROBE_SECONDS
-    while True:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        if time.monotonic() > deadline:
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
-            return ""
-        time.sleep(0.002)
-    return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
 
 
 def _parser_messages(said: list[str]) -> tuple[str, ...]:
@@ -244,11 +182,11 @@ class PinocchioDynamics:
             def build():
                 return pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
 
-            crash = _crashes(build)
+            crash = crashes(build)
             if crash:
                 raise UnsupportedModelError(f"Pinocchio's URDF reader crashes on {robot.urdf_path} ({crash}, in a "
                                             "child process dynval started to try it): not checked")
-            with _stderr_of_cpp() as said:
+            with captured_stderr() as said:
                 model = build()
         except (RuntimeError, ValueError) as e:
             raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None

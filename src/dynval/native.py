@@ -1,0 +1,69 @@
+"""Running native code (C++ behind a Python binding) so that it cannot take dynval with it: what it writes to file
+descriptor 2 captured (:func:`captured_stderr`), and a trial run in a forked child that tells whether it crashes
+the process (:func:`crashes`). The Pinocchio adapter reads URDF files through both."""
+
+from __future__ import annotations
+
+import contextlib
+import faulthandler
+import os
+import signal
+import sys
+import tempfile
+import time
+
+
+@contextlib.contextmanager
+def captured_stderr():
+    """Collect what C++ code writes to file descriptor 2 in the block (urdfdom prints its parse errors there,
+    past Python's sys.stderr); yields a list that holds the text afterwards."""
+    said: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            said.append(sink.read().decode(errors="replace"))
+
+
+#: how long a trial build in a child process may take (s) before the child is stopped and the build runs in this
+#: process anyway (a child that hangs is not a child that crashed); MAX_LINKS files build in about 2 s
+PROBE_SECONDS = 60.0
+
+
+def crashes(build) -> str:
+    """Run ``build()`` (Pinocchio's URDF reader) once in a forked child and tell how it ended: "" when it returned
+    or raised (the real build, in this process, then gives its result or its error), else the signal that killed
+    it ("SIGSEGV"). A reader that crashes kills only the child: that file gets a one-line refusal, and the run
+    goes on with the next (dynval's own limits keep the crashes it knows from the reader; this catches the others).
+    Where there is no fork (Windows), "" at once."""
+    if not hasattr(os, "fork"):
+        return ""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: build, say nothing (urdfdom prints to fd 2), leave without Python's clean-up
+        code = 0
+        try:
+            faulthandler.disable()  # a crash here is the answer, not news (pytest's handler would print it)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+            build()
+        except BaseException:  # noqa: BLE001 (any error is the real build's to report)
+            code = 1
+        os._exit(code)
+    deadline = time.monotonic() + PROBE_SECONDS
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return ""
+        time.sleep(0.002)
+    return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
