@@ -110,7 +110,7 @@ def test_the_cli_says_when_it_caps_jobs(monkeypatch, capsys):
     monkeypatch.setattr(sw, "available_memory", lambda: 64 * 2**30)
     started = []
     monkeypatch.setattr(sw, "WorkerPool", lambda n: started.append(n) or _NoPool())
-    assert main(["check", "no_such_robot", "--jobs", "1000", "-q"]) in (1, 2)
+    assert main(["check", "no_such_robot", "--jobs", "1000", "-q"]) == 2  # not checked: the one exit-code rule
     err = capsys.readouterr().err
     assert started == [2]
     said = [ln for ln in err.splitlines() if "workers asked" in ln]

@@ -207,7 +207,7 @@ def test_lint_warnings_reach_the_report_text_and_json(tmp_path):
     robot = json.loads(report.to_json())["robots"][0]
     assert robot["lint_findings"] == report.lint_findings
     (line,) = [x for x in to_text(report).splitlines() if x.strip().startswith("lint:")]
-    assert "1 warning" in line and "do not change PASS/FAIL" in line
+    assert "1 warning" in line and "do not change PASS/FAIL" in line and "infos" not in line
 
 
 def _report(checks, samples=("random 0", "pose 'home'"), robot="r"):

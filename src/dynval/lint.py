@@ -98,7 +98,8 @@ class LintReport:
         width = max(len(printable(f.element)) for f in self.findings)
         lines = [f"{f.severity:<7} {printable(f.element):<{width}}  {f.code:<24} {printable(f.message)}"
                  for f in self.findings]
-        counts = ", ".join(plural(sum(f.severity == s for f in self.findings), s) for s in SEVERITIES)
+        counts = ", ".join(plural(sum(f.severity == s for f in self.findings), "info finding" if s == "info" else s)
+                           for s in SEVERITIES)
         return "\n".join(lines + [printable(f"{self.target}: {counts}")])
 
 

@@ -242,8 +242,7 @@ def summary(report) -> str:
 
 
 #: what a lint finding means for the verdict, said beside the findings in every rendering
-LINT_VERDICT = ("lint errors that do not block a check and lint warnings do not change PASS/FAIL; "
-                "they are reported, see 'dynval lint'")
+LINT_VERDICT = "they do not change PASS/FAIL (errors that would block the check refuse it instead); see 'dynval lint'"
 
 
 def lint_line(report) -> str:
@@ -256,7 +255,8 @@ def lint_line(report) -> str:
     for severity in ("error", "warning", "info"):
         codes = [f["code"] for f in findings if f["severity"] == severity]
         if codes:
-            parts.append(f"{plural(len(codes), severity)} ({', '.join(sorted(set(codes)))})")
+            noun = "info finding" if severity == "info" else severity
+            parts.append(f"{plural(len(codes), noun)} ({', '.join(sorted(set(codes)))})")
     return f"lint: {', '.join(parts)}: {LINT_VERDICT}"
 
 
