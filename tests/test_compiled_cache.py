@@ -237,10 +237,15 @@ def _check_pelican(env, tmp):
                            str(tmp / "r.json")], env=env, capture_output=True, text=True, timeout=1800)
 
 
-# No end-to-end check without a writable cache directory: it compiled the whole core (67 s of CI) to show what
-# test_no_writable_cache_directory_compiles_for_the_run_with_one_note shows on cos_sin_array through the same
-# cache class and numba's real locator list.
-@pytest.mark.slow  # compiles the core in a fresh process: 45 s on an idle machine, several minutes on a busy one
+# The end-to-end runs compile the whole core in a fresh process (65 s each on an idle machine): CI (15 min, all
+# tests) cannot afford them, so they run on request. The fast tests above show the same cache class on
+# cos_sin_array, with numba's real locator list and the same damage (a flipped .nbc killed the process by SIGILL).
+COMPILE_TESTS = "DYNVAL_COMPILE_TESTS"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (65 s); {COMPILE_TESTS}=1 "
+                    "runs it (CI's 15 min budget)")
 def test_check_with_a_garbled_core_cache_file(tmp_path):
     """The core's own entry (this session's, copied into a copy of the package's __pycache__, numba's in-tree
     cache) with 16 bytes flipped at 2 % of its .nbc: before, the process died of SIGILL running that code."""

@@ -1,7 +1,7 @@
 """Fuzzing with hypothesis: random valid trees validate; random mutations never crash or hang.
 
-CI runs 500 random trees (derandomized, so reproducible). Set DYNVAL_FUZZ_EXAMPLES=5000
-(or more) for a long run: ``DYNVAL_FUZZ_EXAMPLES=5000 python -m pytest tests/test_fuzz.py``.
+CI runs 300 random trees (derandomized, so reproducible; 500 took 70 s of a CI run near its 15 min
+bound). Set DYNVAL_FUZZ_EXAMPLES=5000 (or more) for a long run: ``DYNVAL_FUZZ_EXAMPLES=5000 python -m pytest tests/test_fuzz.py``.
 Both tests are marked slow: ``python -m pytest -m "not slow"`` leaves them out.
 """
 
@@ -18,7 +18,7 @@ from dynval.errors import DynvalError
 from dynval.validate import validate
 from strategies import trees
 
-EXAMPLES = int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "500"))
+EXAMPLES = int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300"))
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 

@@ -5,7 +5,7 @@ code 0, 1 or 2, never a traceback, within a time bound and a memory bound.
 Each case is drawn by its own seeded generator (``random.Random(case)``), uniformly over the commands, options and
 values (hypothesis's draws lean to the simplest options, which never reached a hostile value), so that case 17 is
 ``-k "fuzz_cli[17]"`` on any machine. ``DYNVAL_FUZZ_EXAMPLES`` (as for tests/test_fuzz.py) / 4 sets the number
-of cases (default 125); marked slow.
+of cases (default 75); marked slow.
 """
 
 import os
@@ -19,7 +19,7 @@ from dynval import catalogue
 from dynval.cli import main
 from test_fuzz import Deadline
 
-CASES = max(20, int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "500")) // 4)
+CASES = max(20, int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300")) // 4)
 #: each run's wall-time bound (s): the slowest legitimate run drawn here (a 5 s simulation of a 2-DOF arm with its
 #: figure, or a check of 1000 samples with a figure) takes a few seconds; anything accepted that runs away trips it
 SECONDS = 90

@@ -70,6 +70,8 @@ class States:
 #: Measured: ``dynval check pelican --samples N`` peaks at 282 MB RSS for N = 1e3, 1e4 and 1e5 alike (before
 #: chunking: 385 MB at 1e5, about +1 GB per 1e6 samples).
 SAMPLE_CHUNK = 1000
+
+
 def sample_states(robot: Robot, samples: int = 1000, seed: int = 0) -> States:
     """Seeded states: q uniform within the joint limits (continuous joints and unlimited
     revolute joints over [-pi, pi], unlimited prismatic over [-1, 1] m; limits beyond
