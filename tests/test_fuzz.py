@@ -1,7 +1,8 @@
 """Fuzzing with hypothesis: random valid trees validate; random mutations never crash or hang.
 
 CI runs 300 random trees (derandomized, so reproducible; 500 took 70 s of a CI run near its 15 min
-bound). Set DYNVAL_FUZZ_EXAMPLES=5000 (or more) for a long run: ``DYNVAL_FUZZ_EXAMPLES=5000 python -m pytest tests/test_fuzz.py``.
+bound). Set DYNVAL_FUZZ_EXAMPLES=5000 (or more) for a long run:
+``DYNVAL_FUZZ_EXAMPLES=5000 python -m pytest tests/test_fuzz.py``.
 Both tests are marked slow: ``python -m pytest -m "not slow"`` leaves them out.
 """
 
