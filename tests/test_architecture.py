@@ -193,9 +193,10 @@ def test_no_private_names_across_modules():
 
 @pytest.mark.parametrize("statement", ["import dynval", "import dynval.cli; dynval.cli.build_parser()"])
 def test_start_up_does_not_import_heavy_packages(statement):
-    """``import dynval`` and the CLI's parser stay cheap: SymPy, matplotlib, yourdfpy/trimesh load on first use."""
+    """``import dynval`` and the CLI's parser stay cheap: SymPy, matplotlib, yourdfpy/trimesh load on first use, and
+    so does xml.sax.saxutils, which pulls in urllib.request and http.client (70 ms of ``import dynval``)."""
     code = f"{statement}; import sys; print(' '.join(sorted(m for m in ('sympy', 'matplotlib', 'yourdfpy', "\
-           "'trimesh', 'pinocchio', 'numba') if m in sys.modules)))"
+           "'trimesh', 'pinocchio', 'numba', 'xml.sax.saxutils', 'http.client') if m in sys.modules)))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == []
 

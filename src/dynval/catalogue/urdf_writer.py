@@ -14,7 +14,6 @@ Drake reads it: a ``<transmission>`` whose ``<actuator>`` holds
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from xml.sax.saxutils import escape, quoteattr
 
 from ..xmlns import DRAKE
 from . import xmath
@@ -73,6 +72,21 @@ class RobotSpec:
     joints: tuple
     transmissions: tuple = ()
     comments: tuple = field(default=())
+
+
+def quoteattr(value: str) -> str:
+    """``value`` as a quoted XML attribute value (:func:`xml.sax.saxutils.quoteattr`, imported on first use:
+    that module pulls in urllib.request and http.client, 70 ms of ``import dynval``)."""
+    from xml.sax.saxutils import quoteattr as quote
+
+    return quote(value)
+
+
+def escape(text: str) -> str:
+    """``text`` with &, < and > escaped for XML (:func:`xml.sax.saxutils.escape`, imported on first use)."""
+    from xml.sax.saxutils import escape as xml_escape
+
+    return xml_escape(text)
 
 
 def fmt(x: float) -> str:
