@@ -7,7 +7,7 @@ Layers, lowest first; a module may import from its own layer or below, never abo
     engines     engine (the interface), lagrange, pinocchio_backend, symbolic
     lint        lint
     robot       robot (assembles a model and its engines; dynval.load)
-    analyses    report, validate, model_check, statespace, simulation, step_response, sweep
+    analyses    report, sampling, validate, model_check, statespace, simulation, step_response, sweep
     front       plots, progress, outputs, commands, cli, pytest_plugin, the package __init__ and __main__
 
 Besides the order: no import cycle between components; only the Pinocchio adapter imports
@@ -34,7 +34,7 @@ LAYERS = (
     ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
     ("lint", {"lint"}),
     ("robot", {"robot"}),
-    ("analyses", {"report", "validate", "model_check", "statespace", "simulation", "step_response", "sweep",
+    ("analyses", {"report", "sampling", "validate", "model_check", "statespace", "simulation", "step_response", "sweep",
                   "base_parameters", "diagnose"}),
     ("front", {"plots", "progress", "outputs", "commands", "cli", "pytest_plugin", "__init__", "__main__"}),
 )

@@ -13,6 +13,7 @@ import pytest
 import dynval
 import dynval.inputs
 import dynval.lint
+import dynval.sampling
 from bad_inputs import base_links, joint, link, urdf
 from dynval.errors import DynvalError
 from dynval.model_check import validate_model
@@ -161,8 +162,8 @@ def test_limits_wider_than_a_float_are_sampled_within_a_bound(tmp_path):
         joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0")]))
     robot = dynval.load(path)
     s = sample_states(robot, 50, seed=0)
-    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dynval.inputs.SAMPLE_COORDINATE_LIMIT
-    assert np.abs(s.q[:, 0]).max() > 0.1 * dynval.inputs.SAMPLE_COORDINATE_LIMIT
+    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dynval.sampling.SAMPLE_COORDINATE_LIMIT
+    assert np.abs(s.q[:, 0]).max() > 0.1 * dynval.sampling.SAMPLE_COORDINATE_LIMIT
     assert np.all(np.isfinite(s.qd)) and np.all(np.isfinite(s.tau))
     (note,) = dv.sampling_notes(robot)
     assert "'j1'" in note and "1e+308" in note
@@ -259,7 +260,7 @@ def test_draws_for_samples_up_to_a_chunk_are_the_unchunked_sampler_s():
     robot = dynval.load("puma560")
     samples, n = 40, robot.nv
     rng = np.random.default_rng(9)
-    r = dynval.inputs.sample_ranges(robot)
+    r = dynval.sampling.sample_ranges(robot)
     N = samples + len(robot.poses)
     q = rng.uniform(r.lo, r.hi, size=(N, n))
     q[samples:] = [robot.poses[k] for k in robot.poses]

@@ -32,18 +32,16 @@ from .engine import QUANTITIES, Dynamics
 from .errors import DynvalError
 from .inputs import (
     OVERFLOW_INPUT,
-    SAMPLE_COORDINATE_LIMIT,
     check_run_arguments,
-    draw_states,
     model_inputs,
     overflow_error,
     plural,
     require_finite,
-    sample_ranges,
 )
 from .lint import require_checkable
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load
+from .sampling import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
 
 # ------------------------------------------------------------------ sampling
 
