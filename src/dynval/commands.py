@@ -79,28 +79,28 @@ def cmd_show(args) -> int:
     """A catalogue robot (summary, source, parameters, named poses with their values), or a zoo model or URDF
     file (source, DOF, base, joint types, body masses)."""
     robot = _load(args, args.name)
-    lines = []
-    print = lines.append  # noqa: A001 (each line escaped below: names are data)
+    lines = []  # each escaped when written (names are data)
+    say = lines.append
     d = catalogue.definitions().get(args.name)
-    print(f"{robot.name}: {d.summary if d else f'URDF robot {robot.model.name!r}'}")
-    print(f"source: {d.source if d else robot.source}")
-    print(f"URDF: {robot.urdf_path}")
+    say(f"{robot.name}: {d.summary if d else f'URDF robot {robot.model.name!r}'}")
+    say(f"source: {d.source if d else robot.source}")
+    say(f"URDF: {robot.urdf_path}")
     base = "floating (free-flyer)" if robot.floating_base else "fixed"
-    print(f"DOF: nq = {robot.nq}, nv = {robot.nv}, {base} base; joint types: {_joint_types(robot.model)}")
-    print(f"joints ({len(robot.model.joints)}): {', '.join(f'{j.name} ({j.type})' for j in robot.model.joints)}")
+    say(f"DOF: nq = {robot.nq}, nv = {robot.nv}, {base} base; joint types: {_joint_types(robot.model)}")
+    say(f"joints ({len(robot.model.joints)}): {', '.join(f'{j.name} ({j.type})' for j in robot.model.joints)}")
     if robot.mimic_joints:
-        print("mimic joints: " + ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items()))
+        say("mimic joints: " + ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items()))
     bodies = [robot.model.root_body, *robot.model.bodies]
-    print(f"masses (kg, total {sum(b.mass for b in bodies):.6g}): "
+    say(f"masses (kg, total {sum(b.mass for b in bodies):.6g}): "
           + ", ".join(f"{'+'.join(b.links)} {b.mass:.6g}" for b in bodies if b.links))
     if d:
-        print("parameters:")
+        say("parameters:")
         for p in d.parameters:
-            print(f"  {p.name:<16} = {robot.params[p.name]:<12.6g} {p.unit:<8} {p.description}")
+            say(f"  {p.name:<16} = {robot.params[p.name]:<12.6g} {p.unit:<8} {p.description}")
     if robot.poses:
-        print("named poses (q, rad or m):")
+        say("named poses (q, rad or m):")
         for pose, q in robot.poses.items():
-            print(f"  {pose:<12} " + ", ".join(f"{j} = {v:.6g}" for j, v in zip(robot.joint_names, q)))
+            say(f"  {pose:<12} " + ", ".join(f"{j} = {v:.6g}" for j, v in zip(robot.joint_names, q)))
     sys.stdout.write("".join(printable(line) + "\n" for line in lines))
     return 0
 
