@@ -134,7 +134,7 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     model, x_core, xd, _, _, g0, q, qd = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
     tree = _terms(robot, composite.tables(model), x_core, xd, g0, **kw)
-    reduced = _terms(robot, eng._tables[1], q, qd, g0, **kw)
+    reduced = _terms(robot, eng.tables, q, qd, g0, **kw)
     for k in ("M", "R", "P", "Mdot", "dg"):
         expected = project_matrix(eng.G, tree[k])
         np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)
@@ -169,7 +169,7 @@ def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
     adding to its source's entries) are dense, talos (two legs, two arms) is not."""
     robot = dynval.load(name)
     eng = robot.lagrangian
-    tab = eng._tables[1]
+    tab = eng.tables
     assert tab.dense == (name != "talos")
     assert len(set(tab.stores[:, 0])) == len(tab.stores)  # one store per entry, any addition after it
     assert set(tab.adds[:, 0]) <= set(tab.stores[:, 0]) and (len(tab.adds) > 0) == (name == "panda")

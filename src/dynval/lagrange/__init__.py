@@ -7,9 +7,10 @@ base's exponential chart, mimic for the reduction to independent joints), each a
 function of (model, q, qd, ...) on batches (N, n). :class:`LagrangianDynamics` binds a robot's
 model, gravity and passive terms and implements :class:`dynval.engine.Dynamics`.
 
-Per-state sharing: :meth:`LagrangianDynamics.terms` runs the compiled core (:mod:`.composite`) once per
-batch: one pass computes the kinematics, M, dM/dq contracted with qd (never the whole tensor), Mdot, g,
-T and V of every state, O(n d) per state for tree depth d. The core reads the states as given (mimic
+Per-state sharing: :meth:`LagrangianDynamics.terms` runs the core once per batch, in numpy
+(:mod:`.composite_numpy`) or compiled (:mod:`.composite`), whichever :mod:`.core_choice` picks: one pass
+computes the kinematics, M, dM/dq contracted with qd (never the whole tensor), Mdot, g, T and V of every
+state, O(n d) per state for tree depth d. The core reads the states as given (mimic
 joints filled in, x = G q + b, and its terms projected, G^T X G: :mod:`.mimic`; a floating base's pose
 turned into the root pose); the dynamics are arithmetic on those terms (:mod:`.dynamics`, :mod:`.coriolis`),
 then the floating base's change of velocity basis (:mod:`.floating`). Each single-quantity method is
@@ -28,8 +29,10 @@ from ..constants import STANDARD_GRAVITY
 from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
-from . import coriolis, dynamics, floating, mimic, regressor
+from . import core_choice, coriolis, dynamics, floating, mimic, regressor
 from .floating import floating_model
+from .tables import Tables
+from .tables import tables as core_tables
 
 # batch chunk so that the (N, n, n) terms of one chunk stay around 40 MB together
 _CHUNK_ELEMENTS = 1_000_000
@@ -110,16 +113,16 @@ class LagrangianDynamics:
         return parts[0] if len(parts) == 1 else {k: np.concatenate([p[k] for p in parts]) for k in quantities}
 
     @cached_property
-    def _tables(self):
-        from . import composite  # compiles (or loads from numba's cache) on first use, not at import
-
-        return composite, composite.tables(self.tree, self.G, self._offset)
+    def tables(self) -> Tables:
+        """The core's :class:`~.tables.Tables` of the tree (built on first use): what both executions of the
+        core read, the independent coordinates' map included."""
+        return core_tables(self.tree, self.G, self._offset)
 
     def tree_state(self, q, qd=None) -> tuple[np.ndarray, np.ndarray | None, tuple | None]:
         """(x, xd, root): the tree's coordinates and rates for states q (N, nq), qd (N, nv) (mimic joints filled
         in, x = G q + b, xd = G qd; a floating base's chart coordinates at delta = 0) and the root frame's pose
         per sample (R (N, 3, 3), p (N, 3); None for a fixed base), as the numpy reference modules take them
-        (the compiled core reads q itself, :meth:`_core`)."""
+        (the core reads q itself, :meth:`_core`)."""
         pose = q[:, :floating.NQ_BASE] if self.floating else q[:, :0]
         x = q[:, pose.shape[1]:]
         if self.G is not None:
@@ -135,12 +138,14 @@ class LagrangianDynamics:
         return np.concatenate([np.zeros((len(x), floating.NV_BASE)), x], axis=1), qd, (R, p)
 
     def _core(self, q, qd=None, **wanted) -> dict:
-        """The compiled core's terms (:func:`.composite.terms`; ``wanted`` its flags) of states q (N, nq),
-        qd (N, nv) (None without rates): the core reads the independent coordinates and the free-flyer's pose."""
+        """The core's terms (:func:`.composite.terms` or :func:`.composite_numpy.terms`, by :mod:`.core_choice`;
+        ``wanted`` its flags) of states q (N, nq), qd (N, nv) (None without rates): the core reads the
+        independent coordinates and the free-flyer's pose."""
         if self.floating:
             floating.check_quaternions(q)
-        composite, tables = self._tables
-        return composite.terms(tables, q, qd, self.gravity_vector, self.model.floating_origin, **wanted)
+        tab = self.tables
+        core = core_choice.execution(tab, q.shape[0], velocities=qd is not None)
+        return core.terms(tab, q, qd, self.gravity_vector, self.model.floating_origin, **wanted)
 
     def _chunk(self, q, qd, qdd, tau, quantities) -> dict:
         wanted = set(quantities)
@@ -201,7 +206,7 @@ class LagrangianDynamics:
         return self._one("g", q=q)
 
     def gravity_jacobian(self, q):
-        """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (:mod:`.composite`)."""
+        """dg/dq, (n, n) or (N, n, n), N m/rad or N/m, analytic (the core's, :mod:`.composite`)."""
         (q,), single = batch_state(self.nq, self.nv, q=q)
         t = self._core(q, gravity_jacobian=True)
         H = t["dg"]

@@ -15,6 +15,7 @@ import numpy as np
 
 from .sincos import SINCOS_LIMIT, cos_sin
 from .spatial_tuples import crf, crm, cross3, dot, plus, rotate
+from .tables import JOINT
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
@@ -23,11 +24,6 @@ BLOCK = 32
 #: per machine, then loaded), so that a damaged cache file or no writable cache directory costs a compile, not
 #: the run
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
-
-# Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
-# X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), the axis X_R a and the origin in the parent body,
-# the body's CoM and rotational inertia about it in body axes, mass, 1.0 if revolute (0.0 prismatic), armature.
-_A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE, _NJ = 0, 9, 18, 27, 30, 33, 36, 45, 46, 47, 48
 
 # The block's workspace D (n + 1, _ND, BLOCK), one row per body (row n: the fixed root) and one slot range per
 # quantity, all in world axes: the pose R (9, row-major) and origin p; the joint twist s; the CoM c and the
@@ -38,6 +34,10 @@ _A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE, _NJ = 0, 9,
 # One array for all of them keeps the compiler's aliasing checks few, so that the loops over b vectorise.
 (_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GV, _ND) = (
     0, 9, 12, 18, 21, 27, 37, 47, 53, 59, 65, 71, 81, 87, 93, 99, 105, 111, 117, 118)
+# the joint table's slots (:data:`.tables.JOINT`), as compile-time constants of the loops
+_A, _B, _CC = JOINT.offset("rotation"), JOINT.offset("rotation_sin"), JOINT.offset("rotation_versin")
+_AXIS, _ORIGIN, _COM = JOINT.offset("axis"), JOINT.offset("origin"), JOINT.offset("com")
+_INERTIA, _MASS, _REV, _ARMATURE = (JOINT.offset(k) for k in ("inertia", "mass", "revolute", "armature"))
 _u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
 
 
@@ -106,20 +106,6 @@ def _root(D, n, q, chart, placement, b0, K):
             D[_at(n, _R + 3 * i + 2, b)] = a * Q[2] + c * Q[5] + e * Q[8]
         o = rotate(X, p0, p1, p2)
         D[_at(n, _P, b)], D[_at(n, _P + 1, b)], D[_at(n, _P + 2, b)] = x0 + o[0], x1 + o[1], x2 + o[2]
-
-
-def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, inertia, mass, revolute, armature):
-    """The (n, 48) joint constants :func:`core` reads: joint i's rotation in its parent body as
-    ``X_R Rot(a, q) = rotation + sin q rotation_sin + (1 - cos q) rotation_versin`` (each (n, 9), row-major),
-    its axis ``X_R a`` and origin (n, 3) in the parent body, the body's CoM (n, 3) and inertia about it (n, 9)
-    in body axes, mass (n,), revolute (n,) bool, armature (n,)."""
-    n = len(mass)
-    J = np.zeros((n, _NJ))
-    for slot, width, x in ((_A, 9, rotation), (_B, 9, rotation_sin), (_CC, 9, rotation_versin), (_AXIS, 3, axis),
-                           (_ORIGIN, 3, origin), (_COM, 3, com), (_INERTIA, 9, inertia), (_MASS, 1, mass),
-                           (_REV, 1, revolute), (_ARMATURE, 1, armature)):
-        J[:, slot:slot + width] = np.asarray(x, dtype=float).reshape(n, width)
-    return J
 
 
 # ----------------------------------------------------------------------------- the workspace's rows

@@ -123,3 +123,15 @@ def cached(dispatcher):
               "cache directory): the compiled core is compiled for this run only; set NUMBA_CACHE_DIR to a "
               "writable directory to keep it")
     return dispatcher
+
+
+def is_cached(dispatcher) -> bool:
+    """Whether the checked disk cache holds a compiled entry of ``dispatcher`` (its index lists one; the entry
+    itself is checked when numba loads it): False without a cache, or when the index is absent or damaged."""
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, _CheckedCache):
+        return False
+    try:
+        return bool(cache._cache_file._load_index())
+    except Exception:  # an index numba cannot read: as absent (the load will compile)
+        return False

@@ -1,0 +1,276 @@
+"""The core's sums in numpy, vectorised over the samples: every term of :mod:`.composite` with no compile.
+
+The same algorithm as the compiled loops (:mod:`.composite_loops`; the equations are in :mod:`.composite`'s
+docstring, in the same symbols), on the same :class:`~.tables.Tables`, written with numpy arrays whose
+leading axis is the sample: a Python loop runs over the bodies outward (poses, twists) and inward (composite
+sums), everything else is one array operation over all bodies or all supporting pairs at once. Spatial
+inertias are 6x6 matrices about the world origin, angular part first,
+
+    I_k = [[Ibar_k, [h_k]x], [[h_k]x^T, m_k 1]],     Ibar_k = R I R^T - m [c]x [c]x,   h_k = m_k c_k,
+
+so that ``I_k (w, v) = (Ibar w + h x v, m v - h x w)`` as the core's ten numbers give it.
+
+It costs no compile (numba is not imported), and about 10-40 us per state (it pays numpy's per-call
+overhead per body); the compiled core costs a compile once per machine, then a few percent of that. The
+engine computes a batch here until the work done here would have paid for a compile
+(:mod:`.core_choice`). Both are dynval's own; the tests hold each to the numpy reference modules
+(:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`, :mod:`.energy`), a different arrangement of the
+same sums, and to each other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .tables import JOINT
+
+#: samples per pass: a pass's (S, n, 6, 6) temporaries stay near 10 MB for a 38-body tree
+SAMPLES_PER_PASS = 1024
+
+
+def _cross(a, b):
+    """a x b over the last axis (3,) of two broadcastable arrays (component formulas: no np.cross overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _skew(a):
+    """[a]x (..., 3, 3) of vectors a (..., 3)."""
+    z = np.zeros(a.shape[:-1])
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    return np.stack([z, -a2, a1, a2, z, -a0, -a1, a0, z], axis=-1).reshape(a.shape + (3,))
+
+
+def crm(x, y):
+    """Motion cross product x x y of twists (..., 6) = (w, v): (wx x wy, wx x vy + vx x wy)."""
+    w, v = x[..., :3], x[..., 3:]
+    return np.concatenate([_cross(w, y[..., :3]), _cross(w, y[..., 3:]) + _cross(v, y[..., :3])], axis=-1)
+
+
+def crf(x, f):
+    """Force cross product x x* f of twists x = (w, v) and wrenches f = (n, f) (..., 6): (w x n + v x f, w x f)."""
+    w, v = x[..., :3], x[..., 3:]
+    return np.concatenate([_cross(w, f[..., :3]) + _cross(v, f[..., 3:]), _cross(w, f[..., 3:])], axis=-1)
+
+
+def _motion_matrix(x):
+    """crm(x) as a matrix (..., 6, 6): [[wx, 0], [vx, wx]], so that crm(x) y = x x y."""
+    W, V = _skew(x[..., :3]), _skew(x[..., 3:])
+    Z = np.zeros_like(W)
+    return np.concatenate([np.concatenate([W, Z], axis=-1), np.concatenate([V, W], axis=-1)], axis=-2)
+
+
+def _apply(I, x):
+    """I x over the last axes: I (..., 6, 6), x (..., 6) (or (6,), one vector for all)."""
+    return np.matmul(I, x[..., None])[..., 0]
+
+
+def _dot(x, y):
+    return np.einsum("...i,...i->...", x, y)
+
+
+def _root(tab, q, placement):
+    """Root poses (R (S, 3, 3), p (S, 3)): the placement, times the free-flyer's pose with a chart (position
+    q[:, 0:3], unit quaternion q[:, 3:7] = (x, y, z, w), rotation (w^2 - |u|^2) 1 + 2 u u^T + 2 w [u]x)."""
+    S = q.shape[0]
+    X_R, X_p = placement[:3, :3], placement[:3, 3]
+    if not tab.chart:
+        return np.broadcast_to(X_R, (S, 3, 3)), np.broadcast_to(X_p, (S, 3))
+    u, w = q[:, 3:6], q[:, 6]
+    Q = ((w * w - _dot(u, u))[:, None, None] * np.eye(3) + 2.0 * u[:, :, None] * u[:, None, :]
+         + 2.0 * w[:, None, None] * _skew(u))
+    return X_R @ Q, X_p + q[:, :3] @ X_R.T
+
+
+def _joint_functions(tab, q):
+    """(cos x, sin x, slide) (S, n) each: x = gain q_column + offset; cos, sin of a revolute joint's x and 0,
+    else 1, 0 and x (a prismatic joint; a chart coordinate, 0 at every sample)."""
+    x = q[:, tab.column + (1 if tab.chart else 0)] * tab.gain + tab.offset
+    x[:, :tab.chart] = 0.0
+    rev = tab.revolute
+    return np.where(rev, np.cos(x), 1.0), np.where(rev, np.sin(x), 0.0), np.where(rev, 0.0, x)
+
+
+def _kinematics(tab, q, placement):
+    """Body poses R (S, n + 1, 3, 3), origins p (S, n + 1, 3) (row n the root) and joint twists s (S, n, 6),
+    outward: R_i = R_k X_R Rot(q_i), p_i = p_k + R_k X_p + z_i d_i, z_i = R_k X_R a_i,
+    s_i = (z_i, p_i x z_i) (revolute) or (0, z_i) (prismatic)."""
+    S, n, J = q.shape[0], tab.revolute.shape[0], tab.joint
+    R, p = np.empty((S, n + 1, 3, 3)), np.empty((S, n + 1, 3))
+    R[:, n], p[:, n] = _root(tab, q, placement)
+    c, s, d = _joint_functions(tab, q)
+    # X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), every joint at every sample at once
+    L = (J[:, JOINT.slice("rotation")] + s[:, :, None] * J[:, JOINT.slice("rotation_sin")]
+         + (1.0 - c)[:, :, None] * J[:, JOINT.slice("rotation_versin")]).reshape(S, n, 3, 3)
+    z = np.empty((S, n, 3))
+    for i in range(n):
+        k = tab.parent[i]
+        Rk = R[:, k]
+        R[:, i] = Rk @ L[:, i]
+        z[:, i] = Rk @ J[i, JOINT.slice("axis")]
+        p[:, i] = p[:, k] + Rk @ J[i, JOINT.slice("origin")] + z[:, i] * d[:, i, None]
+    r = J[:, JOINT.offset("revolute")][:, None]
+    s_twist = np.concatenate([r * z, r * _cross(p[:, :n], z) + (1.0 - r) * z], axis=-1)
+    return R, p, s_twist
+
+
+def _spatial_inertias(tab, R, p):
+    """Body CoMs c (S, n, 3), inertias about them in world axes Iw (S, n, 3, 3) and spatial inertias about the
+    world origin Ib (S, n, 6, 6)."""
+    n, J = tab.revolute.shape[0], tab.joint
+    m = J[:, JOINT.offset("mass")]
+    Rb = R[:, :n]
+    c = p[:, :n] + np.einsum("snab,nb->sna", Rb, J[:, JOINT.slice("com")])
+    Iw = Rb @ J[:, JOINT.slice("inertia")].reshape(n, 3, 3) @ np.swapaxes(Rb, -1, -2)
+    C = _skew(c)
+    mC = m[:, None, None] * C
+    Ib = np.empty(c.shape[:2] + (6, 6))
+    Ib[..., :3, :3] = Iw - mC @ C
+    Ib[..., :3, 3:] = mC
+    Ib[..., 3:, :3] = -mC
+    Ib[..., 3:, 3:] = m[:, None, None] * np.eye(3)
+    return c, Iw, Ib
+
+
+def _composite(tab, X):
+    """Subtree sums of X (S, n, ...) over each body's subtree, inward (a new array)."""
+    X = X.copy()
+    for i in range(tab.revolute.shape[0] - 1, -1, -1):
+        k = tab.parent[i]
+        if k < X.shape[1]:
+            X[:, k] += X[:, i]
+    return X
+
+
+def _products(tab, x, y, rows, cols):
+    """x_r . y_c (S, pairs) for each pair (rows[e], cols[e]) of bodies: one batched matrix product x y^T
+    (S, n, n) of all bodies' vectors, then the pairs' entries."""
+    return np.matmul(x, np.swapaxes(y, -1, -2))[:, rows, cols]
+
+
+class _Scatter:
+    """Writes of per-pair values (S, pairs) into (S, nv, nv) matrices at the independent coordinates:
+    entry (column[r], column[c]) gets gain[r] gain[c] times the value (mimic joints: G^T X G)."""
+
+    def __init__(self, tab):
+        self.tab, self.nv = tab, tab.nv
+
+    def add(self, out, values, rows, cols, skip_diagonal=False, mirror=False):
+        """Add into out (S, nv, nv) at (rows[e], cols[e]); ``mirror`` the transposed entry too off the
+        diagonal, ``skip_diagonal`` no pair a == b."""
+        t = self.tab
+        keep = rows != cols if skip_diagonal else np.ones(rows.shape, dtype=bool)
+        w = values[:, keep] * (t.gain[rows] * t.gain[cols])[keep]
+        flat = out.reshape(out.shape[0], -1)
+        _add(flat, (t.column[rows] * self.nv + t.column[cols])[keep], w)
+        if mirror:
+            off = (rows != cols)[keep]
+            _add(flat, (t.column[cols] * self.nv + t.column[rows])[keep][off], w[:, off])
+
+
+def _add(flat, index, values):
+    """flat[:, index] += values, each repeated index counted (mimic joints share entries)."""
+    if len(np.unique(index)) == len(index):
+        flat[:, index] += values
+    else:
+        np.add.at(flat, (slice(None), index), values)
+
+
+def _pairs(tab, scatter, s, F, Ic, U, H, out):
+    """P (or dg/dq) over the supporting pairs a <= b, given U_j and H_j (:func:`.composite_loops._pairs`):
+    out[b, a] += Ic_b s_b . U_a - E_ab,  out[a, b] += s_a . (s_b x* H_b + Ic_b U_b) - E_ab (a != b),
+    E_ab = 1/2 (s_a x s_b) . H_b between two chart coordinates."""
+    a, b = tab.pair_a, tab.pair_b
+    Z = crf(s, H) + _apply(Ic, U)
+    E = np.zeros((s.shape[0], len(a)))
+    chart = np.flatnonzero(tab.pair_chart)
+    if len(chart):
+        ca, cb = a[chart], b[chart]
+        E[:, chart] = 0.5 * tab.pair_chart[chart] * _dot(crm(s[:, ca], s[:, cb]), H[:, cb])
+    scatter.add(out, _products(tab, F, U, b, a) - E, b, a)
+    scatter.add(out, _products(tab, s, Z, a, b) - E, a, b, skip_diagonal=True)
+
+
+def _mass_matrix(tab, s, F, M):
+    """M_ab = s_a . F_b gain_a gain_b + armature over the supporting pairs, written as the core's stores and
+    adds (:class:`.tables.Tables`)."""
+    O = _products(tab, s, F, tab.pair_a, tab.pair_b) * tab.pair_weight + tab.pair_armature
+    flat = M.reshape(M.shape[0], -1)  # zeros where no pair writes
+    flat[:, tab.stores[:, 0]] = O[:, tab.stores[:, 1]]
+    if len(tab.adds):
+        np.add.at(flat, (slice(None), tab.adds[:, 0]), O[:, tab.adds[:, 1]])
+
+
+def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
+    """Every asked-for term of one pass of samples into the slices ``out`` (:func:`terms`' arrays)."""
+    n, J = tab.revolute.shape[0], tab.joint
+    R, p, s = _kinematics(tab, q, placement)
+    c, Iw, Ib = _spatial_inertias(tab, R, p)
+    Ic = _composite(tab, Ib)
+    F = _apply(Ic, s)
+    scatter = _Scatter(tab)
+    if out["M"].shape[0]:
+        _mass_matrix(tab, s, F, out["M"])
+    Ga = _apply(Ic, a0) if (out["g"].shape[0] or gravity_jacobian) else None
+    if out["g"].shape[0]:
+        gv = _dot(s, Ga) * tab.gain
+        np.add.at(out["g"], (slice(None), tab.column), gv)
+        out["V"][:] = (J[:, JOINT.offset("mass")][:, None] * c).sum(axis=1) @ a0[3:]  # V = -g . sum_k m_k c_k
+    if gravity_jacobian:
+        _pairs(tab, scatter, s, F, Ic, crm(a0, s), Ga, out["dg"])
+    if qd is None:
+        return
+    r = qd[:, tab.column] * tab.gain  # the tree coordinates' rates
+    V = np.zeros((q.shape[0], n + 1, 6))
+    for i in range(n):
+        V[:, i] = V[:, tab.parent[i]] + s[:, i] * r[:, i, None]
+    V = V[:, :n]
+    out["T"][:] = 0.5 * (_dot(V, _apply(Ib, V)) + r * r * J[:, JOINT.offset("armature")]).sum(axis=1)
+    if not derivatives:
+        return
+    chart = tab.chart
+    Vp = np.concatenate([V, np.zeros_like(V[:, :1])], axis=1)[:, tab.parent]  # the parent's twist
+    sd = crm(Vp, s)
+    sdt = sd.copy()
+    if chart:  # among the chart's coordinates: the base body's twist, halved on the partial route
+        sdt[:, :chart] = crm(V[:, chart - 1:chart], s[:, :chart])
+        sd[:, :chart] = 0.5 * sdt[:, :chart]
+    X = _motion_matrix(V)
+    Idot = -np.swapaxes(X, -1, -2) @ Ib - Ib @ X  # V x* I - I V x
+    Hc = _composite(tab, _apply(Ib, V))
+    Id = _composite(tab, Idot)
+    Ids = _apply(Id, s)
+    G, Gt = Ids + _apply(Ic, sd), Ids + _apply(Ic, sdt)
+    a, b = tab.pair_a, tab.pair_b
+    scatter.add(out["R"], _products(tab, s, G, a, b) + _products(tab, sd, F, a, b), a, b, mirror=True)
+    scatter.add(out["Mdot"], _products(tab, s, Gt, a, b) + _products(tab, sdt, F, a, b), a, b, mirror=True)
+    _pairs(tab, scatter, s, F, Ic, sd, Hc, out["P"])
+
+
+def terms(tab, q, qd, gravity, placement=None, derivatives: bool = False, gravity_jacobian: bool = False,
+          mass_matrix: bool = True, gravity_terms: bool = True) -> dict:
+    """:func:`.composite.terms` (the same arguments and results, to rounding), computed with numpy."""
+    q = np.asarray(q, dtype=float)
+    N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
+    if q.ndim != 2 or q.shape[1] != columns:
+        raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
+    velocities = qd is not None
+    if velocities:
+        qd = np.asarray(qd, dtype=float)
+        if qd.shape != (N, tab.nv):
+            raise ValueError(f"the core's qd is ({N}, {tab.nv}) for this tree, got {qd.shape}")
+    X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
+    a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
+    nv = tab.nv
+    wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
+    out = {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}
+    out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
+               T=np.empty(N if velocities else 0))
+    for start in range(0, N, SAMPLES_PER_PASS):
+        rows = slice(start, min(N, start + SAMPLES_PER_PASS))
+        part = {k: v[rows] if v.shape[0] else v for k, v in out.items()}
+        _pass(tab, q[rows], qd[rows] if velocities else None, a0, X, bool(derivatives), bool(gravity_jacobian),
+              part)
+    wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
+    return {k: v for k, v in out.items() if wanted[k]}

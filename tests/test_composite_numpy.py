@@ -1,0 +1,159 @@
+"""The core's numpy execution (dynval.lagrange.composite_numpy) against its compiled one, and the rule that
+picks between them (dynval.lagrange.core_choice).
+
+The two executions compute the same sums on the same tables (the compiled loops scalar by scalar, numpy over
+arrays of samples, its spatial inertias as 6x6 matrices where the loops use ten numbers); tests/test_composite.py
+holds the compiled one to the numpy reference modules (CoM Jacobians). Here every term of every catalogue
+robot, three floating bases and two mimic trees agree to 1e-12 of their family's size.
+"""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import dynval
+from dynval.errors import InputError
+from dynval.lagrange import composite, composite_numpy, core_choice
+
+#: the terms by family: inertial (kg m^2, their rates) and gravitational (N m, J)
+INERTIAL, GRAVITATIONAL = ("M", "R", "P", "Mdot", "T"), ("g", "dg", "V")
+ALL = dict(derivatives=True, gravity_jacobian=True)
+
+
+def _batch(eng, N, rng):
+    """N random states (q (N, nq), qd (N, nv)) of an engine, unit quaternions on a floating base."""
+    q = rng.uniform(-1.5, 1.5, (N, eng.nq))
+    if eng.floating:
+        q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    return q, rng.uniform(-2.0, 2.0, (N, eng.nv))
+
+
+def _both(eng, q, qd, **kw):
+    """(numpy's terms, the compiled core's) of one batch, as the engine calls them."""
+    args = (eng.tables, q, qd, eng.gravity_vector, eng.model.floating_origin)
+    return composite_numpy.terms(*args, **kw), composite.terms(*args, **kw)
+
+
+def assert_executions_agree(eng, rng, N=37):
+    got, want = _both(eng, *_batch(eng, N, rng), **ALL)
+    assert set(got) == set(want) == set(INERTIAL + GRAVITATIONAL)
+    weight = eng.model.mass.sum() * np.linalg.norm(eng.gravity_vector)
+    scales = {INERTIAL: max(np.abs(want[k]).max() for k in INERTIAL),
+              GRAVITATIONAL: max(np.abs(want[k]).max() for k in GRAVITATIONAL) + weight}
+    for family, scale in scales.items():
+        for k in family:
+            assert got[k].shape == want[k].shape, k
+            np.testing.assert_allclose(got[k], want[k], rtol=1e-12, atol=1e-13 * scale, err_msg=k)
+
+
+def test_numpy_execution_matches_the_compiled_core(robot, rng):
+    assert_executions_agree(robot.lagrangian, rng)
+
+
+@pytest.mark.parametrize("name", ["solo12", "talos", "anymal"])
+def test_numpy_execution_matches_on_floating_bases(name, rng):
+    """The chart's terms among the six base coordinates (halved sdot, the E_ab term of P and dg/dq)."""
+    eng = dynval.load(name).lagrangian
+    assert eng.floating
+    assert_executions_agree(eng, rng)
+
+
+@pytest.mark.parametrize("name", ["panda", "baxter"])
+def test_numpy_execution_matches_with_mimic_joints(name, rng):
+    """Independent coordinates, x = G q + b: repeated entries of M (panda's fingers) and G^T X G scatters."""
+    eng = dynval.load(name).lagrangian
+    assert eng.G is not None
+    assert_executions_agree(eng, rng, N=1100)  # more than one numpy pass (SAMPLES_PER_PASS)
+
+
+def test_configuration_terms_alone_and_the_empty_batch(rng):
+    eng = dynval.load("ur5").lagrangian
+    q, qd = _batch(eng, 5, rng)
+    alone, _ = _both(eng, q, None)
+    full, _ = _both(eng, q, qd, derivatives=True)
+    assert set(alone) == {"M", "g", "V"} and set(full) == {"M", "g", "V", "T", "R", "P", "Mdot"}
+    for k in alone:
+        np.testing.assert_array_equal(alone[k], full[k])
+    empty, want = _both(eng, q[:0], qd[:0], **ALL)
+    assert {k: v.shape for k, v in empty.items()} == {k: v.shape for k, v in want.items()}
+
+
+def test_a_wrong_batch_shape_names_the_expected_one():
+    eng = dynval.load("ur5").lagrangian
+    with pytest.raises(ValueError, match=r"q is \(N, 6\)"):
+        composite_numpy.terms(eng.tables, np.zeros((2, 5)), None, eng.gravity_vector)
+    with pytest.raises(ValueError, match=r"qd is \(2, 6\)"):
+        composite_numpy.terms(eng.tables, np.zeros((2, 6)), np.zeros((2, 5)), eng.gravity_vector)
+
+
+# ----------------------------------------------------------------------------- the rule
+def test_numpy_until_its_work_would_have_paid_for_the_compile(monkeypatch):
+    """Ski rental on a fresh ledger: numpy while the estimated work stays within COMPILE_SECONDS, then the
+    compiled core for that batch and every one after it, whatever its size."""
+    monkeypatch.delenv("DYNVAL_CORE", raising=False)
+    tab = dynval.load("talos").lagrangian.tables
+    ledger = core_choice.Ledger()
+    per_batch = core_choice.numpy_seconds(tab, 1000, velocities=True)
+    batches = int(core_choice.COMPILE_SECONDS // per_batch)
+    assert 10 < batches < 10_000  # a check's 1000 samples are far below the compile's price
+    picks = [core_choice.execution(tab, 1000, True, ledger) for _ in range(batches)]
+    assert all(p is composite_numpy for p in picks)
+    assert ledger.spent == pytest.approx(batches * per_batch, rel=1e-12)
+    assert core_choice.execution(tab, 1000, True, ledger) is composite
+    assert core_choice.execution(tab, 1, False, ledger) is composite  # once compiled, always
+
+
+def test_the_estimate_grows_with_the_tree_and_the_batch():
+    small, large = (dynval.load(n).lagrangian.tables for n in ("pelican", "talos"))
+    for tab in (small, large):
+        assert core_choice.numpy_seconds(tab, 1000, True) > core_choice.numpy_seconds(tab, 10, True)
+        assert core_choice.numpy_seconds(tab, 1000, True) > core_choice.numpy_seconds(tab, 1000, False)
+    assert core_choice.numpy_seconds(large, 1000, True) > 10 * core_choice.numpy_seconds(small, 1000, True)
+
+
+@pytest.mark.parametrize("setting, expected", [("numpy", composite_numpy), ("compiled", composite),
+                                               (" Compiled ", composite)])
+def test_dynval_core_fixes_the_execution(setting, expected, monkeypatch):
+    monkeypatch.setenv("DYNVAL_CORE", setting)
+    tab = dynval.load("pelican").lagrangian.tables
+    big = int(1e9)  # past the compile's price: "numpy" keeps numpy all the same
+    assert core_choice.execution(tab, big if expected is composite_numpy else 1, True, core_choice.Ledger()) \
+        is expected
+
+
+def test_a_bad_dynval_core_is_one_line_naming_it(monkeypatch):
+    monkeypatch.setenv("DYNVAL_CORE", "fast")
+    with pytest.raises(InputError, match=r"^DYNVAL_CORE='fast': expected one of auto, numpy, compiled$"):
+        core_choice.execution(dynval.load("pelican").lagrangian.tables, 1, True, core_choice.Ledger())
+
+
+def test_a_check_does_not_import_numba(tmp_path):
+    """A first check of a catalogue robot needs no compile: numba is not even imported (a fresh process,
+    an empty numba cache)."""
+    script = ("import sys, dynval; report = dynval.validate(dynval.load('panda'), samples=1000); "
+              "print(report.passed, 'numba' in sys.modules)")
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "DYNVAL_CORE"))}
+    env.update(NUMBA_CACHE_DIR=str(tmp_path / "numba"), DYNVAL_CACHE_DIR=str(tmp_path / "dynval"))
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "False"]
+    assert "compiling" not in out.stderr
+
+
+def test_the_joint_layout_tiles_its_row():
+    """Every slot of a joint row belongs to exactly one named range (offsets derived, none typed by hand),
+    and joint_table puts each column where the layout says."""
+    from dynval.lagrange.tables import JOINT, joint_table
+
+    owner = np.full(JOINT.width, -1)
+    for k, (name, width) in enumerate(JOINT.widths):
+        assert (owner[JOINT.slice(name)] == -1).all() and JOINT.slice(name).stop - JOINT.slice(name).start == width
+        owner[JOINT.slice(name)] = k
+    assert (owner >= 0).all() and JOINT.width == 48
+    columns = {name: np.full((2, width), float(k + 1)) for k, (name, width) in enumerate(JOINT.widths)}
+    np.testing.assert_array_equal(joint_table(**columns)[0], owner + 1.0)
+    with pytest.raises(TypeError, match="joint_table takes"):
+        joint_table(mass=np.ones(2))
