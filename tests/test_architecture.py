@@ -30,7 +30,7 @@ SRC = Path(dynval.__file__).parent
 
 LAYERS = (
     ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "native", "constants"}),
-    ("model", {"catalogue", "schema", "model", "inertial"}),
+    ("model", {"catalogue", "schema", "yourdfpy_import", "model", "inertial"}),
     ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
     ("lint", {"lint"}),
     ("robot", {"robot"}),

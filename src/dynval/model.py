@@ -394,10 +394,10 @@ def _joint(j, armature: dict[str, float]) -> Joint:
 def parse_urdf(root):
     """yourdfpy's reading (a ``yourdfpy.URDF`` robot description) of an lxml root that passed
     :func:`parse_xml`; a one-line URDFError when yourdfpy cannot read it."""
-    import yourdfpy
+    from .yourdfpy_import import yourdfpy
 
     try:
-        return yourdfpy.URDF._parse_robot(xml_element=root)
+        return yourdfpy().URDF._parse_robot(xml_element=root)
     except (ValueError, TypeError, AttributeError, KeyError, IndexError) as e:
         raise URDFError(f"URDF {root.get('name')!r}: cannot be read: {e}") from None
 
