@@ -50,16 +50,15 @@ def test_check_passes_and_writes_json_and_markdown(tmp_path):
 
 def test_check_exit_1_on_disagreement(monkeypatch, capsys):
     """A fault on the Lagrangian side gives exit code 1. It is injected where validate sees it: the
-    engine computes every quantity through terms(), which calls the compiled core's composite.terms."""
-    from dynval.lagrange import composite
+    engine computes every quantity through terms(), which calls the core's terms, in either execution."""
+    from dynval.lagrange import composite, composite_numpy
 
-    original = composite.terms
+    for execution in (composite, composite_numpy):
+        def faulty(*args, original=execution.terms, **kwargs):
+            out = original(*args, **kwargs)
+            return {**out, "g": 1.001 * out["g"]} if "g" in out else out  # (M alone comes without g)
 
-    def faulty(*args, **kwargs):
-        out = original(*args, **kwargs)
-        return {**out, "g": 1.001 * out["g"]} if "g" in out else out  # (M alone comes without g)
-
-    monkeypatch.setattr(composite, "terms", faulty)
+        monkeypatch.setattr(execution, "terms", faulty)
     assert main(["check", "pelican", "--samples", "20"]) == 1
     out = capsys.readouterr().out
     assert "FAIL" in out and "0/1 robots passed" in out
