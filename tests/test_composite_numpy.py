@@ -90,20 +90,31 @@ def test_a_wrong_batch_shape_names_the_expected_one():
 
 
 # ----------------------------------------------------------------------------- the rule
-def test_numpy_until_its_work_would_have_paid_for_the_compile(monkeypatch):
-    """Ski rental on a fresh ledger: numpy while the estimated work stays within COMPILE_SECONDS, then the
-    compiled core for that batch and every one after it, whatever its size."""
+def test_the_planned_work_decides_and_not_the_history(monkeypatch):
+    """A batch alone goes to numpy unless its own estimated numpy time exceeds COMPILE_SECONDS; inside a plan,
+    every batch goes where the whole planned work says, and outside it again by itself (nothing accumulates)."""
     monkeypatch.delenv("DYNVAL_CORE", raising=False)
     tab = dynval.load("talos").lagrangian.tables
-    ledger = core_choice.Ledger()
     per_batch = core_choice.numpy_seconds(tab, 1000, velocities=True)
-    batches = int(core_choice.COMPILE_SECONDS // per_batch)
-    assert 10 < batches < 10_000  # a check's 1000 samples are far below the compile's price
-    picks = [core_choice.execution(tab, 1000, True, ledger) for _ in range(batches)]
-    assert all(p is composite_numpy for p in picks)
-    assert ledger.spent == pytest.approx(batches * per_batch, rel=1e-12)
-    assert core_choice.execution(tab, 1000, True, ledger) is composite
-    assert core_choice.execution(tab, 1, False, ledger) is composite  # once compiled, always
+    assert 10 < core_choice.COMPILE_SECONDS / per_batch < 10_000  # a check's 1000 samples: far below the price
+    past = int(2000 * core_choice.COMPILE_SECONDS / per_batch)  # states whose numpy time exceeds it
+    assert core_choice.numpy_seconds(tab, past, True) > core_choice.COMPILE_SECONDS
+    for _ in range(3 * int(core_choice.COMPILE_SECONDS / per_batch)):  # more than the price, batch by batch
+        assert core_choice.execution(tab, 1000, True) is composite_numpy
+    assert core_choice.execution(tab, past, True) is composite
+    with core_choice.planned(2 * core_choice.COMPILE_SECONDS):
+        assert core_choice.execution(tab, 1, False) is composite
+        with core_choice.planned(0.5 * core_choice.COMPILE_SECONDS):  # the innermost plan
+            assert core_choice.execution(tab, past, True) is composite_numpy
+        assert core_choice.execution(tab, 1, False) is composite
+    assert core_choice.execution(tab, 1000, True) is composite_numpy
+
+
+def test_a_plan_counts_only_lagrangian_engines():
+    robot = dynval.load("ur5")
+    expected = core_choice.numpy_seconds(robot.lagrangian.tables, 500, True)
+    assert core_choice.engine_seconds(robot.lagrangian, 500) == expected
+    assert core_choice.engine_seconds(robot.pinocchio, 500) == 0.0
 
 
 def test_the_estimate_grows_with_the_tree_and_the_batch():
@@ -120,21 +131,20 @@ def test_dynval_core_fixes_the_execution(setting, expected, monkeypatch):
     monkeypatch.setenv("DYNVAL_CORE", setting)
     tab = dynval.load("pelican").lagrangian.tables
     big = int(1e9)  # past the compile's price: "numpy" keeps numpy all the same
-    assert core_choice.execution(tab, big if expected is composite_numpy else 1, True, core_choice.Ledger()) \
-        is expected
+    assert core_choice.execution(tab, big if expected is composite_numpy else 1, True) is expected
 
 
 def test_a_bad_dynval_core_is_one_line_naming_it(monkeypatch):
     monkeypatch.setenv("DYNVAL_CORE", "fast")
     with pytest.raises(InputError, match=r"^DYNVAL_CORE='fast': expected one of auto, numpy, compiled$"):
-        core_choice.execution(dynval.load("pelican").lagrangian.tables, 1, True, core_choice.Ledger())
+        core_choice.execution(dynval.load("pelican").lagrangian.tables, 1, True)
 
 
 def test_a_check_does_not_import_numba(tmp_path):
     """A first check of a catalogue robot needs no compile: numba is not even imported (a fresh process,
     an empty numba cache)."""
     script = ("import sys, dynval; report = dynval.validate(dynval.load('panda'), samples=1000); "
-              "print(report.passed, 'numba' in sys.modules)")
+              "print(report.passed, 'numba' in sys.modules)")  # and a plan of a million samples would compile
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "DYNVAL_CORE"))}
     env.update(NUMBA_CACHE_DIR=str(tmp_path / "numba"), DYNVAL_CACHE_DIR=str(tmp_path / "dynval"))
     out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300)

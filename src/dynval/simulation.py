@@ -21,6 +21,7 @@ from . import inputs
 from . import tolerances as tol
 from .errors import DynvalError, ParameterError
 from .inputs import check_horizon, check_points, check_tolerances, finite_vector
+from .lagrange import core_choice
 from .statespace import ENGINES, check_engines, fastest_rate, get_engine, total_energy
 
 #: solve_ivp method: explicit Runge-Kutta 8(5,3) with a 7th-order dense output
@@ -103,14 +104,17 @@ def _seconds_per_evaluation(robot, engine: str, x0: np.ndarray, tau: np.ndarray)
     return best
 
 
-def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
-    """Refuse, before any integration, an experiment whose estimated cost exceeds dynval's bounds.
+def check_cost(what: str, runs, t_end: float, rtol: float) -> float:
+    """Refuse, before any integration, an experiment whose estimated cost exceeds dynval's bounds; return the
+    numpy time its Lagrangian runs would take, for :func:`dynval.lagrange.core_choice.planned`.
 
     ``runs`` lists (robot, engine, x0 (2n,), tau (n,)) for each integration over [0, t_end] the experiment
     will make. Each one's rate is :func:`dynval.statespace.fastest_rate`, its RHS evaluations
     :func:`estimate_evaluations`, its time those times the measured cost of one evaluation; a total above
     ``inputs.MAX_RHS_EVALUATIONS`` or ``inputs.MAX_SOLVE_SECONDS`` is a one-line ParameterError naming
-    t_end, the rate and what sets it, the estimate and the bound, and the longest t_end within it.
+    t_end, the rate and what sets it, the estimate and the bound, and the longest t_end within it. One
+    evaluation is timed with the core's execution the whole experiment will use (a compile, if it is planned,
+    happens in that timing, announced).
     """
     estimates = []
     for robot, engine, x0, tau in runs:
@@ -118,7 +122,8 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
         rate, source = fastest_rate(robot, x0[:n], x0[n:], tau, engine)
         estimates.append((estimate_evaluations(rate, t_end, rtol), rate, source, robot, engine, x0, tau))
     if not estimates:
-        return
+        return 0.0
+    planned = sum(e[0] * core_choice.engine_seconds(get_engine(e[3], e[4]), 1) for e in estimates)
     total = sum(e[0] for e in estimates)
     _, rate, source, *_ = max(estimates, key=lambda e: e[0])
     head = (f"{what}: t_end = {t_end:g} s at the fastest rate {rate:.3g} 1/s ({source}) needs "
@@ -128,7 +133,8 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
         bound, fit = f"dynval's bound of {inputs.MAX_RHS_EVALUATIONS:.3g} (MAX_RHS_EVALUATIONS)", \
             t_end * inputs.MAX_RHS_EVALUATIONS / total
     else:
-        seconds = sum(e[0] * _seconds_per_evaluation(*e[3:]) for e in estimates)
+        with core_choice.planned(planned):
+            seconds = sum(e[0] * _seconds_per_evaluation(*e[3:]) for e in estimates)
         if seconds > inputs.MAX_SOLVE_SECONDS:
             head += f" (~{seconds:.3g} s of wall-clock time at this machine's speed)"
             bound, fit = f"dynval's bound of {inputs.MAX_SOLVE_SECONDS:g} s (MAX_SOLVE_SECONDS)", \
@@ -137,6 +143,7 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> None:
         lower = "" if source.startswith("the linearisation") else f", or a smaller {source.split(':')[0]}"
         within = f"at most t_end = {fit:.3g} s here" if fit > 0.0 else "no horizon is within it"
         raise ParameterError(f"{head}, more than {bound}: {within}{lower}")
+    return planned
 
 
 def integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarray, rtol: float, atol: float,
@@ -291,14 +298,15 @@ def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=
     engines = check_engines(robot, engines)
     t = np.linspace(0.0, t_end, check_points(points, values_per_point=len(engines) * (2 * n + 1)))
     x0 = np.concatenate([q0, qd0])
-    check_cost("simulate", [(robot, e, x0, tau) for e in engines], t_end, rtol)
+    planned = check_cost("simulate", [(robot, e, x0, tau) for e in engines], t_end, rtol)
     budget = Budget()
     out = {}
     for e in engines:
         k = list(engines).index(e)
         report = None if progress is None else (
             lambda s, k=k, e=e: progress(k * t[-1] + s, len(engines) * t[-1], f"simulating, {e}"))
-        y, nfev = integrate(robot, e, x0, tau, t, rtol, atol, progress=report, budget=budget)
+        with core_choice.planned(planned):
+            y, nfev = integrate(robot, e, x0, tau, t, rtol, atol, progress=report, budget=budget)
         q, qd = y[:, :n], y[:, n:2 * n]
         out[e] = Trajectory(e, q, qd, np.asarray(total_energy(robot, q, qd, e)), (q - q0) @ tau, y[:, 2 * n], nfev)
     return Simulation(robot.name, tuple(robot.joint_names), t, q0, qd0, tau, rtol, atol, out)

@@ -19,6 +19,7 @@ from scipy import signal
 from . import tolerances as tol
 from .errors import ParameterError
 from .inputs import check_horizon, check_points, check_tolerances, finite_float, finite_vector
+from .lagrange import core_choice
 from .simulation import METHOD, Budget, check_cost, integrate
 from .statespace import ENGINES, LinearModel, check_engines, equilibrium_input, linearize
 
@@ -304,7 +305,7 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
     p = np.asarray(robot.input_gain, dtype=float)
     runs = [(e, j) for e in engines for j in range(n_in)]
     steps = [u0 + amplitude * np.eye(n_in)[j] for j in range(n_in)]  # the input of each experiment
-    check_cost("step_response", [(robot, e, x0, p * steps[j]) for e, j in runs], t_end, rtol)
+    planned = check_cost("step_response", [(robot, e, x0, p * steps[j]) for e, j in runs], t_end, rtol)
     budget = Budget()
     escaped = {e: [math.nan] * n_in for e in engines}
     for e in engines:
@@ -316,7 +317,8 @@ def step_response(robot, t_end: float | None = None, *, q0=None, amplitude: floa
                 lambda s, k=k, e=e, j=j: progress(k * t_end + s, len(runs) * t_end,
                                                   f"nonlinear step, {e}, input {j + 1}/{n_in}"))
             escape = tol.STEP_ESCAPE * np.maximum(deflection_bounds(robot), np.abs(linear[:, :n, j]).max(axis=0))
-            y, _ = integrate(robot, e, x0, p * u, t, rtol, atol, progress=report, escape=escape, budget=budget)
+            with core_choice.planned(planned):
+                y, _ = integrate(robot, e, x0, p * u, t, rtol, atol, progress=report, escape=escape, budget=budget)
             curves[:, :, j] = y[:, :2 * n] - x0
             gone = np.isnan(y[:, 0])
             escaped[e][j] = float(t[np.argmax(gone) - 1]) if gone.any() else math.nan

@@ -38,6 +38,7 @@ from .inputs import (
     plural,
     require_finite,
 )
+from .lagrange import core_choice
 from .lint import require_checkable
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load
@@ -414,7 +415,8 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     candidate = robot.lagrangian if candidate is None else candidate
     names = robot.joint_names
     rows, first, widest, flat = None, None, 1.0, 0
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
+    plan = core_choice.planned_states((reference, candidate), samples + len(robot.poses))  # compile or not
+    with plan, np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
             require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
             P, L, solvable = chunk_terms(robot, reference, candidate, s)

@@ -1,15 +1,17 @@
-"""Which execution of the core computes a batch: numpy, until its work would have paid for a compile.
+"""Which execution of the core computes a batch: numpy, unless the work planned would pay for a compile.
 
 The core's terms have two executions on the same :class:`~.tables.Tables`: numpy passes over the samples
 (:mod:`.composite_numpy`: no compile, a few ms per call and about 1-5 us per state and body) and the compiled
 loops (:mod:`.composite`: a compile of about a minute once per machine, then 20-100 times faster). A check of
 1000 samples needs well under a second of numpy work, so a first check must not wait for a compile; a long
-simulation or a large sweep does pay for one. The rule is the ski-rental one (rent until the rent paid equals
-the price, then buy; never more than twice the better of the two in hindsight): a process computes with
-numpy while its estimated numpy work, summed over its batches, stays below :data:`COMPILE_SECONDS`; the batch
-that would pass it, and every batch after it, goes to the compiled core, and the compile is announced on
-stderr first when the disk cache has no compiled core. The estimate is a fixed formula of the tree's size
-(:func:`numpy_seconds`), not a clock, so the same command takes the same path on every run (the two differ
+simulation or a check of millions of samples does pay for one. So the choice is made for the whole work a
+command plans, not batch by batch: inside :func:`planned` (validate declares its samples, a simulation or a
+step response its estimated right-hand-side evaluations) every batch goes to the compiled core when the
+planned work's estimated numpy time exceeds :data:`COMPILE_SECONDS`, else to numpy; outside it, each batch
+is judged alone by the same rule. The compile is announced on stderr first when the disk cache has no
+compiled core. The estimate is a fixed formula of the tree's size (:func:`numpy_seconds`), not a clock and
+not what the process did before, so the same command computes with the same execution, and gives the same
+numbers to the last bit, wherever it runs: in a thread, a worker process, a test (the two executions differ
 by rounding, ~1e-15 relative; the tests hold each to the numpy reference modules).
 
 ``DYNVAL_CORE=numpy`` or ``compiled`` fixes the execution for the process (``auto``, the default, is the rule
@@ -20,14 +22,16 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import dataclass
+from contextlib import contextmanager
+from contextvars import ContextVar
 from types import ModuleType
 
 from ..errors import InputError
 from . import composite_numpy
+from .tables import Tables
 
 #: the compile's expected time, s (``composite_loops.core`` from an empty cache, 2 cores of an AMD EPYC with
-#: AVX2, numba 0.68: 45-65 s measured; the price in the ski-rental rule)
+#: AVX2, numba 0.68: 45-65 s measured; what a plan's numpy work is weighed against)
 COMPILE_SECONDS = 50.0
 #: numpy's cost per call, s: a fixed part and a part per body (Python's per-operation overhead), then per
 #: state a part per body and one per supporting pair, for all terms (velocities and derivatives) and for the
@@ -36,19 +40,10 @@ COMPILE_SECONDS = 50.0
 _CALL, _CALL_BODY = {"all": 3e-3, "configuration": 1e-3}, {"all": 2e-4, "configuration": 1e-4}
 _STATE_BODY, _STATE_PAIR = {"all": 5e-6, "configuration": 1.5e-6}, {"all": 1.3e-6, "configuration": 4e-7}
 CHOICES = ("auto", "numpy", "compiled")
-
-
-
-@dataclass
-class Ledger:
-    """What a process has spent: its estimated numpy work so far (s), and the compiled core once chosen."""
-
-    spent: float = 0.0
-    compiled: ModuleType | None = None
-
-
-#: the process's ledger (the engines of one process share the compile they would pay for)
-LEDGER = Ledger()
+#: the numpy time (s) of the work planned by the innermost :func:`planned`, None outside it
+_PLAN: ContextVar[float | None] = ContextVar("dynval_core_plan", default=None)
+#: the compiled core once imported (imported, and announced, once per process)
+_COMPILED: list[ModuleType] = []
 
 
 def numpy_seconds(tab, N: int, velocities: bool) -> float:
@@ -65,30 +60,48 @@ def _setting() -> str:
     return value
 
 
-def _compiled_core(ledger: Ledger) -> ModuleType:
+def _compiled_core() -> ModuleType:
     """:mod:`.composite`, announcing the compile on stderr first when the disk cache has no compiled core."""
-    if ledger.compiled is None:
+    if not _COMPILED:
         from . import composite  # imports numba (about 0.3 s)
         from .jit_cache import is_cached
 
         if not is_cached(composite.core):
             print(f"dynval: note: compiling the Lagrangian core (about {COMPILE_SECONDS:.0f} s, once per machine; "
-                  "this work would take longer without it; DYNVAL_CORE=numpy never compiles)",
+                  "the work planned would take longer without it; DYNVAL_CORE=numpy never compiles)",
                   file=sys.stderr, flush=True)
-        ledger.compiled = composite
-    return ledger.compiled
+        _COMPILED.append(composite)
+    return _COMPILED[0]
 
 
-def execution(tab, N: int, velocities: bool, ledger: Ledger = LEDGER) -> ModuleType:
+@contextmanager
+def planned(seconds: float):
+    """Within it, batches are computed with the execution that suits ``seconds`` of estimated numpy work in all
+    (:func:`numpy_seconds` of what the caller will ask; the module docstring's rule)."""
+    token = _PLAN.set(float(seconds))
+    try:
+        yield
+    finally:
+        _PLAN.reset(token)
+
+
+def engine_seconds(engine, N: int, velocities: bool = True) -> float:
+    """:func:`numpy_seconds` of N states for a Lagrangian engine (one with core tables); 0 for any other."""
+    tab = getattr(engine, "tables", None)
+    return numpy_seconds(tab, N, velocities) if isinstance(tab, Tables) else 0.0
+
+
+def planned_states(engines, states: int, velocities: bool = True):
+    """:func:`planned` for ``states`` states of each of ``engines`` (:func:`engine_seconds`)."""
+    return planned(sum(engine_seconds(e, states, velocities) for e in engines))
+
+
+def execution(tab, N: int, velocities: bool) -> ModuleType:
     """The module whose ``terms`` computes a batch of N states (:mod:`.composite_numpy` or
-    :mod:`.composite`), by the rule of the module docstring, charged to ``ledger``."""
+    :mod:`.composite`), by the rule of the module docstring."""
     setting = _setting()
-    if setting == "numpy":
-        return composite_numpy
-    if setting == "compiled" or ledger.compiled is not None:
-        return _compiled_core(ledger)
-    cost = numpy_seconds(tab, N, velocities)
-    if ledger.spent + cost > COMPILE_SECONDS:
-        return _compiled_core(ledger)
-    ledger.spent += cost
-    return composite_numpy
+    if setting == "auto":
+        plan = _PLAN.get()
+        setting = "compiled" if (numpy_seconds(tab, N, velocities) if plan is None else plan) > COMPILE_SECONDS \
+            else "numpy"
+    return composite_numpy if setting == "numpy" else _compiled_core()
