@@ -115,13 +115,12 @@ def _kinematics(tab, q, placement):
     return R, p, s_twist
 
 
-def _spatial_inertias(tab, R, p):
-    """Body CoMs c (S, n, 3), inertias about them in world axes Iw (S, n, 3, 3) and spatial inertias about the
-    world origin Ib (S, n, 6, 6)."""
+def _spatial_inertias(tab, R, c):
+    """Body inertias about their CoMs in world axes Iw (S, n, 3, 3) and spatial inertias about the world origin
+    Ib (S, n, 6, 6), given the CoMs c (S, n, 3)."""
     n, J = tab.revolute.shape[0], tab.joint
     m = J[:, JOINT.offset("mass")]
     Rb = R[:, :n]
-    c = p[:, :n] + np.einsum("snab,nb->sna", Rb, J[:, JOINT.slice("com")])
     Iw = Rb @ J[:, JOINT.slice("inertia")].reshape(n, 3, 3) @ np.swapaxes(Rb, -1, -2)
     C = _skew(c)
     mC = m[:, None, None] * C
@@ -130,7 +129,7 @@ def _spatial_inertias(tab, R, p):
     Ib[..., :3, 3:] = mC
     Ib[..., 3:, :3] = -mC
     Ib[..., 3:, 3:] = m[:, None, None] * np.eye(3)
-    return c, Iw, Ib
+    return Iw, Ib
 
 
 def _composite(tab, X):
@@ -205,18 +204,23 @@ def _mass_matrix(tab, s, F, M):
 def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
     """Every asked-for term of one pass of samples into the slices ``out`` (:func:`terms`' arrays)."""
     n, J = tab.revolute.shape[0], tab.joint
+    m = J[:, JOINT.offset("mass")]
     R, p, s = _kinematics(tab, q, placement)
-    c, Iw, Ib = _spatial_inertias(tab, R, p)
+    c = p[:, :n] + np.einsum("snab,nb->sna", R[:, :n], J[:, JOINT.slice("com")])  # the CoMs
+    mc, a = m[:, None] * c, a0[3:]
+    if out["g"].shape[0] or gravity_jacobian:  # Ga_j = Ic_j a0 = sum_k I_k (0, a) = sum_k (m_k c_k x a, m_k a)
+        Ga = _composite(tab, np.concatenate([_cross(mc, a), np.broadcast_to(m[:, None] * a, mc.shape)], axis=-1))
+    if out["g"].shape[0]:
+        np.add.at(out["g"], (slice(None), tab.column), _dot(s, Ga) * tab.gain)
+        out["V"][:] = mc.sum(axis=1) @ a  # V = -g . sum_k m_k c_k
+    if not (out["M"].shape[0] or gravity_jacobian or qd is not None):
+        return  # g and V need no rotational inertia
+    Iw, Ib = _spatial_inertias(tab, R, c)
     Ic = _composite(tab, Ib)
     F = _apply(Ic, s)
     scatter = _Scatter(tab)
     if out["M"].shape[0]:
         _mass_matrix(tab, s, F, out["M"])
-    Ga = _apply(Ic, a0) if (out["g"].shape[0] or gravity_jacobian) else None
-    if out["g"].shape[0]:
-        gv = _dot(s, Ga) * tab.gain
-        np.add.at(out["g"], (slice(None), tab.column), gv)
-        out["V"][:] = (J[:, JOINT.offset("mass")][:, None] * c).sum(axis=1) @ a0[3:]  # V = -g . sum_k m_k c_k
     if gravity_jacobian:
         _pairs(tab, scatter, s, F, Ic, crm(a0, s), Ga, out["dg"])
     if qd is None:
