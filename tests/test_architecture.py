@@ -2,13 +2,14 @@
 
 Layers, lowest first; a module may import from its own layer or below, never above:
 
-    foundation  errors, tolerances, inputs, spatial, xmlns, native, constants
+    foundation  errors, tolerances, inputs, spatial, xmlns, native, constants, cache_dir
     model       catalogue, schema, model, inertial
     engines     engine (the interface), lagrange, pinocchio_backend, symbolic
     lint        lint
     robot       robot (assembles a model and its engines; dynval.load)
     analyses    report, sampling, validate, model_check, statespace, simulation, step_response, sweep
-    front       plots, progress, outputs, commands, cli, pytest_plugin, the package __init__ and __main__
+    front       plots, progress, outputs, commands, cache_command, cli, pytest_plugin, the package __init__ and
+                __main__
 
 Besides the order: no import cycle between components; only the Pinocchio adapter imports
 pinocchio; engines do not import each other (only the interface, dynval.engine); outside
@@ -29,14 +30,15 @@ import dynval
 SRC = Path(dynval.__file__).parent
 
 LAYERS = (
-    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "native", "constants"}),
+    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "native", "constants", "cache_dir"}),
     ("model", {"catalogue", "schema", "model", "inertial"}),
     ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
     ("lint", {"lint"}),
     ("robot", {"robot"}),
     ("analyses", {"report", "sampling", "validate", "model_check", "statespace", "simulation", "step_response", "sweep",
                   "base_parameters", "diagnose"}),
-    ("front", {"plots", "progress", "outputs", "commands", "cli", "pytest_plugin", "__init__", "__main__"}),
+    ("front", {"plots", "progress", "outputs", "commands", "cache_command", "cli", "pytest_plugin", "__init__",
+               "__main__"}),
 )
 LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}
 ENGINE_PACKAGES = {"lagrange", "symbolic"}

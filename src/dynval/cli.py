@@ -11,6 +11,7 @@ import os
 import sys
 
 from . import tolerances as tol
+from .cache_command import cmd_cache
 from .commands import (
     cmd_check,
     cmd_check_model,
@@ -208,6 +209,18 @@ def build_parser() -> argparse.ArgumentParser:
     _base_options(s)
     s.set_defaults(func=cmd_simulate)
     _add_model_commands(sub)
+
+    s = sub.add_parser("cache", help="show or empty dynval's caches (rendered URDFs, the compiled core)",
+                       description="Show (--info, the default) or empty (--clear) everything dynval caches: the "
+                                   "rendered catalogue URDFs (every --set variant) and the compiled core, under "
+                                   "DYNVAL_CACHE_DIR or the user's cache directory (and its temporary fallback, "
+                                   "NUMBA_CACHE_DIR's dynval directory, files earlier versions left in the "
+                                   "package). Exit 0, or 2 when a file cannot be removed.")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--info", action="store_true", help="each cache: its files, bytes and path (the default)")
+    g.add_argument("--clear", action="store_true", help="remove every cache, saying what was removed")
+    s.add_argument("--json", metavar="FILE", help="also write the caches (after --clear: what was removed) as JSON")
+    s.set_defaults(func=cmd_cache)
     return p
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 
+from ..cache_dir import directory
 from ..errors import ParameterError, UnknownRobotError
 from ..inputs import shown
 from . import definitions, unknown_name_message
@@ -20,18 +20,10 @@ from . import example_robot_data as erd
 
 
 def cache_dir() -> Path:
-    """The directory of rendered catalogue URDFs: ``$DYNVAL_CACHE_DIR/urdf``, else
-    ``$XDG_CACHE_HOME/dynval/urdf`` (``~/.cache/dynval/urdf``), else a per-user temporary directory."""
-    base = os.environ.get("DYNVAL_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache"), "dynval")
-    path = Path(base) / "urdf"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        return path
-    except OSError:
-        path = Path(tempfile.gettempdir()) / f"dynval-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "urdf"
-        path.mkdir(parents=True, exist_ok=True)
-        return path
+    """The directory of rendered catalogue URDFs (every ``--set`` variant, content-addressed), created: the
+    ``urdf`` cache of :func:`dynval.cache_dir.directory` (``$DYNVAL_CACHE_DIR/urdf``, else the platform's user
+    cache directory, e.g. ``~/.cache/dynval/urdf``, else a per-user temporary directory, with a note)."""
+    return directory("urdf")
 
 
 def write_urdf(name: str, text: str) -> Path:
