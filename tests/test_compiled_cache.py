@@ -1,25 +1,31 @@
-"""The compiled functions' disk cache never ends a run (issue 20, item 5), and no input layout compiles the core twice.
+"""The compiled functions' disk cache never ends a run (issue 20, item 5; issue 21, target 2), and no input layout
+compiles the core twice.
 
 numba writes a cache entry as an index (.nbi) and a data file (.nbc) and reads them unchecked: a truncated or
 garbled file ended every run in a traceback (UnpicklingError, EOFError, OverflowError) or killed the process
 (SIGILL, SIGSEGV, an LLVM abort: a byte-flipped .nbc), and no writable cache directory at all ended it in
-numba's "no locator available". dynval.lagrange.composite gives each compiled function a checked cache
-(a SHA-256 per file): a damaged file is removed with one ``dynval: note:`` line naming it and the function is
-compiled again; without a cache directory the functions compile for the run, with one note.
+numba's "no locator available". dynval.lagrange.jit_cache gives each compiled function a checked cache
+(a SHA-256 per file) in dynval's cache directory (DYNVAL_CACHE_DIR; NUMBA_CACHE_DIR when set): a damaged file is
+removed with one ``dynval: note:`` line naming it and the function is compiled again; fills are locked, so that
+concurrent first runs agree and leave one entry; a process killed mid-fill leaves nothing the next run trips on;
+a read-only cache directory falls back to a temporary one, with one note; without any cache directory the
+functions compile for the run, with one note.
 
 The fast tests run sincos.cos_sin_array, a small compiled function (about 2 s to compile) cached by the same
-code as the core, in subprocesses whose cache is a temporary NUMBA_CACHE_DIR (or a copy of the package, whose
-``__pycache__`` is numba's in-tree cache), never the cache in src/. Its values are held to libm's cos and sin
-(1 ulp) and to a clean compile's bit for bit. The tests that run the core itself compile it (a minute or
-more) and are marked slow.
+code as the core, in subprocesses whose cache is a temporary DYNVAL_CACHE_DIR or NUMBA_CACHE_DIR, never the user's.
+Its values are held to libm's cos and sin (1 ulp) and to a clean compile's bit for bit. The tests that run the
+core itself compile it (a minute or more) and are marked slow.
 """
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
@@ -30,14 +36,16 @@ from dynval.lagrange.composite_loops import core
 SRC = Path(dynval.__file__).resolve().parents[1]
 NOTE = "dynval: note: "
 
-#: the small compiled function in a fresh process: values to argv[1], then its cache hits and misses
+#: the small compiled function in a fresh process: values to argv[1], then its cache hits and misses (the last
+#: line of stdout); PRELUDE is replaced by a test's code to run just before the call
 KERNEL = """
-import sys
+import os, sys
 import numpy as np
 import dynval.lagrange.composite  # gives the compiled functions their cache
 from dynval.lagrange.sincos import cos_sin_array
 x = np.linspace(-20.0, 20.0, 4001)
 c, s = np.empty_like(x), np.empty_like(x)
+PRELUDE
 cos_sin_array(x, c, s)
 np.save(sys.argv[1], np.stack([x, c, s]))
 print(sum(cos_sin_array.stats.cache_hits.values()), sum(cos_sin_array.stats.cache_misses.values()))
@@ -45,22 +53,33 @@ print(sum(cos_sin_array.stats.cache_hits.values()), sum(cos_sin_array.stats.cach
 
 
 def _env(tmp, numba_cache=None):
-    """The environment of a subprocess: this dynval, its URDF cache and numba's cache under ``tmp``."""
+    """The environment of a subprocess: this dynval, its caches under ``tmp`` (DYNVAL_CACHE_DIR; the per-user
+    fallback under TMPDIR), and numba's cache there too when ``numba_cache`` is given (NUMBA_CACHE_DIR)."""
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
-    env.update(PYTHONPATH=str(SRC), DYNVAL_CACHE_DIR=str(tmp / "dynval-cache"))
+    (tmp / "tmpdir").mkdir(exist_ok=True)
+    env.update(PYTHONPATH=str(SRC), DYNVAL_CACHE_DIR=str(tmp / "dynval-cache"), TMPDIR=str(tmp / "tmpdir"))
     if numba_cache is not None:
         env["NUMBA_CACHE_DIR"] = str(numba_cache)
     return env
 
 
-def _run_kernel(tmp, env, name="values.npy"):
-    """(values (3, 4001): x, cos x, sin x; cache hits; misses; stderr) of KERNEL run in a fresh process."""
-    out = tmp / name
-    proc = subprocess.run([sys.executable, "-c", KERNEL, str(out)], env=env, capture_output=True, text=True,
-                          timeout=600)
-    assert proc.returncode == 0, f"exit {proc.returncode}: {proc.stderr[-2000:]}"
-    hits, misses = map(int, proc.stdout.split())
-    return np.load(out), hits, misses, proc.stderr
+def _start_kernel(tmp, env, name="values.npy", prelude="", command=()):
+    """KERNEL started in a fresh process (``command`` before python: a wrapper such as unshare)."""
+    return subprocess.Popen([*command, sys.executable, "-c", KERNEL.replace("PRELUDE", prelude), str(tmp / name)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _finish_kernel(proc, tmp, name="values.npy"):
+    """(values (3, 4001): x, cos x, sin x; cache hits; misses; stderr) of a KERNEL process, once it exits 0."""
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, f"exit {proc.returncode}: {err[-2000:]}"
+    hits, misses = map(int, out.splitlines()[-1].split())
+    return np.load(tmp / name), hits, misses, err
+
+
+def _run_kernel(tmp, env, name="values.npy", prelude="", command=()):
+    """KERNEL run in a fresh process: :func:`_finish_kernel`'s (values, hits, misses, stderr)."""
+    return _finish_kernel(_start_kernel(tmp, env, name, prelude, command), tmp, name)
 
 
 def _assert_libm(values):
@@ -144,28 +163,198 @@ def test_unreadable_and_unwritable_entry_costs_the_cache_not_the_run(clean_kerne
     assert values.tobytes() == clean_kernel[1].tobytes()
 
 
-def _package_without_cache(tmp):
-    """(PYTHONPATH, environment) of a copy of dynval where numba finds no writable cache directory: the copy's
-    lagrange/__pycache__ is a regular file, and NUMBA_CACHE_DIR and the user's cache directory (XDG_CACHE_HOME)
-    lie under a regular file (what a read-only install with an unwritable home gives a non-root user)."""
-    shutil.copytree(SRC / "dynval", tmp / "pkg" / "dynval", ignore=shutil.ignore_patterns("__pycache__"))
-    (tmp / "pkg" / "dynval" / "lagrange" / "__pycache__").write_text("not a directory\n")
+def _no_cache_directory(tmp):
+    """The environment of a process where no cache directory can be written: DYNVAL_CACHE_DIR and NUMBA_CACHE_DIR
+    under a regular file, and the per-user fallback in the temporary directory (TMPDIR) a regular file too (what a
+    read-only home and a hostile or full /tmp give)."""
     blocker = tmp / "a-file"
     blocker.write_text("")
     env = _env(tmp, blocker / "numba")
-    env.update(PYTHONPATH=str(tmp / "pkg"), XDG_CACHE_HOME=str(blocker / "cache"), HOME=str(blocker))
+    env["DYNVAL_CACHE_DIR"] = str(blocker / "cache")
+    (tmp / "tmpdir" / f"dynval-{os.getuid()}").write_text("not a directory\n")
     return env
 
 
 def test_no_writable_cache_directory_compiles_for_the_run_with_one_note(tmp_path):
     """Before: RuntimeError "cannot cache function 'cos_sin_array': no locator available" at import."""
-    env = _package_without_cache(tmp_path)
-    values, hits, misses, err = _run_kernel(tmp_path, env)
+    values, hits, misses, err = _run_kernel(tmp_path, _no_cache_directory(tmp_path))
     assert (hits, misses) == (0, 1)
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith(NOTE) and "no writable cache directory" in lines[0], err
-    assert "NUMBA_CACHE_DIR" in lines[0]
+    assert "DYNVAL_CACHE_DIR" in lines[0] and "NUMBA_CACHE_DIR" in lines[0]
     _assert_libm(values)
+
+
+# ----------------------------------------------------------------------------- where it lives, who fills it
+def _files(cache):
+    """The names of every file under ``cache``, sorted."""
+    return sorted(p.name for p in cache.rglob("*") if p.is_file())
+
+
+def _package_entries():
+    """cos_sin_array's files in the package's own __pycache__ (numba's in-tree cache), with their mtimes."""
+    return {p.name: p.stat().st_mtime_ns for p in (SRC / "dynval" / "lagrange" / "__pycache__").glob("sincos.*.nb?")}
+
+
+def test_compiled_cache_lives_under_dynval_cache_dir(tmp_path):
+    """Without NUMBA_CACHE_DIR the entry goes to DYNVAL_CACHE_DIR/numba/py3X-numbaV/sincos-<stamp>/ (before: the
+    package's __pycache__, which pip uninstall leaves behind), and nothing is written into the package."""
+    before = _package_entries()
+    values, hits, misses, err = _run_kernel(tmp_path, _env(tmp_path))
+    assert (hits, misses, err) == (0, 1, "")
+    numba_dir = tmp_path / "dynval-cache" / "numba"
+    (entry,) = numba_dir.glob("py*-numba*/sincos-*/sincos.cos_sin_array-*.nbi")
+    assert entry.parent.parent.name == f"py{sys.version_info[0]}{sys.version_info[1]}-numba{numba.__version__}"
+    assert _package_entries() == before
+    _assert_libm(values)
+
+
+def test_numba_cache_dir_still_overrides(tmp_path):
+    """NUMBA_CACHE_DIR, numba's own setting, is obeyed: the entry is in its dynval/ directory, none under
+    DYNVAL_CACHE_DIR."""
+    values, hits, misses, err = _run_kernel(tmp_path, _env(tmp_path, tmp_path / "nb"))
+    assert (hits, misses, err) == (0, 1, "")
+    assert len(list((tmp_path / "nb" / "dynval").rglob("sincos.cos_sin_array-*.nbc"))) == 1
+    assert not (tmp_path / "dynval-cache" / "numba").exists() or not _files(tmp_path / "dynval-cache" / "numba")
+
+
+@pytest.mark.slow
+def test_four_concurrent_first_runs_all_succeed_agree_and_leave_one_entry(tmp_path):
+    """Four processes compile into one empty cache at once: each exits 0 silently with the same values bit for
+    bit, the cache then holds one index, one data file and the lock (no temporary file), and a fifth run loads
+    that entry."""
+    env = _env(tmp_path)
+    procs = [_start_kernel(tmp_path, env, f"v{k}.npy") for k in range(4)]
+    results = [_finish_kernel(p, tmp_path, f"v{k}.npy") for k, p in enumerate(procs)]
+    assert all(r[3] == "" for r in results), [r[3] for r in results]
+    assert sum(r[2] for r in results) >= 1
+    for values, *_ in results[1:]:
+        assert values.tobytes() == results[0][0].tobytes()
+    _assert_libm(results[0][0])
+    names = _files(tmp_path / "dynval-cache" / "numba")
+    assert [n.rsplit(".", 1)[-1] for n in names] == ["nbc", "lock", "nbi"], names
+    values, hits, misses, err = _run_kernel(tmp_path, env, "v5.npy")
+    assert (hits, misses, err) == (1, 0, "")
+    assert values.tobytes() == results[0][0].tobytes()
+
+
+#: a prelude that SIGKILLs the process at its Nth os.replace (numba's atomic rename of a cache file: 1 the data
+#: file, 2 the index), after the temporary file is written: a process killed mid-write
+KILL_AT_RENAME = """
+import signal
+_calls = []
+def _replace(*a, _real=os.replace):
+    _calls.append(a)
+    if len(_calls) == {n}:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return _real(*a)
+os.replace = _replace
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [1, 2], ids=["data", "index"])
+def test_a_process_killed_mid_write_leaves_nothing_the_next_run_trips_on(tmp_path, n):
+    """Killed between writing a cache file and renaming it into place: the next run compiles silently, removes
+    the dead writer's temporary file (before: left forever) and leaves a whole entry that a third run loads."""
+    env = _env(tmp_path)
+    proc = _start_kernel(tmp_path, env, prelude=KILL_AT_RENAME.format(n=n))
+    proc.communicate(timeout=600)
+    assert proc.returncode == -signal.SIGKILL
+    cache = tmp_path / "dynval-cache" / "numba"
+    assert any(".tmp." in name for name in _files(cache)), _files(cache)
+    values, hits, misses, err = _run_kernel(tmp_path, env)
+    assert (hits, misses, err) == (0, 1, "")
+    assert not any(".tmp." in name for name in _files(cache)), _files(cache)
+    _assert_libm(values)
+    assert _run_kernel(tmp_path, env)[1:] == (1, 0, "")
+
+
+@pytest.mark.slow
+def test_a_process_killed_mid_compile_leaves_nothing_the_next_run_trips_on(tmp_path):
+    """SIGKILL from outside while numba compiles (0.3 s after the call starts; the compile takes 2 s or more):
+    no cache file is left, and the next run compiles and caches, silently."""
+    env = _env(tmp_path)
+    proc = _start_kernel(tmp_path, env, prelude='print("compiling", flush=True)')
+    assert proc.stdout.readline() == "compiling\n"
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=600)
+    assert proc.returncode == -signal.SIGKILL
+    assert not [n for n in _files(tmp_path / "dynval-cache" / "numba") if n.endswith((".nbi", ".nbc"))]
+    values, hits, misses, err = _run_kernel(tmp_path, env)
+    assert (hits, misses, err) == (0, 1, "")
+    _assert_libm(values)
+    assert _run_kernel(tmp_path, env)[1:] == (1, 0, "")
+
+
+#: calls cos_sin_array on float32 too: a second signature, so a second data file (numba numbers them .1, .2)
+BOTH_DTYPES = "x32 = x.astype(np.float32); cos_sin_array(x32, np.empty_like(x32), np.empty_like(x32))"
+
+
+@pytest.mark.slow
+def test_a_data_file_of_another_key_is_never_run(tmp_path):
+    """Two entries' data files swapped (what two processes with different keys, e.g. two machines' CPUs sharing
+    a home directory, could leave when their index updates race): each checksum holds, but the data file's key
+    does not match the index, so both are compiled again; before, numba ran float32 machine code on the float64
+    call."""
+    env = _env(tmp_path)
+    clean = _run_kernel(tmp_path, env, prelude=BOTH_DTYPES)
+    assert clean[1:3] == (0, 2)
+    one, two = sorted((tmp_path / "dynval-cache" / "numba").rglob("sincos.cos_sin_array-*.nbc"))
+    tmp = one.with_name("swap")
+    one.rename(tmp)
+    two.rename(one)
+    tmp.rename(two)
+    values, hits, misses, err = _run_kernel(tmp_path, env, prelude=BOTH_DTYPES)
+    assert (hits, misses, err) == (0, 2, "")
+    assert values.tobytes() == clean[0].tobytes()
+    assert _run_kernel(tmp_path, env, prelude=BOTH_DTYPES)[1:] == (2, 0, "")
+
+
+def _read_only(path):
+    """(command prefix, cleanup) that runs a process with ``path`` read-only: a read-only bind mount in a
+    private mount namespace for root (whom permissions do not stop), else mode 0555; skip when neither works."""
+    if os.geteuid() != 0:
+        path.chmod(0o555)
+        return ()
+    if shutil.which("unshare") is None or subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode:
+        pytest.skip("running as root without unshare -m: no way to make a directory read-only")
+    script = 'mount --bind "$0" "$0" && mount -o remount,bind,ro "$0" "$0" && exec "$@"'
+    return ("unshare", "-m", "sh", "-c", script, str(path))
+
+
+@pytest.mark.slow
+def test_read_only_cache_directory_falls_back_with_one_note(tmp_path):
+    """DYNVAL_CACHE_DIR read-only and empty: the run compiles, caches in the per-user directory under TMPDIR and
+    says so in one note; the next run (still read-only) loads from there."""
+    cache = tmp_path / "dynval-cache"
+    cache.mkdir()
+    wrap = _read_only(cache)
+    env = _env(tmp_path)
+    values, hits, misses, err = _run_kernel(tmp_path, env, command=wrap)
+    assert (hits, misses) == (0, 1)
+    lines = err.splitlines()
+    fallback = tmp_path / "tmpdir" / f"dynval-{os.getuid()}"
+    assert len(lines) == 1 and lines[0].startswith(NOTE) and "not writable" in lines[0], err
+    assert str(cache) in lines[0] and str(fallback) in lines[0]
+    _assert_libm(values)
+    assert len(list((fallback / "numba").rglob("sincos.cos_sin_array-*.nbc"))) == 1
+    assert _run_kernel(tmp_path, env, command=wrap)[1:3] == (1, 0)
+
+
+@pytest.mark.slow
+def test_read_only_cache_filled_beforehand_is_loaded(tmp_path):
+    """A cache filled, then made read-only (a CI image): cos_sin_array's entry loads from it, nothing of it goes
+    to the fallback; the one note is the core's (not in this cache: it would be compiled into the fallback)."""
+    env = _env(tmp_path)
+    clean = _run_kernel(tmp_path, env)
+    values, hits, misses, err = _run_kernel(tmp_path, env, command=_read_only(tmp_path / "dynval-cache"))
+    assert (hits, misses) == (1, 0)
+    assert values.tobytes() == clean[0].tobytes()
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(NOTE) and "not writable" in lines[0], err
+    assert not list((tmp_path / "tmpdir").rglob("sincos*"))
 
 
 # ----------------------------------------------------------------------------- one specialisation of the core
@@ -247,22 +436,20 @@ COMPILE_TESTS = "DYNVAL_COMPILE_TESTS"
 @pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (65 s); {COMPILE_TESTS}=1 "
                     "runs it (CI's 15 min budget)")
 def test_check_with_a_garbled_core_cache_file(tmp_path):
-    """The core's own entry (this session's, copied into a copy of the package's __pycache__, numba's in-tree
-    cache) with 16 bytes flipped at 2 % of its .nbc: before, the process died of SIGILL running that code."""
+    """The core's own entry (this session's, copied into a fresh DYNVAL_CACHE_DIR) with 16 bytes flipped at 2 %
+    of its .nbc: before, the process died of SIGILL running that code."""
     dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
     source = Path(core.stats.cache_path)
-    entry = sorted(source.glob("composite_loops.core-*"))
+    entry = sorted(source.glob("composite_loops.core-*.nb?"))
     assert {p.suffix for p in entry} == {".nbi", ".nbc"}, entry
-    package = tmp_path / "pkg" / "dynval"
-    shutil.copytree(SRC / "dynval", package, ignore=shutil.ignore_patterns("__pycache__"))
-    (package / "lagrange" / "__pycache__").mkdir()
+    target = tmp_path / "dynval-cache" / "numba" / source.parent.name / source.name  # py3X-numbaV/composite_loops-…
+    target.mkdir(parents=True)
     for p in entry:
-        shutil.copy2(p, package / "lagrange" / "__pycache__" / p.name)
-    damaged = [package / "lagrange" / "__pycache__" / p.name for p in entry if p.suffix == ".nbc"]
+        shutil.copy2(p, target / p.name)
+    damaged = [target / p.name for p in entry if p.suffix == ".nbc"]
     for path in damaged:  # one per specialisation numba has compiled (one, since the inputs are normalised)
         _damage(path, "flip:0.02")
     env = _env(tmp_path)
-    env["PYTHONPATH"] = str(tmp_path / "pkg")
     proc = _check_pelican(env, tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     notes = [line for line in proc.stderr.splitlines() if line.startswith(NOTE)]

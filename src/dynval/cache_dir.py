@@ -26,6 +26,9 @@ ENV = "DYNVAL_CACHE_DIR"
 #: the caches under the root: name -> what it holds (``dynval cache --info`` shows them in this order)
 KINDS = {"urdf": "catalogue robots rendered to URDF, one file per --set variant",
          "numba": "the compiled core (numba's files, each checked by a SHA-256)"}
+#: where dynval before this module let numba cache the compiled core: the installed package's own ``__pycache__``
+#: (``pip uninstall`` left those files behind; ``dynval cache --clear`` removes them, ``*.nbi`` and ``*.nbc`` only)
+PACKAGE_CACHE = Path(__file__).parent / "lagrange" / "__pycache__"
 _noted: set[str] = set()
 _probed: set[str] = set()
 
@@ -111,5 +114,5 @@ def locations() -> list[tuple[str, Path, str]]:
     out += [(f"{kind} (fallback)", fallback_root() / kind, "**/*") for kind in KINDS]
     if (numba_dir := numba_user_dir()) is not None:
         out.append(("numba (NUMBA_CACHE_DIR)", numba_dir, "**/*"))
-    out.append(("numba (in the package, earlier dynval)", Path(__file__).parent / "lagrange" / "__pycache__", "*.nb?"))
+    out.append(("numba (in the package, earlier dynval)", PACKAGE_CACHE, "*.nb?"))
     return out
