@@ -52,32 +52,34 @@ def test_a_relative_dynval_cache_dir_is_made_absolute(home, monkeypatch):
     assert cache_dir.root() == home.parent / "rel" / "c"
 
 
-def test_unwritable_root_falls_back_to_a_private_directory_with_one_note(home, monkeypatch, capsys):
-    """DYNVAL_CACHE_DIR under a regular file: both caches go to TMP/dynval-UID (mode 0700), one note for both."""
+@pytest.fixture
+def unwritable(home, monkeypatch):
+    """DYNVAL_CACHE_DIR under a regular file (no directory can be made there), the temporary directory a fresh
+    one (tempfile.tempdir); returns (DYNVAL_CACHE_DIR, the fallback root TMP/dynval-UID)."""
     blocker = home.parent / "a-file"
     blocker.write_text("")
     monkeypatch.setenv("DYNVAL_CACHE_DIR", str(blocker / "c"))
     monkeypatch.setattr(tempfile, "tempdir", str(home.parent / "t"))
     (home.parent / "t").mkdir()
-    fallback = home.parent / "t" / f"dynval-{os.getuid()}"
+    return blocker / "c", home.parent / "t" / f"dynval-{os.getuid()}"
+
+
+def test_unwritable_root_falls_back_to_a_private_directory_with_one_note(unwritable, capsys):
+    """DYNVAL_CACHE_DIR under a regular file: both caches go to TMP/dynval-UID (mode 0700), one note for both."""
+    wanted, fallback = unwritable
     assert cache_dir.directory("urdf") == fallback / "urdf"
     assert cache_dir.directory("numba") == fallback / "numba"
     assert stat.S_IMODE(fallback.stat().st_mode) == 0o700
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and lines[0].startswith(NOTE), lines
-    assert str(blocker / "c") in lines[0] and str(fallback) in lines[0] and "DYNVAL_CACHE_DIR" in lines[0]
+    assert str(wanted) in lines[0] and str(fallback) in lines[0] and "DYNVAL_CACHE_DIR" in lines[0]
 
 
 @pytest.mark.parametrize("squatter", ["link", "file"])
-def test_fallback_that_is_not_the_users_own_directory_is_refused(home, monkeypatch, squatter):
+def test_fallback_that_is_not_the_users_own_directory_is_refused(home, unwritable, squatter):
     """A link (to another user's directory, say) or a file at TMP/dynval-UID: OSError, nothing written there."""
-    blocker = home.parent / "a-file"
-    blocker.write_text("")
-    monkeypatch.setenv("DYNVAL_CACHE_DIR", str(blocker / "c"))
-    monkeypatch.setattr(tempfile, "tempdir", str(home.parent / "t"))
-    (home.parent / "t").mkdir()
     (home.parent / "elsewhere").mkdir()
-    spot = home.parent / "t" / f"dynval-{os.getuid()}"
+    spot = unwritable[1]
     if squatter == "link":
         spot.symlink_to(home.parent / "elsewhere")
     else:
