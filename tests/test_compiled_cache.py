@@ -32,6 +32,7 @@ import pytest
 import dynval
 from dynval.lagrange import composite
 from dynval.lagrange.composite_loops import core
+from dynval.lagrange.jit_cache import source_stamp
 
 SRC = Path(dynval.__file__).resolve().parents[1]
 NOTE = "dynval: note: "
@@ -296,8 +297,8 @@ BOTH_DTYPES = "x32 = x.astype(np.float32); cos_sin_array(x32, np.empty_like(x32)
 def test_a_data_file_of_another_key_is_never_run(tmp_path):
     """Two entries' data files swapped (what two processes with different keys, e.g. two machines' CPUs sharing
     a home directory, could leave when their index updates race): each checksum holds, but the data file's key
-    does not match the index, so both are compiled again; before, numba ran float32 machine code on the float64
-    call."""
+    does not match the index, so both are compiled again; before, numba loaded the float64 machine code for the
+    float32 call, and the run ended in a TypeError traceback ("can't unbox array from PyObject")."""
     env = _env(tmp_path)
     clean = _run_kernel(tmp_path, env, prelude=BOTH_DTYPES)
     assert clean[1:3] == (0, 2)
@@ -355,6 +356,32 @@ def test_read_only_cache_filled_beforehand_is_loaded(tmp_path):
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith(NOTE) and "not writable" in lines[0], err
     assert not list((tmp_path / "tmpdir").rglob("sincos*"))
+
+
+def test_source_stamp_covers_the_modules_the_core_imports(tmp_path):
+    """The core's entry is keyed to composite_loops.py and to sincos.py and spatial_tuples.py, which it imports
+    (before: numba's stamp was composite_loops.py's alone, and an edit to sincos.py ran stale machine code), not
+    to a module it does not import; cos_sin_array's to sincos.py alone."""
+    shutil.copytree(SRC / "dynval", tmp_path / "dynval", ignore=shutil.ignore_patterns("__pycache__"))
+    lagrange = tmp_path / "dynval" / "lagrange"
+
+    def stamps():
+        return source_stamp(lagrange / "composite_loops.py"), source_stamp(lagrange / "sincos.py")
+
+    first = stamps()
+    assert first == (source_stamp(SRC / "dynval" / "lagrange" / "composite_loops.py"),
+                     source_stamp(SRC / "dynval" / "lagrange" / "sincos.py"))  # the path is not in the stamp
+    with open(lagrange / "regressor.py", "a") as f:
+        f.write("# an edit the core does not import\n")
+    assert stamps() == first
+    with open(lagrange / "spatial_tuples.py", "a") as f:
+        f.write("# an edit\n")
+    second = stamps()
+    assert second[0] != first[0] and second[1] == first[1]
+    with open(lagrange / "sincos.py", "a") as f:
+        f.write("# an edit\n")
+    third = stamps()
+    assert third[0] not in (first[0], second[0]) and third[1] != first[1]
 
 
 # ----------------------------------------------------------------------------- one specialisation of the core

@@ -42,16 +42,26 @@ from ..cache_dir import directory, note, numba_user_dir, root
 #: numba's own content (:class:`_CheckedCacheFile`); a new format gets a new tag (2: the data file holds its
 #: index key's digest beside numba's payload)
 CACHE_TAG = b"dynval numba cache 2\n"
-_PACKAGE = Path(__file__).resolve().parents[1]  # src/dynval
 
 
-def _imported_sources(path: Path) -> set[Path]:
-    """The files of the dynval modules that the module at ``path`` imports (relative or ``dynval.`` imports; a
-    name imported from a package is its submodule when there is one, else the package's ``__init__``)."""
-    package = list(path.relative_to(_PACKAGE.parent).with_suffix("").parts)[:-1]
+def _package_root(path: Path) -> Path | None:
+    """The top package directory that the module file ``path`` belongs to (``.../dynval``), or None."""
+    top = None
+    for parent in path.parents:
+        if not (parent / "__init__.py").is_file():
+            return top
+        top = parent
+    return top
+
+
+def _imported_sources(path: Path, top: Path) -> set[Path]:
+    """The files of the modules of package ``top`` that the module at ``path`` imports (relative imports, or
+    absolute ones from ``top``'s name; a name imported from a package is its submodule when there is one, else
+    the package's ``__init__``)."""
+    package = list(path.relative_to(top.parent).with_suffix("").parts)[:-1]
 
     def module_file(parts):
-        rel = _PACKAGE.parent.joinpath(*parts)
+        rel = top.parent.joinpath(*parts)
         return next((c for c in (rel.with_suffix(".py"), rel / "__init__.py") if c.is_file()), None)
 
     found = set()
@@ -64,25 +74,24 @@ def _imported_sources(path: Path) -> set[Path]:
             modules = [module_file(a.name.split(".")) for a in node.names]
         else:
             continue
-        found |= {m for m in modules if m is not None and m.is_relative_to(_PACKAGE)}
+        found |= {m for m in modules if m is not None and m.is_relative_to(top)}
     return found
 
 
 def source_stamp(py_file) -> str:
-    """SHA-256 (hex) of the module file ``py_file`` and, when it is a dynval module, of every dynval module it
-    imports, transitively (numba's own stamp is the one file's: an edit to an imported helper ran stale code)."""
+    """SHA-256 (hex) of the module file ``py_file`` and of every module of its package that it imports,
+    transitively (numba's own stamp is the one file's: an edit to sincos.py ran the core's stale machine code)."""
     path = Path(py_file).resolve()
+    top = _package_root(path)
     files, todo = set(), [path]
     while todo:
         p = todo.pop()
-        if p in files:
-            continue
-        files.add(p)
-        if p.is_relative_to(_PACKAGE):
-            todo += _imported_sources(p)
+        if p not in files:
+            files.add(p)
+            todo += _imported_sources(p, top) if top is not None else []
     h = hashlib.sha256()
     for p in sorted(files):
-        h.update(f"{p.name}\0".encode() + hashlib.sha256(p.read_bytes()).digest())
+        h.update(f"{p.relative_to(top.parent) if top else p.name}\0".encode() + hashlib.sha256(p.read_bytes()).digest())
     return h.hexdigest()
 
 
