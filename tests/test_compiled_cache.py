@@ -315,9 +315,11 @@ def test_a_data_file_of_another_key_is_never_run(tmp_path):
 
 def _read_only(path):
     """(command prefix, cleanup) that runs a process with ``path`` read-only: a read-only bind mount in a
-    private mount namespace for root (whom permissions do not stop), else mode 0555; skip when neither works."""
+    private mount namespace for root (whom permissions do not stop), else mode 0555 on it and every directory
+    under it; skip when neither works."""
     if os.geteuid() != 0:
-        path.chmod(0o555)
+        for d in [path, *(p for p in path.rglob("*") if p.is_dir())]:
+            d.chmod(0o555)
         return ()
     if shutil.which("unshare") is None or subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode:
         pytest.skip("running as root without unshare -m: no way to make a directory read-only")

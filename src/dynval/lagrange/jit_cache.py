@@ -24,12 +24,12 @@ is whole or absent, and checked). A process killed mid-compile leaves nothing; o
 
 from __future__ import annotations
 
-import ast
 import contextlib
 import hashlib
 import io
 import os
 import pickle
+import re
 import sys
 from pathlib import Path
 
@@ -54,10 +54,22 @@ def _package_root(path: Path) -> Path | None:
     return top
 
 
+#: a module's top-level imports (column 0): ``from MODULE import NAMES`` (NAMES possibly in parentheses over
+#: several lines) or ``import MODULES``; a regular expression, not ast: parsing composite_loops.py costs more
+#: than the rest of the cache's set-up
+_IMPORT = re.compile(r"^(?:from[ \t]+(\.*[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)|import[ \t]+([^\n]*))", re.M)
+
+
+def _names(text: str) -> list[list[str]]:
+    """The dotted names of an import list (``a, b.c as d`` -> [["a"], ["b", "c"]])."""
+    names = (n.split(" as ")[0].strip() for n in text.split("#")[0].strip("() \t\n").replace("\n", " ").split(","))
+    return [n.split(".") for n in names if n and n != "\\"]
+
+
 def _imported_sources(path: Path, top: Path) -> set[Path]:
-    """The files of the modules of package ``top`` that the module at ``path`` imports (relative imports, or
-    absolute ones from ``top``'s name; a name imported from a package is its submodule when there is one, else
-    the package's ``__init__``)."""
+    """The files of the modules of package ``top`` that the module at ``path`` imports at its top level
+    (relative imports, or absolute ones from ``top``'s name; a name imported from a package is its submodule
+    when there is one, else the package's ``__init__``)."""
     package = list(path.relative_to(top.parent).with_suffix("").parts)[:-1]
 
     def module_file(parts):
@@ -65,16 +77,15 @@ def _imported_sources(path: Path, top: Path) -> set[Path]:
         return next((c for c in (rel.with_suffix(".py"), rel / "__init__.py") if c.is_file()), None)
 
     found = set()
-    for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
-        if isinstance(node, ast.ImportFrom):
-            base = package[:len(package) - node.level + 1] if node.level else []
-            target = base + (node.module.split(".") if node.module else [])
-            modules = [module_file(target + [a.name]) or module_file(target) for a in node.names]
-        elif isinstance(node, ast.Import):
-            modules = [module_file(a.name.split(".")) for a in node.names]
+    for source, names, modules in _IMPORT.findall(path.read_text(encoding="utf-8")):
+        if modules:
+            files = [module_file(parts) for parts in _names(modules)]
         else:
-            continue
-        found |= {m for m in modules if m is not None and m.is_relative_to(top)}
+            level = len(source) - len(source.lstrip("."))
+            base = package[:len(package) - level + 1] if level else []
+            target = base + [p for p in source.lstrip(".").split(".") if p]
+            files = [module_file(target + parts) or module_file(target) for parts in _names(names)]
+        found |= {f for f in files if f is not None and f.is_relative_to(top)}
     return found
 
 
