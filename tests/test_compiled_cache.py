@@ -386,6 +386,26 @@ def test_source_stamp_covers_the_modules_the_core_imports(tmp_path):
     assert third[0] not in (first[0], second[0]) and third[1] != first[1]
 
 
+@pytest.mark.parametrize(("edited", "changes"), [("b.py", True), ("c.py", True), ("e.py", True), ("d.py", False),
+                                                  ("__init__.py", False)])
+def test_source_stamp_follows_every_import_form(tmp_path, edited, changes):
+    """Modules imported from their package in parentheses over several lines, with a comment between them (c, b),
+    an absolute import (sub.e): each is in a.py's stamp; a module only named in comments (d), and the package's
+    __init__, are not. (A line of a string that reads as an import at column 0 would count: a compile more, never
+    stale code.)"""
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    files = {"__init__.py": "", "sub/__init__.py": "", "b.py": "x = y = 1\n", "c.py": "", "d.py": "",
+             "sub/e.py": "", "a.py": 'from . import (\n    c,  # from .d import x\n    b,\n)\n'
+                                     'import pkg.sub.e\n# from .d import z\n'}
+    for name, text in files.items():
+        (pkg / name).write_text(text)
+    first = source_stamp(pkg / "a.py")
+    with open(pkg / ("sub/e.py" if edited == "e.py" else edited), "a") as f:
+        f.write("# an edit\n")
+    assert (source_stamp(pkg / "a.py") != first) == changes
+
+
 # ----------------------------------------------------------------------------- one specialisation of the core
 def _layouts(a):
     """``a`` (float64, C, integer values: exact in every dtype here) as every array a caller may hand over."""

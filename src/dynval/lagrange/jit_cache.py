@@ -9,8 +9,8 @@ Where (:class:`_Locator`): ``<NUMBA_CACHE_DIR>/dynval/...`` when numba's own set
 it to be obeyed), else ``<dynval cache dir>/numba/...`` (:func:`dynval.cache_dir.directory`: DYNVAL_CACHE_DIR, or
 the platform's user cache directory, or a per-user temporary directory with a note), never the installed
 package. Below that, one directory per Python, numba and source: ``py311-numba0.68.1/composite_loops-<16 hex>``,
-the hex a SHA-256 of the function's module and of every dynval module it imports, transitively (an edit to
-sincos.py is a new entry for the core, never stale machine code). Inside, numba's index keys each entry by
+the hex a SHA-256 of the function's module and of every dynval module it imports at its top level, transitively
+(an edit to sincos.py is a new entry for the core, never stale machine code). Inside, numba's index keys each entry by
 signature, target triple, CPU name and CPU features, and the function's bytecode; dynval writes that key's
 digest into the data file and checks it on load, so that two machines (or two processes) that share a
 directory never run each other's code, even where file locks do not work (NFS).
@@ -62,7 +62,8 @@ _IMPORT = re.compile(r"^(?:from[ \t]+(\.*[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\
 
 def _names(text: str) -> list[list[str]]:
     """The dotted names of an import list (``a, b.c as d`` -> [["a"], ["b", "c"]])."""
-    names = (n.split(" as ")[0].strip() for n in text.split("#")[0].strip("() \t\n").replace("\n", " ").split(","))
+    text = re.sub(r"#[^\n]*", "", text).strip("() \t\n").replace("\n", " ")
+    names = (n.split(" as ")[0].strip() for n in text.split(","))
     return [n.split(".") for n in names if n and n != "\\"]
 
 
