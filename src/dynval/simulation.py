@@ -21,7 +21,7 @@ from . import inputs
 from . import tolerances as tol
 from .errors import DynvalError, ParameterError
 from .inputs import check_horizon, check_points, check_tolerances, finite_vector
-from .lagrange import core_choice
+from .lagrange import engine_seconds, planned
 from .statespace import ENGINES, check_engines, fastest_rate, get_engine, total_energy
 
 #: solve_ivp method: explicit Runge-Kutta 8(5,3) with a 7th-order dense output
@@ -123,7 +123,7 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> float:
         estimates.append((estimate_evaluations(rate, t_end, rtol), rate, source, robot, engine, x0, tau))
     if not estimates:
         return 0.0
-    planned = sum(e[0] * core_choice.engine_seconds(get_engine(e[3], e[4]), 1) for e in estimates)
+    plan_seconds = sum(e[0] * engine_seconds(get_engine(e[3], e[4]), 1) for e in estimates)
     total = sum(e[0] for e in estimates)
     _, rate, source, *_ = max(estimates, key=lambda e: e[0])
     head = (f"{what}: t_end = {t_end:g} s at the fastest rate {rate:.3g} 1/s ({source}) needs "
@@ -133,7 +133,7 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> float:
         bound, fit = f"dynval's bound of {inputs.MAX_RHS_EVALUATIONS:.3g} (MAX_RHS_EVALUATIONS)", \
             t_end * inputs.MAX_RHS_EVALUATIONS / total
     else:
-        with core_choice.planned(planned):
+        with planned(plan_seconds):
             seconds = sum(e[0] * _seconds_per_evaluation(*e[3:]) for e in estimates)
         if seconds > inputs.MAX_SOLVE_SECONDS:
             head += f" (~{seconds:.3g} s of wall-clock time at this machine's speed)"
@@ -143,7 +143,7 @@ def check_cost(what: str, runs, t_end: float, rtol: float) -> float:
         lower = "" if source.startswith("the linearisation") else f", or a smaller {source.split(':')[0]}"
         within = f"at most t_end = {fit:.3g} s here" if fit > 0.0 else "no horizon is within it"
         raise ParameterError(f"{head}, more than {bound}: {within}{lower}")
-    return planned
+    return plan_seconds
 
 
 def integrate(robot, engine: str, x0: np.ndarray, tau: np.ndarray, t: np.ndarray, rtol: float, atol: float,
@@ -298,14 +298,14 @@ def simulate(robot, q0=None, qd0=None, tau=None, t_end: float = 5.0, *, engines=
     engines = check_engines(robot, engines)
     t = np.linspace(0.0, t_end, check_points(points, values_per_point=len(engines) * (2 * n + 1)))
     x0 = np.concatenate([q0, qd0])
-    planned = check_cost("simulate", [(robot, e, x0, tau) for e in engines], t_end, rtol)
+    plan_seconds = check_cost("simulate", [(robot, e, x0, tau) for e in engines], t_end, rtol)
     budget = Budget()
     out = {}
     for e in engines:
         k = list(engines).index(e)
         report = None if progress is None else (
             lambda s, k=k, e=e: progress(k * t[-1] + s, len(engines) * t[-1], f"simulating, {e}"))
-        with core_choice.planned(planned):
+        with planned(plan_seconds):
             y, nfev = integrate(robot, e, x0, tau, t, rtol, atol, progress=report, budget=budget)
         q, qd = y[:, :n], y[:, n:2 * n]
         out[e] = Trajectory(e, q, qd, np.asarray(total_energy(robot, q, qd, e)), (q - q0) @ tau, y[:, 2 * n], nfev)

@@ -30,6 +30,7 @@ from ..engine import QUANTITIES, check_quantities
 from ..inputs import batch_state, unbatch
 from ..model import Model
 from . import core_choice, coriolis, dynamics, floating, mimic, regressor
+from .core_choice import engine_seconds, planned, planned_states  # noqa: F401  (the plan, for the analyses)
 from .floating import floating_model
 from .tables import Tables
 from .tables import tables as core_tables
