@@ -181,3 +181,92 @@ def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
     for k, v in expected.items():
         assert np.isfinite(got[k]).all(), k
         np.testing.assert_array_equal(got[k], v, err_msg=k)
+
+
+@pytest.mark.parametrize("layout", ["JOINT", "WORK"])
+def test_layout_blocks_tile_the_row_without_overlap(layout):
+    """Each layout's blocks (declared once, offsets derived) are named once and tile [0, width) exactly: no two
+    blocks share a slot and none is left out; the slot constants the loops read are those offsets."""
+    from dynval.lagrange import composite_loops as cl
+
+    table = getattr(cl, layout)
+    names = [b[0] for b in table.blocks]
+    assert len(set(names)) == len(names)
+    owner = np.full(table.width, -1)
+    for k, name in enumerate(names):
+        s = table.slice(name)
+        assert 0 <= s.start < s.stop <= table.width
+        assert (owner[s] == -1).all(), (name, names[owner[s].max()])
+        owner[s] = k
+    assert (owner >= 0).all()
+    assert cl._ND == cl.WORK.width and cl._MASS == cl.JOINT.slice("mass").start
+    assert cl._POSE == 12 and cl._P == cl._R + 9  # R then p: the pose a loop copies at once (_stage)
+    assert all(type(getattr(cl, c)) is np.int64 for c in ("_R", "_IC", "_TK", "_COM", "_ARMATURE"))
+
+
+def test_joint_table_columns_by_name():
+    """composite.tables writes each of the model's columns into its named block of the joint table."""
+    from dynval.lagrange.composite_loops import JOINT
+
+    model = dynval.load("panda").lagrangian.tree
+    joint = composite.tables(model).joint
+    assert joint.shape == (model.n, JOINT.width)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("com")], model.com)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("mass")][:, 0], model.mass)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("inertia")], model.inertia.reshape(model.n, 9))
+    with pytest.raises(ValueError, match="layout blocks"):
+        composite.pack(JOINT, model.n, mass=model.mass)
+
+
+def test_an_edit_to_the_cores_other_sources_is_never_run_stale(tmp_path, monkeypatch):
+    """numba keys the core's disk cache to composite_loops.py's stamp alone, so the digest of sincos.py and
+    spatial_tuples.py (whose jitted code the core's machine code holds) is recorded in composite_loops.py: this
+    test fails when they changed without it (update SOURCES_DIGEST, which renews the cache's key), and such a
+    copy of the package runs its core uncached, with a note."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from dynval.lagrange import composite_loops
+
+    assert not composite.stale_sources(), ("sincos.py or spatial_tuples.py changed: set composite_loops."
+                                           f"SOURCES_DIGEST = {composite.sources_digest()!r}")
+    copy = tmp_path / "src" / "dynval"
+    shutil.copytree(Path(dynval.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    sincos = copy / "lagrange" / "sincos.py"
+    sincos.write_text(sincos.read_text() + "\n# an edit\n")
+    code = "from dynval.lagrange import composite; print(composite.stale_sources(), composite.core._cache.__class__)"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={**__import__("os").environ, "PYTHONPATH": str(tmp_path / "src"),
+                              "NUMBA_CACHE_DIR": str(tmp_path / "numba")})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split()[0] == "True" and "NullCache" in run.stdout, run.stdout
+    assert "compiled for this run only" in run.stderr
+    assert composite_loops.SOURCES == ("sincos.py", "spatial_tuples.py")
+
+
+@pytest.mark.parametrize("name", ["ur5", "talos"])
+def test_out_receives_the_same_mass_matrix(name, rng):
+    """out= (numpy's convention): M is written into the caller's array, which is the result, the same numbers
+    as a fresh M; talos's M is not dense (pairs leave entries), so a NaN-filled out is zeroed where no pair
+    writes."""
+    robot = dynval.load(name)
+    tab = robot.lagrangian._tables[1]
+    _, _, _, _, _, g0, q, _ = _states(robot, BLOCK + 3, rng)
+    fresh = _terms(robot, tab, q, None, g0)["M"]
+    buffer = np.full_like(fresh, np.nan)
+    got = _terms(robot, tab, q, None, g0, out=buffer, gravity_terms=False)
+    assert got["M"] is buffer and set(got) == {"M"}
+    np.testing.assert_array_equal(buffer, fresh)
+
+
+@pytest.mark.parametrize("bad, words", [(np.zeros((3, 6, 6), dtype=np.float32), "float64"),
+                                        (np.zeros((3, 6, 6)).transpose(0, 2, 1), "C-ordered"),
+                                        (np.zeros((2, 6, 6)), "shape"), ([[0.0]], "shape")])
+def test_out_of_the_wrong_kind_is_refused_by_name(bad, words):
+    from dynval.errors import InputError
+
+    robot = dynval.load("ur5")
+    with pytest.raises(InputError, match=f"out=.*{words}"):
+        _terms(robot, robot.lagrangian._tables[1], np.zeros((3, 6)), None, robot.lagrangian.gravity_vector, out=bad)

@@ -52,37 +52,70 @@ integer or big-endian arrays are copied, :func:`plain`).
 
 from __future__ import annotations
 
+import hashlib
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from .. import spatial
+from ..errors import InputError
 from ..model import Model
 from . import mimic
-from .composite_loops import core, joint_table
+from .composite_loops import JOINT, SOURCES, SOURCES_DIGEST, Batch, CoreTables, Outputs, core
 from .jit_cache import cached
 from .kinematics import support_weights
 from .sincos import cos_sin_array
 
-cached(core)
+
+def sources_digest() -> str:
+    """SHA-256 (hex) of the contents of :data:`.composite_loops.SOURCES` (the jitted code the core's machine code
+    holds besides composite_loops.py), in order."""
+    here = Path(__file__).parent
+    return hashlib.sha256(b"".join((here / name).read_bytes() for name in SOURCES)).hexdigest()
+
+
+def stale_sources() -> bool:
+    """True when :data:`.composite_loops.SOURCES` changed since :data:`.composite_loops.SOURCES_DIGEST` was
+    written: numba keys the core's disk cache to composite_loops.py's stamp alone, so a cached core would run
+    their old code."""
+    return sources_digest() != SOURCES_DIGEST
+
+
+if stale_sources():  # compiled for this run only: an edit to sincos.py or spatial_tuples.py never runs stale
+    print("dynval: note: the compiled core's sources changed since composite_loops.SOURCES_DIGEST was written; "
+          "the core is compiled for this run only (update SOURCES_DIGEST to cache it)", file=sys.stderr)
+else:
+    cached(core)
 cached(cos_sin_array)
+
+
+def pack(layout, n: int, **columns) -> np.ndarray:
+    """The (n, layout.width) table of a :class:`.composite_loops.Layout` (:data:`.composite_loops.JOINT`): each
+    block's columns (n, width) or (n,), every block given once by name."""
+    if set(columns) != {b[0] for b in layout.blocks}:
+        raise ValueError(f"layout blocks {sorted(b[0] for b in layout.blocks)}, given {sorted(columns)}")
+    table = np.zeros((n, layout.width))
+    for name, width, _meaning in layout.blocks:
+        table[:, layout.slice(name)] = np.asarray(columns[name], dtype=float).reshape(n, width)
+    return table
 
 
 @dataclass(frozen=True)
 class Tables:
     """A :class:`~dynval.model.Model` as the core's flat arrays (numpy, built once per model).
 
-    ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, 48) the joint and body constants (layout
-    in the module source); the supporting pairs ``a <= b`` (a supports b, a == b included) as ``pair_a``,
-    ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
-    ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool; tree coordinate r is
-    ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x = G q + b; the
-    same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair, ``pair_weight``
-    gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0); M's writes per sample
-    as (flat index into an (nv, nv) matrix, pair) rows, each pair's entry and its mirror (none on the
-    diagonal): ``stores`` each entry's first value, in address order, and ``adds`` those added to it after
-    (mimic joints sharing an entry); ``dense`` when they write every entry of M (a serial chain: its M
-    needs no zeroing).
+    ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, JOINT.width) the joint and body constants (the
+    layout :data:`.composite_loops.JOINT`: a block by name, ``joint[:, JOINT.slice("com")]``); the supporting pairs
+    ``a <= b`` (a supports b, a == b included) as ``pair_a``, ``pair_b``, and ``pair_chart`` 1.0 for two different
+    coordinates of a floating base's chart; ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool;
+    tree coordinate r is ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x
+    = G q + b; the same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair,
+    ``pair_weight`` gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0); M's writes
+    per sample as (flat index into an (nv, nv) matrix, pair) rows, each pair's entry and its mirror (none on the
+    diagonal): ``stores`` each entry's first value, in address order, and ``adds`` those added to it after (mimic
+    joints sharing an entry); ``dense`` when they write every entry of M (a serial chain: its M needs no zeroing).
     """
 
     parent: np.ndarray
@@ -112,10 +145,10 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
     G = np.eye(n) if G is None else G
     column, gain = mimic.gather_map(G)
     X_R, K = model.placement[:, :3, :3], spatial.skew(model.axes)
-    joint = joint_table(rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
-                        rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
-                        origin=model.placement[:, :3, 3], com=model.com, inertia=model.inertia.reshape(n, 9),
-                        mass=model.mass, revolute=model.revolute, armature=model.armature)
+    joint = pack(JOINT, n, rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
+                 rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
+                 origin=model.placement[:, :3, 3], com=model.com, inertia=model.inertia.reshape(n, 9),
+                 mass=model.mass, revolute=model.revolute, armature=model.armature)
     W = support_weights(model)
     pairs = np.array([(a, b) for b in range(n) for a in range(b + 1) if W[a, b] > 0], dtype=np.int64).reshape(-1, 2)
     pair_a, pair_b = pairs[:, 0].copy(), pairs[:, 1].copy()
@@ -148,7 +181,7 @@ def plain(x, dtype=np.float64) -> np.ndarray:
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
           derivatives: bool = False, gravity_jacobian: bool = False, mass_matrix: bool = True,
-          gravity_terms: bool = True) -> dict:
+          gravity_terms: bool = True, out: np.ndarray | None = None) -> dict:
     """The terms of Lagrange's equation on a batch, from the compiled core.
 
     Parameters
@@ -174,6 +207,9 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         M too (default); False for g, V (and T) alone, without the (N, nv, nv) array.
     gravity_terms : bool
         g and V too (default); False for M (and T, R, P, Mdot) without them.
+    out : ndarray (N, nv, nv), optional
+        Where to write M (numpy's convention: the result ``M`` is this array): float64, C-ordered, aligned and
+        writable, so that the core writes it in place (no copy, no zeroing of a dense M); with ``mass_matrix``.
 
     Returns
     -------
@@ -185,7 +221,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     """
     # C-ordered, aligned, writable float64 (read in place when it is one, as a user's batch is, so that only the
     # results take memory): the core's one compiled specialisation, whatever the caller's layout or dtype
-    q = plain(q)
+    q, user_out = plain(q), out
     N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
     if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
         raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
@@ -201,14 +237,35 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
     # the heap hands back costs a pass over it)
     out = {k: (np.empty if k == "M" and tab.dense else np.zeros)((N, nv, nv) if w else (0, nv, nv))
-           for k, w in wanted.items()}
+           for k, w in wanted.items() if not (k == "M" and user_out is not None)}
+    if user_out is not None:
+        out["M"] = _checked_out(user_out, (N, nv, nv), mass_matrix)
+        if not tab.dense:
+            out["M"].fill(0.0)
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
-    index, flag = np.int64, np.bool_
-    core(plain(tab.parent, index), plain(tab.joint), plain(tab.pair_a, index), plain(tab.pair_b, index),
-         plain(tab.pair_chart), int(tab.chart), plain(tab.column, index), plain(tab.gain), plain(tab.offset),
-         plain(tab.stores, index), plain(tab.adds, index), plain(tab.pair_weight), plain(tab.pair_armature), q,
-         plain(tab.revolute, flag), rates, np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives,
-         gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
+    index = np.int64
+    core(CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
+                    pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
+                    column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
+                    stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
+                    pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_)),
+         Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
+               derivatives=derivatives, gravity_jacobian=gravity_jacobian),
+         Outputs(**out))
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}
+
+
+def _checked_out(out, shape: tuple, mass_matrix: bool) -> np.ndarray:
+    """``out`` itself when the core can write M into it: an ndarray of ``shape``, float64, C-ordered, aligned and
+    writable (a copy would not be the caller's array); an :class:`~dynval.errors.InputError` naming ``out``
+    otherwise."""
+    if not mass_matrix:
+        raise InputError("out= receives M: it needs mass_matrix=True")
+    if not isinstance(out, np.ndarray) or out.shape != shape:
+        raise InputError(f"out= must be an ndarray of shape {shape}, got {getattr(out, 'shape', type(out).__name__)}")
+    if out.dtype != np.float64 or not (out.flags.c_contiguous and out.flags.aligned and out.flags.writeable):
+        raise InputError(f"out= must be a writable, C-ordered, aligned float64 array, got {out.dtype} "
+                         f"(C-ordered {out.flags.c_contiguous}, writable {out.flags.writeable})")
+    return out

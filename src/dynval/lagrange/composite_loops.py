@@ -1,86 +1,154 @@
 """The compiled loops of :mod:`.composite`: one block of samples at a time, the samples innermost.
 
+The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docstring, in its symbols)::
+
+    root row n: the root's pose (the placement, times the free-flyer's pose with a chart)     _root
+    every joint i: cos x_i, sin x_i (revolute) or the slide x_i (prismatic), x = gain q + offset   _trig
+    outward i:  R_i, p_i = pose_parent X_i Rot(x_i);  s_i;  Ic_i = I_i about the world origin   _body
+    inward i:   Ic_parent += Ic_i                                                             _composite
+    every j:    F_j = Ic_j s_j;  M_ab = s_a . F_b over the supporting pairs a <= b             _mass_matrix
+    [g]         Ga_j = Ic_j a0;  g_j = s_j . Ga_j;  V = a0 . h_root
+    [dg]        U_j = a0 x s_j;  dg from P's sums with (U, Ga)                                  _pairs
+    [qd]        outward i: V_i = V_parent + s_i qd_i;  T = sum_i 1/2 V_i . I_i V_i (+ armature)
+    [R, P, Mdot] sdot_j = V_parent x s_j;  inward Hc_j = sum I_k V_k, Id_j = sum Idot_k;
+                G_j = Id_j s_j + Ic_j sdot_j;  R_ab = s_a . G_b + sdot_a . F_b (Mdot: the time route's);
+                P from (sdot, Hc)                                                               _pairs
+
 Each loop runs over the samples b of a block for one body (or one supporting pair), so that the compiler
-vectorises it; the block's quantities live in one flat workspace D with compile-time strides
-(:func:`_at`), and a loop that needs another body's row (the parent's) reads a copy (:func:`_stage`), so
-that no loop touches two rows of D whose distance the compiler cannot see. The sums are those of
-:mod:`.composite`'s docstring, in its symbols; spatial vectors are 6-tuples, angular part first
-(:mod:`.spatial_tuples`).
+vectorises it; the block's quantities live in one flat workspace D (the layout :data:`WORK`, compile-time
+strides, :func:`_at`), read and written by a few helpers (:func:`_get`, :func:`_put`, :func:`_put10`,
+:func:`_apply`, :func:`_stage`) while the algebra works on values (6-tuples, angular part first,
+:mod:`.spatial_tuples`). A loop that needs another body's row (the parent's) reads a copy (:func:`_stage`), so
+that no loop touches two rows of D whose distance the compiler cannot see. The core takes three named records
+(:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
+silently wrong number.
+
+The helpers are plain numba functions, not IR-inlined (LLVM still inlines them; :data:`_JIT`), and every slot
+offset is an ``np.int64``: numba types a Python int constant passed to a jitted function as a literal and
+compiles the function once per value (13 specialisations of :func:`_put`, measured).
 """
 
 from __future__ import annotations
+
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
 
 from .sincos import SINCOS_LIMIT, cos_sin
-from .spatial_tuples import crf, crm, cross3, dot, plus, rotate
+from .spatial_tuples import body_inertias, crf, crm, cross3, dot, inertia_rate, plus, rotate
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
-#: ``contract`` lets a * b + c be one fused multiply-add (one rounding instead of two; no reassociation, IEEE
-#: semantics otherwise); no ``cache``: :mod:`.composite` gives the core its checked disk cache (compiled once
-#: per machine, then loaded), so that a damaged cache file or no writable cache directory costs a compile, not
-#: the run
+#: ``contract``: a * b + c may be one fused multiply-add (no reassociation); no ``cache``: :mod:`.composite` gives
+#: the core its checked disk cache. No helper is IR-inlined: on ur5's first call (2 shared cores, loaded) the core
+#: compiled in 58 s of CPU with ``inline="always"`` helpers, 33 s with plain ones, 21 s with np.int64 slots too
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
-# Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
-# X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), the axis X_R a and the origin in the parent body,
-# the body's CoM and rotational inertia about it in body axes, mass, 1.0 if revolute (0.0 prismatic), armature.
-_A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE, _NJ = 0, 9, 18, 27, 30, 33, 36, 45, 46, 47, 48
 
-# The block's workspace D (n + 1, _ND, BLOCK), one row per body (row n: the fixed root) and one slot range per
-# quantity, all in world axes: the pose R (9, row-major) and origin p; the joint twist s; the CoM c and the
-# rotational inertia Iw about it (xx yy zz xy xz yz); the body's spatial inertia about the world origin Ib and
-# the composite Ic (m, h = m c, Ibar xx yy zz xy xz yz); F = Ic s, Ga = Ic a0; the twist V, the subtree
-# momentum Hc, the composite inertia rate Id; sdot (the partial route's), sdot_t (the time route's);
-# G = Id s + Ic sdot, G_t likewise; Z = s x* Hc + Ic U (see _pairs); U = a0 x s (gravity Jacobian); g_j.
-# One array for all of them keeps the compiler's aliasing checks few, so that the loops over b vectorise.
-(_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GV, _ND) = (
-    0, 9, 12, 18, 21, 27, 37, 47, 53, 59, 65, 71, 81, 87, 93, 99, 105, 111, 117, 118)
+class Layout:
+    """Named blocks of consecutive slots in one row, declared once in order: each block's offset is the sum of
+    the widths before it, ``width`` the row's. ``blocks`` holds (name, width, meaning) rows; numpy readers of a
+    table get a block by name (``JOINT.slice("com")``), the loops its offset as a module constant."""
+
+    def __init__(self, *blocks: tuple[str, int, str]):
+        self.blocks, self._widths = blocks, {name: width for name, width, _meaning in blocks}
+        self._offsets = dict(zip(self._widths, np.cumsum([0] + list(self._widths.values()))[:-1].tolist()))
+        self.width = sum(self._widths.values())
+
+    def offset(self, name: str) -> np.int64:
+        """Block ``name``'s first slot (np.int64: a non-literal constant in the loops)."""
+        return np.int64(self._offsets[name])
+
+    def slice(self, name: str) -> slice:
+        """Block ``name``'s slots, for a table's columns: ``table[:, JOINT.slice("com")]`` (n, 3)."""
+        start = self._offsets[name]
+        return slice(start, start + self._widths[name])
+
+    def span(self, first: str, last: str) -> np.int64:
+        """Slots from block ``first``'s start to block ``last``'s end (declared in that order)."""
+        return np.int64(self.slice(last).stop - self._offsets[first])
+
+#: the joint and body constants, one row per joint (:attr:`.composite.Tables.joint`)
+JOINT = Layout(
+    ("rotation", 9, "A: joint i's rotation in its parent body, X_R Rot(a, q) = A + sin q B + (1 - cos q) C "
+                    "(Rodrigues), row-major"),
+    ("rotation_sin", 9, "B"), ("rotation_versin", 9, "C"),
+    ("axis", 3, "X_R a, the joint axis in the parent body"), ("origin", 3, "the joint origin in the parent body"),
+    ("com", 3, "the body's CoM in body axes, m"), ("inertia", 9, "its rotational inertia about the CoM, kg m^2"),
+    ("mass", 1, "kg"), ("revolute", 1, "1.0 revolute, 0.0 prismatic"), ("armature", 1, "kg m^2 or kg"))
+#: the block's workspace D (n + 1, WORK.width, BLOCK) flat, one row per body (row n: the fixed root), all in
+#: world axes; spatial inertias as ten numbers (m, h = m c, Ibar xx yy zz xy xz yz). One array for all of them
+#: keeps the compiler's aliasing checks few, so that the loops over b vectorise
+WORK = Layout(
+    ("R", 9, "the body's rotation, row-major"), ("p", 3, "its origin (R then p: the pose, :data:`_POSE`)"),
+    ("s", 6, "the joint twist"), ("c", 3, "the CoM"), ("Iw", 6, "rotational inertia about the CoM, xx yy zz xy xz yz"),
+    ("Ib", 10, "the body's spatial inertia about the world origin"), ("Ic", 10, "the composite inertia"),
+    ("F", 6, "Ic s"), ("Ga", 6, "Ic a0"), ("V", 6, "the body's twist"), ("Hc", 6, "the subtree momentum"),
+    ("Id", 10, "the composite inertia rate"), ("sd", 6, "sdot, the partial route's"),
+    ("sdt", 6, "sdot, the time route's"), ("G", 6, "Id s + Ic sdot"), ("Gt", 6, "G with the time route's sdot"),
+    ("Z", 6, "s x* H + Ic U (:func:`_pairs`)"), ("U", 6, "a0 x s (the gravity Jacobian)"),
+    ("gj", 1, "g_j = s_j . Ga_j"), ("Tk", 1, "the body's kinetic energy"))
+_A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE = (JOINT.offset(b[0]) for b in JOINT.blocks)
+(_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GJ, _TK) = (
+    WORK.offset(b[0]) for b in WORK.blocks)
+_ND, _POSE = np.int64(WORK.width), WORK.span("R", "p")
 _u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
+
+#: the core's records: the model's tables (:class:`.composite.Tables`), a batch's inputs and flags, the outputs
+CoreTables = namedtuple("CoreTables", "parent joint pair_a pair_b pair_chart chart column gain offset stores adds "
+                                      "pair_weight pair_armature revolute")
+Batch = namedtuple("Batch", "q qd placement a0 derivatives gravity_jacobian")
+Outputs = namedtuple("Outputs", "M g V T R P Mdot dg")
+
+#: the other files whose jitted functions the core's machine code holds: numba keys the core's disk cache to
+#: composite_loops.py's own stamp, so an edit to them must come with one here (:data:`SOURCES_DIGEST`)
+SOURCES = ("sincos.py", "spatial_tuples.py")
+#: SHA-256 of :data:`SOURCES`' contents: when it does not match (:func:`.composite.stale_sources`), the core runs
+#: uncached and tests/test_composite.py fails until this line is updated (which renews the cache's key)
+SOURCES_DIGEST = "0a166d2df81d49efb5d0d8e6ca9a5d74f334b6a35adb234e4a5ae0cf447115cd"
 
 
 # ----------------------------------------------------------------------------- joint functions and the root
-@nb.njit(inline="always")
+@nb.njit
 def _coordinate_column(column, chart):
-    """The column of independent coordinate ``column`` in the core's q: itself without a floating base; with
-    one (chart = 6), the free-flyer's 7 columns (position, quaternion) stand for the chart's six."""
+    """The column of independent coordinate ``column`` in the core's q: itself without a floating base; with one
+    (chart = 6), one more: the free-flyer's 7 columns (position, quaternion) stand for the chart's six."""
     return column + 1 if chart else column
 
 
-@nb.njit(inline="always")
-def _trig(q, chart, revolute, column, gain, offset, b0, K, T):
-    """The block's joint functions into T[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
+@nb.njit
+def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
+    """The block's joint functions into trig[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
     joint and 1, 0, x for a prismatic one, x = gain_i q_column_i + offset_i at sample b0 + b (a chart coordinate
     is 0 at every sample); libm's cos and sin for a joint whose block holds an angle of SINCOS_LIMIT or more."""
     n = revolute.shape[0]
     for i in range(n):
         ci, si, di = _u(i * BLOCK), _u((n + i) * BLOCK), _u((2 * n + i) * BLOCK)
         if i < chart:
-            for b in range(K):
-                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, 0.0
+            for b in range(count):
+                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, 0.0
             continue
         col, a, c0 = _u(_coordinate_column(column[i], chart)), gain[i], offset[i]
         if not revolute[i]:
-            for b in range(K):
-                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
+            for b in range(count):
+                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
             continue
         far = 0.0
-        for b in range(K):
+        for b in range(count):
             far = max(far, abs(a * q[_u(b0 + b), col] + c0))
         if far < SINCOS_LIMIT:
-            for b in range(K):
+            for b in range(count):
                 c, s = cos_sin(a * q[_u(b0 + b), col] + c0)
-                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = c, s, 0.0
+                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = c, s, 0.0
         else:
-            for b in range(K):
+            for b in range(count):
                 v = a * q[_u(b0 + b), col] + c0
-                T[ci + _u(b)], T[si + _u(b)], T[di + _u(b)] = np.cos(v), np.sin(v), 0.0
+                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = np.cos(v), np.sin(v), 0.0
 
 
-@nb.njit(inline="always")
-def _root(D, n, q, chart, placement, b0, K):
+@nb.njit
+def _root(D, n, q, chart, placement, b0, count):
     """The block's root row n: pose R (row-major) and origin p. Without a floating base, the root frame's
     placement (12,) (R then p) at every sample; with one, the placement times the free-flyer's pose: origin
     q[:, 0:3] and rotation ``(w^2 - |u|^2) 1 + 2 u u^T + 2 w [u]x`` of the unit quaternion q[:, 3:7] = (u, w)."""
@@ -88,11 +156,11 @@ def _root(D, n, q, chart, placement, b0, K):
          placement[7], placement[8])
     x0, x1, x2 = placement[9], placement[10], placement[11]
     if not chart:
-        for e in range(12):
-            for b in range(K):
-                D[_at(n, _R + e, b)] = placement[e]  # _P follows _R
+        for e in range(_POSE):
+            for b in range(count):
+                D[_at(n, _R + e, b)] = placement[e]
         return
-    for b in range(K):
+    for b in range(count):
         r = _u(b0 + b)
         p0, p1, p2, u0, u1, u2, w = q[r, 0], q[r, 1], q[r, 2], q[r, 3], q[r, 4], q[r, 5], q[r, 6]
         d = w * w - (u0 * u0 + u1 * u1 + u2 * u2)
@@ -108,22 +176,8 @@ def _root(D, n, q, chart, placement, b0, K):
         D[_at(n, _P, b)], D[_at(n, _P + 1, b)], D[_at(n, _P + 2, b)] = x0 + o[0], x1 + o[1], x2 + o[2]
 
 
-def joint_table(*, rotation, rotation_sin, rotation_versin, axis, origin, com, inertia, mass, revolute, armature):
-    """The (n, 48) joint constants :func:`core` reads: joint i's rotation in its parent body as
-    ``X_R Rot(a, q) = rotation + sin q rotation_sin + (1 - cos q) rotation_versin`` (each (n, 9), row-major),
-    its axis ``X_R a`` and origin (n, 3) in the parent body, the body's CoM (n, 3) and inertia about it (n, 9)
-    in body axes, mass (n,), revolute (n,) bool, armature (n,)."""
-    n = len(mass)
-    J = np.zeros((n, _NJ))
-    for slot, width, x in ((_A, 9, rotation), (_B, 9, rotation_sin), (_CC, 9, rotation_versin), (_AXIS, 3, axis),
-                           (_ORIGIN, 3, origin), (_COM, 3, com), (_INERTIA, 9, inertia), (_MASS, 1, mass),
-                           (_REV, 1, revolute), (_ARMATURE, 1, armature)):
-        J[:, slot:slot + width] = np.asarray(x, dtype=float).reshape(n, width)
-    return J
-
-
 # ----------------------------------------------------------------------------- the workspace's rows
-@nb.njit(inline="always")
+@nb.njit
 def _apply(D, k, slot, x, b):
     """The spatial inertia in D[k, slot:slot + 10, b] (m, h, Ibar xx yy zz xy xz yz) times twist x:
     (Ibar w + h x v, m v - h x w)."""
@@ -136,33 +190,33 @@ def _apply(D, k, slot, x, b):
             xz * x[0] + yz * x[1] + zz * x[2] + hv[2], m * x[3] - hw[0], m * x[4] - hw[1], m * x[5] - hw[2])
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _get(D, k, slot, b):
     return (D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)],
             D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)])
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _put(D, k, slot, b, x):
     D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)] = x[0], x[1], x[2]
     D[_at(k, slot + 3, b)], D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)] = x[3], x[4], x[5]
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _put10(D, k, slot, b, x):
     """A spatial inertia's ten numbers (m, h, Ibar xx yy zz xy xz yz) into row k's slots slot ... slot + 9."""
     D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)] = x[:4]
     _put(D, k, slot + 4, b, x[4:])
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _nine(J, i, slot):
     """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
     x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
     return x0, x1, x2, x3, x4, x5, x6, x7, x8
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _at(k, slot, b):
     """Index of row k, slot, sample b in the flat workspace D (compile-time strides, so the compiler sees
     that two slots of one row never overlap; unsigned, so that no negative-index wraparound hides the stride)."""
@@ -170,24 +224,24 @@ def _at(k, slot, b):
 
 
 # ----------------------------------------------------------------------------- the core, one block at a time
-@nb.njit(inline="always")
-def _stage(D, k, slot, width, W, K):
+@nb.njit
+def _stage(D, k, slot, width, W, count):
     """Copy row k's slots slot ... slot + width - 1 into the scratch array, W[e * BLOCK + b]: a loop that
     reads another body's row (the parent's) then reads W, so the compiler sees no two rows of D in one loop."""
     for e in range(width):
-        for b in range(K):
+        for b in range(count):
             W[_u(e * BLOCK + b)] = D[_at(k, slot + e, b)]
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _get6(W, b):
     """The first six values of the scratch array at sample b."""
     return W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)], \
         W[_u(5 * BLOCK + b)]
 
 
-@nb.njit(inline="always")
-def _body(D, W, i, k, J, T, n, K, rates):
+@nb.njit
+def _body(D, W, i, k, J, trig, n, count, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
     ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)
     (:func:`_inertias`): the spatial inertia into Ic's slot, where the composite starts, and with ``rates`` all
@@ -198,9 +252,9 @@ def _body(D, W, i, k, J, T, n, K, rates):
     a0, a1, a2 = J[i, _AXIS:_AXIS + 3]
     o0, o1, o2 = J[i, _ORIGIN:_ORIGIN + 3]
     k0, k1, k2 = J[i, _COM:_COM + 3]
-    _stage(D, k, _R, 12, W, K)  # the parent's pose R_k, p_k (_P follows _R)
-    for b in range(K):
-        c, s, d = T[_u(i * BLOCK + b)], T[_u((n + i) * BLOCK + b)], T[_u((2 * n + i) * BLOCK + b)]
+    _stage(D, k, _R, _POSE, W, count)  # the parent's pose R_k, p_k
+    for b in range(count):
+        c, s, d = trig[_u(i * BLOCK + b)], trig[_u((n + i) * BLOCK + b)], trig[_u((2 * n + i) * BLOCK + b)]
         u = 1.0 - c
         L = (A[0] + s * B[0] + u * C[0], A[1] + s * B[1] + u * C[1], A[2] + s * B[2] + u * C[2],
              A[3] + s * B[3] + u * C[3], A[4] + s * B[4] + u * C[4], A[5] + s * B[5] + u * C[5],
@@ -222,93 +276,57 @@ def _body(D, W, i, k, J, T, n, K, rates):
         _put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
                            r_ * pz[2] + t_ * z2))
     if rates:  # body i's CoM and inertias, from its own pose only; the rates' route needs c, R I R^T and I too
-        for b in range(K):
+        for b in range(count):
             c, Iw, Ib = _inertias(D, i, b, m, I, k0, k1, k2)
             D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c
             _put(D, i, _IW, b, Iw)
             _put10(D, i, _IB, b, Ib)
             _put10(D, i, _IC, b, Ib)  # where the composite starts
     else:  # the configuration's terms: the spatial inertia alone, straight into the composite's slot
-        for b in range(K):
+        for b in range(count):
             _put10(D, i, _IC, b, _inertias(D, i, b, m, I, k0, k1, k2)[2])
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _inertias(D, i, b, m, I, k0, k1, k2):
-    """Body i's CoM c = p + R k (world), its inertia about the CoM in world axes R I R^T (xx yy zz xy xz yz)
-    and its spatial inertia about the world origin (m, m c, R I R^T + m (|c|^2 1 - c c^T)), at sample b."""
-    p0, p1, p2 = D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]
-    R00, R01, R02 = D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)]
-    R10, R11, R12 = D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)], D[_at(i, _R + 5, b)]
-    R20, R21, R22 = D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)]
-    c0 = p0 + R00 * k0 + R01 * k1 + R02 * k2
-    c1 = p1 + R10 * k0 + R11 * k1 + R12 * k2
-    c2 = p2 + R20 * k0 + R21 * k1 + R22 * k2
-    Y00 = R00 * I[0] + R01 * I[3] + R02 * I[6]  # Y = R I, then Y R^T
-    Y01 = R00 * I[1] + R01 * I[4] + R02 * I[7]
-    Y02 = R00 * I[2] + R01 * I[5] + R02 * I[8]
-    Y10 = R10 * I[0] + R11 * I[3] + R12 * I[6]
-    Y11 = R10 * I[1] + R11 * I[4] + R12 * I[7]
-    Y12 = R10 * I[2] + R11 * I[5] + R12 * I[8]
-    Y20 = R20 * I[0] + R21 * I[3] + R22 * I[6]
-    Y21 = R20 * I[1] + R21 * I[4] + R22 * I[7]
-    Y22 = R20 * I[2] + R21 * I[5] + R22 * I[8]
-    xx, yy, zz = Y00 * R00 + Y01 * R01 + Y02 * R02, Y10 * R10 + Y11 * R11 + Y12 * R12, \
-        Y20 * R20 + Y21 * R21 + Y22 * R22
-    xy, xz, yz = Y00 * R10 + Y01 * R11 + Y02 * R12, Y00 * R20 + Y01 * R21 + Y02 * R22, \
-        Y10 * R20 + Y11 * R21 + Y12 * R22
-    cc = c0 * c0 + c1 * c1 + c2 * c2
-    return (c0, c1, c2), (xx, yy, zz, xy, xz, yz), (m, m * c0, m * c1, m * c2, xx + m * (cc - c0 * c0),
-                                                    yy + m * (cc - c1 * c1), zz + m * (cc - c2 * c2),
-                                                    xy - m * c0 * c1, xz - m * c0 * c2, yz - m * c1 * c2)
+    """Body i's CoM, R I R^T and spatial inertia at sample b (:func:`.spatial_tuples.body_inertias`)."""
+    R = (D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)], D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)],
+         D[_at(i, _R + 5, b)], D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)])
+    return body_inertias(R, (D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]), m, I, (k0, k1, k2))
 
 
-@nb.njit(inline="always")
-def _inertia_rate(D, i, J, K):
-    """Idot_i = V_i x* I_i - I_i V_i x in the ten numbers, into D[i, _ID]: mdot = 0, hdot = m vc, and
-    Ibar' = [w] Iw - Iw [w] + m (2 (c . vc) 1 - vc c^T - c vc^T), vc = v + w x c the CoM velocity."""
+@nb.njit
+def _inertia_rate(D, i, J, count):
+    """Idot_i = V_i x* I_i - I_i V_i x (:func:`.spatial_tuples.inertia_rate`) into D[i, _ID]."""
     m = J[i, _MASS]
-    for b in range(K):
-        w0, w1, w2 = D[_at(i, _V, b)], D[_at(i, _V + 1, b)], D[_at(i, _V + 2, b)]
-        c0, c1, c2 = D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)]
-        wc = cross3(w0, w1, w2, c0, c1, c2)
-        v0, v1, v2 = D[_at(i, _V + 3, b)] + wc[0], D[_at(i, _V + 4, b)] + wc[1], D[_at(i, _V + 5, b)] + wc[2]
-        xx, yy, zz, xy, xz, yz = _get(D, i, _IW, b)
-        X00, X11, X22 = w1 * xz - w2 * xy, w2 * xy - w0 * yz, w0 * yz - w1 * xz  # X = [w] Iw; X + X^T
-        X01, X10 = w1 * yz - w2 * yy, w2 * xx - w0 * xz
-        X02, X20 = w1 * zz - w2 * yz, w0 * xy - w1 * xx
-        X12, X21 = w2 * xz - w0 * zz, w0 * yy - w1 * xy
-        cv = 2.0 * (c0 * v0 + c1 * v1 + c2 * v2)
-        D[_at(i, _ID, b)], D[_at(i, _ID + 1, b)] = 0.0, m * v0
-        D[_at(i, _ID + 2, b)], D[_at(i, _ID + 3, b)] = m * v1, m * v2
-        _put(D, i, _ID + 4, b, (2.0 * X00 + m * (cv - 2.0 * c0 * v0), 2.0 * X11 + m * (cv - 2.0 * c1 * v1),
-                                2.0 * X22 + m * (cv - 2.0 * c2 * v2), X01 + X10 - m * (v0 * c1 + c0 * v1),
-                                X02 + X20 - m * (v0 * c2 + c0 * v2), X12 + X21 - m * (v1 * c2 + c1 * v2)))
+    for b in range(count):
+        c = D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)]
+        _put10(D, i, _ID, b, inertia_rate(_get(D, i, _V, b), c, _get(D, i, _IW, b), m))
 
 
-@nb.njit(inline="always")
+@nb.njit
 def _clear(D, k, slot, width):
     """Zero row k's slots slot ... slot + width - 1."""
     for e in range(_at(k, slot, 0), _at(k, slot + width, 0)):
         D[e] = 0.0
 
 
-@nb.njit(inline="always")
-def _composite(D, parent, slot, width, K):
+@nb.njit
+def _composite(D, parent, slot, width, count):
     """D[j, slot:slot + width] summed over each subtree, inward (row n collects the whole tree)."""
     for i in range(parent.shape[0] - 1, -1, -1):
         k = parent[i]
         for e in range(slot, slot + width):
-            for b in range(K):
+            for b in range(count):
                 D[_at(k, e, b)] += D[_at(i, e, b)]
 
 
-@nb.njit(inline="always")
-def _scatter(O, rows, cols, column, gain, b0, K, out, mode):
+@nb.njit
+def _scatter(O, rows, cols, column, gain, b0, count, out, mode):
     """Add O[e, b] into out[b0 + b] at the independent coordinates of tree pair (rows[e], cols[e]): entry
     (column[r], column[c]) gets gain[r] gain[c] O (mimic joints, x = G q + b: G^T X G; identity without).
     ``mode`` 1 adds the transposed entry too (off the diagonal), 2 skips the diagonal pairs."""
-    for b in range(K):
+    for b in range(count):
         for e in range(rows.shape[0]):
             r, c = rows[e], cols[e]
             if mode == 2 and r == c:
@@ -319,8 +337,8 @@ def _scatter(O, rows, cols, column, gain, b0, K, out, mode):
                 out[b0 + b, column[c], column[r]] += x
 
 
-@nb.njit(inline="always")
-def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b0, K, out):
+@nb.njit
+def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b0, count, out):
     """The contraction P of dM/dq with qd over the supporting pairs a <= b (module docstring), given
     U_j = sdot_j (D[:, slot_u]) and the subtree momenta H_j (D[:, slot_h]); or dg/dq, given U_j = a0 x s_j
     and H_j = Ic_j a0:
@@ -329,23 +347,23 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
 
     with ``E_ab = 1/2 (s_a x s_b) . H_b`` between two chart coordinates, else 0."""
     for j in range(D.shape[0] // (_ND * BLOCK) - 1):
-        for b in range(K):
+        for b in range(count):
             _put(D, j, _Z, b, plus(crf(_get(D, j, _S, b), _get(D, j, slot_h, b)),
                                     _apply(D, j, _IC, _get(D, j, slot_u, b), b)))
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         half = 0.5 * pair_chart[e]
-        for b in range(K):
+        for b in range(count):
             Si = _get(D, i, _S, b)
             E = half * dot(crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
             O[e * BLOCK + b] = dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
             O2[e * BLOCK + b] = dot(Si, _get(D, j, _Z, b)) - E
-    _scatter(O, pair_b, pair_a, column, gain, b0, K, out, 0)
-    _scatter(O2, pair_a, pair_b, column, gain, b0, K, out, 2)  # a == b: the same number again
+    _scatter(O, pair_b, pair_a, column, gain, b0, count, out, 0)
+    _scatter(O2, pair_a, pair_b, column, gain, b0, count, out, 2)  # a == b: the same number again
 
 
-@nb.njit(inline="always")
-def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, K, M):
+@nb.njit
+def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, count, M):
     """M_ab = s_a . F_b over the supporting pairs: the products for the whole block first, vectorised over the
     samples into O[e BLOCK + b], then written one sample at a time into that sample's matrix: ``stores`` (S, 2)
     (flat index, pair) each entry's first value, ``adds`` (A, 2) those added to it (mimic joints sharing an
@@ -353,11 +371,11 @@ def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature,
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         w, arm = pair_weight[e], pair_armature[e]
-        for b in range(K):
+        for b in range(count):
             O[e * BLOCK + b] = dot(_get(D, i, _S, b), _get(D, j, _F, b)) * w + arm
     nv2 = M.shape[1] * M.shape[2]
     flat = M.reshape(-1)
-    for b in range(K):
+    for b in range(count):
         row = _u((b0 + b) * nv2)
         for k in range(stores.shape[0]):
             flat[row + _u(stores[k, 0])] = O[_u(stores[k, 1] * BLOCK + b)]
@@ -366,110 +384,117 @@ def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature,
 
 
 @nb.njit(**_JIT)
-def core(parent, J, pair_a, pair_b, pair_chart, chart, column, gain, offset, stores, adds, pair_weight,
-          pair_armature, q, revolute, qd, placement, a0, derivatives, gravity_jacobian, M, g, Vpot, T, Rm, P, Mdot, dg):
-    """Fill the outputs M, g, Vpot, T, Rm (R), P, Mdot, dg (shapes as :func:`.composite.terms`; M, g and Vpot
-    empty when not asked for; zeroed, but M only where no pair writes) on the states q (N, nv), with a
-    floating base (N, nv + 1) (see :func:`_coordinate_column`, ``revolute`` (n,) bool), qd (N, nv) (N, 0
-    without velocities), the root frame's placement (12,) (see :func:`_root`), each tree coordinate r being
-    gain[r] times independent coordinate column[r] plus offset[r] (and counted there in the outputs)."""
+def core(tab, batch, out):
+    """Fill the :data:`Outputs` ``out`` (shapes as :func:`.composite.terms`; M, g and V empty when not asked for;
+    zeroed, but M only where no pair writes) from the :data:`CoreTables` ``tab`` and the :data:`Batch`
+    ``batch``: the states q (N, nv), with a floating base (N, nv + 1) (see :func:`_coordinate_column`), qd
+    (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 = (0, -g), each
+    tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted there in
+    the outputs)."""
+    parent, J, pair_a, pair_b, pair_chart, chart = tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, \
+        tab.chart
+    column, gain, offset, stores, adds = tab.column, tab.gain, tab.offset, tab.stores, tab.adds
+    pair_weight, pair_armature, revolute = tab.pair_weight, tab.pair_armature, tab.revolute
+    q, qd, placement, a0 = batch.q, batch.qd, batch.placement, batch.a0
+    derivatives, gravity_jacobian = batch.derivatives, batch.gravity_jacobian
+    M, g, Vpot, T, Rm, P, Mdot, dg = out.M, out.g, out.V, out.T, out.R, out.P, out.Mdot, out.dg
     n, N = revolute.shape[0], q.shape[0]
     gravity_terms = g.shape[0] > 0
     D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
     velocities = qd.shape[1] > 0
     O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
-    W = np.empty(12 * BLOCK)  # scratch: a parent's row (see _stage)
-    TR = np.empty(3 * n * BLOCK)  # the block's cos q, sin q, slide (see _trig)
+    W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see _stage)
+    trig = np.empty(3 * n * BLOCK)  # the block's cos q, sin q, slide (see _trig)
     base = chart - 1
     gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
     for b0 in range(0, N, BLOCK):
-        K = min(BLOCK, N - b0)
-        _root(D, n, q, chart, placement, b0, K)
-        _trig(q, chart, revolute, column, gain, offset, b0, K, TR)
+        count = min(BLOCK, N - b0)
+        _root(D, n, q, chart, placement, b0, count)
+        _trig(q, chart, revolute, column, gain, offset, b0, count, trig)
         for i in range(n):  # kinematics and body inertias, outward
-            _body(D, W, i, parent[i], J, TR, n, K, velocities)
+            _body(D, W, i, parent[i], J, trig, n, count, velocities)
         # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
         _clear(D, n, _IC, 10)
-        _composite(D, parent, _IC, 10, K)
+        _composite(D, parent, _IC, 10, count)
         for j in range(n):
-            for b in range(K):
+            for b in range(count):
                 _put(D, j, _F, b, _apply(D, j, _IC, _get(D, j, _S, b), b))
         if gravity_terms or gravity_jacobian:
             for j in range(n):
-                for b in range(K):
+                for b in range(count):
                     _put(D, j, _GA, b, _apply(D, j, _IC, gravity, b))
         if gravity_terms:  # g and V asked for (M alone does not need them)
             for j in range(n):
-                for b in range(K):
-                    D[_at(j, _GV, b)] = dot(_get(D, j, _S, b), _get(D, j, _GA, b))
-            for b in range(K):
+                for b in range(count):
+                    D[_at(j, _GJ, b)] = dot(_get(D, j, _S, b), _get(D, j, _GA, b))
+            for b in range(count):
                 for j in range(n):
-                    g[b0 + b, column[j]] += gain[j] * D[_at(j, _GV, b)]
-            for b in range(K):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
+                    g[b0 + b, column[j]] += gain[j] * D[_at(j, _GJ, b)]
+            for b in range(count):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
                 h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
                 Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
         if M.shape[0] > 0:  # M asked for (an energy or g alone does not need it)
-            _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, K, M)
+            _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, count, M)
         if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
-                for b in range(K):
+                for b in range(count):
                     _put(D, j, _U, b, crm(gravity, _get(D, j, _S, b)))
-            _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, K, dg)
+            _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, count, dg)
         if not velocities:
             continue
         # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
         for i in range(n):
             armature, a, col = J[i, _ARMATURE], gain[i], _u(column[i])
-            _stage(D, parent[i], _V, 6, W, K)
-            for b in range(K):
+            _stage(D, parent[i], _V, 6, W, count)
+            for b in range(count):
                 r = a * qd[_u(b0 + b), col]
                 Vk, Si = _get6(W, b), _get(D, i, _S, b)
                 Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
                       Vk[5] + Si[5] * r)
                 _put(D, i, _V, b, Vi)
-                D[_at(i, _GV, b)] = 0.5 * (dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
-        for b in range(K):
+                D[_at(i, _TK, b)] = 0.5 * (dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
+        for b in range(count):
             T[_u(b0 + b)] = 0.0
         for i in range(n):
-            for b in range(K):
-                T[_u(b0 + b)] += D[_at(i, _GV, b)]
+            for b in range(count):
+                T[_u(b0 + b)] += D[_at(i, _TK, b)]
         if not derivatives:
             continue
         # sdot_j = V_parent(j) x s_j (1/2 V_base x s_j in a chart); the time route's is V_base x s_j there
         if chart:
-            _stage(D, base, _V, 6, W, K)
+            _stage(D, base, _V, 6, W, count)
         for j in range(chart):
-            for b in range(K):
+            for b in range(count):
                 x = crm(_get6(W, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, (0.5 * x[0], 0.5 * x[1], 0.5 * x[2], 0.5 * x[3], 0.5 * x[4], 0.5 * x[5]))
                 _put(D, j, _SDT, b, x)
         for j in range(chart, n):
-            _stage(D, parent[j], _V, 6, W, K)
-            for b in range(K):
+            _stage(D, parent[j], _V, 6, W, count)
+            for b in range(count):
                 x = crm(_get6(W, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, x)
                 _put(D, j, _SDT, b, x)
         # subtree momenta Hc_j = sum_k I_k V_k and inertia rates Id_j = sum_k Idot_k, inward
         for i in range(n):
-            _inertia_rate(D, i, J, K)
-            for b in range(K):
+            _inertia_rate(D, i, J, count)
+            for b in range(count):
                 _put(D, i, _HC, b, _apply(D, i, _IB, _get(D, i, _V, b), b))
         _clear(D, n, _HC, 6)
         _clear(D, n, _ID, 10)
-        _composite(D, parent, _HC, 6, K)
-        _composite(D, parent, _ID, 10, K)
+        _composite(D, parent, _HC, 6, count)
+        _composite(D, parent, _ID, 10, count)
         # R_ij = s_i . G_j + sdot_i . F_j with G_j = Id_j s_j + Ic_j sdot_j; Mdot likewise with the time route's
         for j in range(n):
-            for b in range(K):
+            for b in range(count):
                 x = _apply(D, j, _ID, _get(D, j, _S, b), b)
                 _put(D, j, _G, b, plus(x, _apply(D, j, _IC, _get(D, j, _SD, b), b)))
                 _put(D, j, _GT, b, plus(x, _apply(D, j, _IC, _get(D, j, _SDT, b), b)))
         for e in range(pair_a.shape[0]):
             i, j = pair_a[e], pair_b[e]
-            for b in range(K):
+            for b in range(count):
                 Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
                 O[e * BLOCK + b] = dot(Si, _get(D, j, _G, b)) + dot(_get(D, i, _SD, b), Fj)
                 O2[e * BLOCK + b] = dot(Si, _get(D, j, _GT, b)) + dot(_get(D, i, _SDT, b), Fj)
-        _scatter(O, pair_a, pair_b, column, gain, b0, K, Rm, 1)
-        _scatter(O2, pair_a, pair_b, column, gain, b0, K, Mdot, 1)
-        _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, K, P)
+        _scatter(O, pair_a, pair_b, column, gain, b0, count, Rm, 1)
+        _scatter(O2, pair_a, pair_b, column, gain, b0, count, Mdot, 1)
+        _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, count, P)

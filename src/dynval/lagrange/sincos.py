@@ -3,7 +3,8 @@
 Cody-Waite reduction x = n pi/2 + r, |r| <= pi/4, with pi/2 in three parts, then the polynomial kernels of
 fdlibm's __kernel_sin and __kernel_cos (within about 1 ulp), then the quadrant n mod 4. The reduction is
 exact while each n pi/2 part is, |x| < SINCOS_LIMIT; the core uses libm beyond (:func:`.composite_loops._trig`).
-numba caches the core keyed to composite_loops.py alone: after editing this file, touch that one.
+numba keys the core's cache to composite_loops.py alone: an edit here needs composite_loops.SOURCES_DIGEST anew
+(tests/test_composite.py fails until it is updated; the core runs uncached meanwhile).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ _COS_POLY = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872
       -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
-@nb.njit(inline="always")
+@nb.njit
 def cos_sin(x):
     """(cos x, sin x) for |x| < SINCOS_LIMIT, branch-free so that a loop of them vectorises (libm's are scalar
     calls): x = n pi/2 + r by Cody-Waite reduction, |r| <= pi/4, the fdlibm polynomials for sin r and cos r
