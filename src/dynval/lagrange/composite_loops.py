@@ -23,9 +23,9 @@ that no loop touches two rows of D whose distance the compiler cannot see. The c
 (:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
 silently wrong number.
 
-The helpers are plain numba functions, not IR-inlined (LLVM still inlines them; :data:`_JIT`), and every slot
-offset is an ``np.int64``: numba types a Python int constant passed to a jitted function as a literal and
-compiles the function once per value (13 specialisations of :func:`_put`, measured).
+Only large value functions in loops over samples are IR-inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
+the others, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant passed to a jitted
+function as a literal and compiles the function once per value (13 specialisations of :func:`_put`, measured).
 """
 
 from __future__ import annotations
@@ -36,13 +36,13 @@ import numba as nb
 import numpy as np
 
 from .sincos import SINCOS_LIMIT, cos_sin
-from .spatial_tuples import body_inertias, crf, crm, cross3, dot, inertia_rate, plus, rotate
+from .spatial_tuples import HELPER, INLINED, body_inertias, crf, crm, cross3, dot, inertia_rate, plus, rotate
 
 #: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
 BLOCK = 32
 #: ``contract``: a * b + c may be one fused multiply-add (no reassociation); no ``cache``: :mod:`.composite` gives
-#: the core its checked disk cache. No helper is IR-inlined: on ur5's first call (2 shared cores, loaded) the core
-#: compiled in 58 s of CPU with ``inline="always"`` helpers, 33 s with plain ones, 21 s with np.int64 slots too
+#: the core its checked disk cache. On ur5's first call (2 shared cores, loaded) the core compiled in 58 s of CPU
+#: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`)
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
 
@@ -106,18 +106,18 @@ Outputs = namedtuple("Outputs", "M g V T R P Mdot dg")
 SOURCES = ("sincos.py", "spatial_tuples.py")
 #: SHA-256 of :data:`SOURCES`' contents: when it does not match (:func:`.composite.stale_sources`), the core runs
 #: uncached and tests/test_composite.py fails until this line is updated (which renews the cache's key)
-SOURCES_DIGEST = "0a166d2df81d49efb5d0d8e6ca9a5d74f334b6a35adb234e4a5ae0cf447115cd"
+SOURCES_DIGEST = "46e32fd7e787cab2643142bcc1e263532308627be320efc6b3aee22ee22dc2a0"
 
 
 # ----------------------------------------------------------------------------- joint functions and the root
-@nb.njit
+@nb.njit(**HELPER)
 def _coordinate_column(column, chart):
     """The column of independent coordinate ``column`` in the core's q: itself without a floating base; with one
     (chart = 6), one more: the free-flyer's 7 columns (position, quaternion) stand for the chart's six."""
     return column + 1 if chart else column
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
     """The block's joint functions into trig[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
     joint and 1, 0, x for a prismatic one, x = gain_i q_column_i + offset_i at sample b0 + b (a chart coordinate
@@ -147,7 +147,7 @@ def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
                 trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = np.cos(v), np.sin(v), 0.0
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _root(D, n, q, chart, placement, b0, count):
     """The block's root row n: pose R (row-major) and origin p. Without a floating base, the root frame's
     placement (12,) (R then p) at every sample; with one, the placement times the free-flyer's pose: origin
@@ -177,7 +177,7 @@ def _root(D, n, q, chart, placement, b0, count):
 
 
 # ----------------------------------------------------------------------------- the workspace's rows
-@nb.njit
+@nb.njit(**INLINED)
 def _apply(D, k, slot, x, b):
     """The spatial inertia in D[k, slot:slot + 10, b] (m, h, Ibar xx yy zz xy xz yz) times twist x:
     (Ibar w + h x v, m v - h x w)."""
@@ -190,33 +190,33 @@ def _apply(D, k, slot, x, b):
             xz * x[0] + yz * x[1] + zz * x[2] + hv[2], m * x[3] - hw[0], m * x[4] - hw[1], m * x[5] - hw[2])
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _get(D, k, slot, b):
     return (D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)],
             D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)])
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _put(D, k, slot, b, x):
     D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)] = x[0], x[1], x[2]
     D[_at(k, slot + 3, b)], D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)] = x[3], x[4], x[5]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _put10(D, k, slot, b, x):
     """A spatial inertia's ten numbers (m, h, Ibar xx yy zz xy xz yz) into row k's slots slot ... slot + 9."""
     D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)] = x[:4]
     _put(D, k, slot + 4, b, x[4:])
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _nine(J, i, slot):
     """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
     x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
     return x0, x1, x2, x3, x4, x5, x6, x7, x8
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _at(k, slot, b):
     """Index of row k, slot, sample b in the flat workspace D (compile-time strides, so the compiler sees
     that two slots of one row never overlap; unsigned, so that no negative-index wraparound hides the stride)."""
@@ -224,7 +224,7 @@ def _at(k, slot, b):
 
 
 # ----------------------------------------------------------------------------- the core, one block at a time
-@nb.njit
+@nb.njit(**HELPER)
 def _stage(D, k, slot, width, W, count):
     """Copy row k's slots slot ... slot + width - 1 into the scratch array, W[e * BLOCK + b]: a loop that
     reads another body's row (the parent's) then reads W, so the compiler sees no two rows of D in one loop."""
@@ -233,14 +233,14 @@ def _stage(D, k, slot, width, W, count):
             W[_u(e * BLOCK + b)] = D[_at(k, slot + e, b)]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _get6(W, b):
     """The first six values of the scratch array at sample b."""
     return W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)], \
         W[_u(5 * BLOCK + b)]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _body(D, W, i, k, J, trig, n, count, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
     ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)
@@ -287,7 +287,7 @@ def _body(D, W, i, k, J, trig, n, count, rates):
             _put10(D, i, _IC, b, _inertias(D, i, b, m, I, k0, k1, k2)[2])
 
 
-@nb.njit
+@nb.njit(**INLINED)
 def _inertias(D, i, b, m, I, k0, k1, k2):
     """Body i's CoM, R I R^T and spatial inertia at sample b (:func:`.spatial_tuples.body_inertias`)."""
     R = (D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)], D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)],
@@ -295,7 +295,7 @@ def _inertias(D, i, b, m, I, k0, k1, k2):
     return body_inertias(R, (D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]), m, I, (k0, k1, k2))
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _inertia_rate(D, i, J, count):
     """Idot_i = V_i x* I_i - I_i V_i x (:func:`.spatial_tuples.inertia_rate`) into D[i, _ID]."""
     m = J[i, _MASS]
@@ -304,14 +304,14 @@ def _inertia_rate(D, i, J, count):
         _put10(D, i, _ID, b, inertia_rate(_get(D, i, _V, b), c, _get(D, i, _IW, b), m))
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _clear(D, k, slot, width):
     """Zero row k's slots slot ... slot + width - 1."""
     for e in range(_at(k, slot, 0), _at(k, slot + width, 0)):
         D[e] = 0.0
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _composite(D, parent, slot, width, count):
     """D[j, slot:slot + width] summed over each subtree, inward (row n collects the whole tree)."""
     for i in range(parent.shape[0] - 1, -1, -1):
@@ -321,7 +321,7 @@ def _composite(D, parent, slot, width, count):
                 D[_at(k, e, b)] += D[_at(i, e, b)]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _scatter(O, rows, cols, column, gain, b0, count, out, mode):
     """Add O[e, b] into out[b0 + b] at the independent coordinates of tree pair (rows[e], cols[e]): entry
     (column[r], column[c]) gets gain[r] gain[c] O (mimic joints, x = G q + b: G^T X G; identity without).
@@ -337,7 +337,7 @@ def _scatter(O, rows, cols, column, gain, b0, count, out, mode):
                 out[b0 + b, column[c], column[r]] += x
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b0, count, out):
     """The contraction P of dM/dq with qd over the supporting pairs a <= b (module docstring), given
     U_j = sdot_j (D[:, slot_u]) and the subtree momenta H_j (D[:, slot_h]); or dg/dq, given U_j = a0 x s_j
@@ -362,7 +362,7 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
     _scatter(O2, pair_a, pair_b, column, gain, b0, count, out, 2)  # a == b: the same number again
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, count, M):
     """M_ab = s_a . F_b over the supporting pairs: the products for the whole block first, vectorised over the
     samples into O[e BLOCK + b], then written one sample at a time into that sample's matrix: ``stores`` (S, 2)

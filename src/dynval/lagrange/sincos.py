@@ -12,6 +12,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .spatial_tuples import HELPER
+
 #: |x| below which cos_sin's reduction is exact enough (n pi/2 with n < 2^19: each n pio2_k exact)
 SINCOS_LIMIT = 2.0 ** 19
 _INVPIO2 = 6.36619772367581382433e-01  # 2 / pi
@@ -24,7 +26,7 @@ _COS_POLY = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872
       -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def cos_sin(x):
     """(cos x, sin x) for |x| < SINCOS_LIMIT, branch-free so that a loop of them vectorises (libm's are scalar
     calls): x = n pi/2 + r by Cody-Waite reduction, |r| <= pi/4, the fdlibm polynomials for sin r and cos r

@@ -9,20 +9,28 @@ from __future__ import annotations
 
 import numba as nb
 
+#: the options of every helper the core calls, the core's own arithmetic flags (:data:`.composite_loops._JIT`): a
+#: helper compiled without them keeps unfused multiply-adds once LLVM inlines it into the core (M measured 1.2 to
+#: 1.6 times slower, 2 shared cores)
+HELPER = {"error_model": "numpy", "fastmath": {"contract"}}
+#: HELPER, IR-inlined by numba: the large value functions the core's loops over samples call, which LLVM's inliner
+#: leaves out at its size threshold, so that the loop would not vectorise (ur5's M 1.7 times slower)
+INLINED = {**HELPER, "inline": "always"}
 
-@nb.njit
+
+@nb.njit(**HELPER)
 def dot(x, y):
     """x . y of two 6-tuples."""
     return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def cross3(a0, a1, a2, b0, b1, b2):
     """a x b of 3-vectors given by their components."""
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def crm(x, y):
     """Motion cross product x x y of twists (w, v): (wx x wy, wx x vy + vx x wy)."""
     w = cross3(x[0], x[1], x[2], y[0], y[1], y[2])
@@ -31,7 +39,7 @@ def crm(x, y):
     return w[0], w[1], w[2], u[0] + t[0], u[1] + t[1], u[2] + t[2]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def crf(x, f):
     """Force cross product x x* f of a twist x = (w, v) and a wrench f = (n, f): (w x n + v x f, w x f)."""
     a = cross3(x[0], x[1], x[2], f[0], f[1], f[2])
@@ -40,19 +48,19 @@ def crf(x, f):
     return a[0] + c[0], a[1] + c[1], a[2] + c[2], d[0], d[1], d[2]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def plus(x, y):
     """x + y of two 6-tuples."""
     return x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3], x[4] + y[4], x[5] + y[5]
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def rotate(R, x, y, z):
     """R (x, y, z) for a row-major 9-tuple R."""
     return (R[0] * x + R[1] * y + R[2] * z, R[3] * x + R[4] * y + R[5] * z, R[6] * x + R[7] * y + R[8] * z)
 
 
-@nb.njit
+@nb.njit(**INLINED)
 def body_inertias(R, p, m, I, k):
     """A body's CoM c = p + R k (world), its inertia about the CoM in world axes R I R^T (xx yy zz xy xz yz) and
     its spatial inertia about the world origin (m, m c, R I R^T + m (|c|^2 1 - c c^T)), from its pose (R
@@ -78,13 +86,13 @@ def body_inertias(R, p, m, I, k):
                                                     xy - m * c0 * c1, xz - m * c0 * c2, yz - m * c1 * c2)
 
 
-@nb.njit
+@nb.njit(**HELPER)
 def plus3(x, y):
     """x + y of two 3-tuples."""
     return x[0] + y[0], x[1] + y[1], x[2] + y[2]
 
 
-@nb.njit
+@nb.njit(**INLINED)
 def inertia_rate(V, c, Iw, m):
     """Idot = V x* I - I V x of a body's spatial inertia, in its ten numbers (m, h, Ibar xx yy zz xy xz yz):
     mdot = 0, hdot = m vc and Ibar' = [w] Iw - Iw [w] + m (2 (c . vc) 1 - vc c^T - c vc^T), vc = v + w x c the
