@@ -8,6 +8,8 @@ temporary folder), the same N seeded configurations (:func:`dynval.validate.samp
 
 - ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch (the engine's
   compiled core, :mod:`dynval.lagrange.composite`);
+- ``dynval batched out=``: the same core writing M into an (N, nv, nv) array allocated once before timing
+  (numpy's ``out=`` convention, :func:`dynval.lagrange.composite.terms`): no fresh pages to zero;
 - ``dynval reference``: the numpy path the tests compare the core against (CoM Jacobians and einsums,
   :func:`dynval.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
 - ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
@@ -81,6 +83,7 @@ import argparse  # noqa: E402
 import contextlib  # noqa: E402
 import gc  # noqa: E402
 import importlib.metadata  # noqa: E402
+import inspect  # noqa: E402
 import io  # noqa: E402
 import re  # noqa: E402
 import statistics  # noqa: E402
@@ -102,8 +105,8 @@ NAMED = ("pelican", "puma560", "ur5", "panda", "talos", "talos-fixed")
 CHAINS = (2, 4, 8, 16, 32, 64)
 QUICK_CHAINS = (2, 4, 8, 16)
 #: method names, in table order; the ratio column divides by REFERENCE
-METHODS = ("dynval batched", "dynval reference", "pin.crba loop", "pin.rnea columns", "dynval adapter",
-           "mujoco mj_crb loop", "adam numpy loop", "rtb Puma560.inertia loop")
+METHODS = ("dynval batched", "dynval batched out=", "dynval reference", "pin.crba loop", "pin.rnea columns",
+           "dynval adapter", "mujoco mj_crb loop", "adam numpy loop", "rtb Puma560.inertia loop")
 REFERENCE = "pin.crba loop"
 RTOL = 1e-12
 #: the second exponent fit uses the chains of at least this many links (per-call overheads dominate below)
@@ -189,6 +192,20 @@ def project(Gv, M_all):
 def setup_dynval_batched(robot, Q):
     engine = robot.lagrangian
     return (lambda: engine.mass_matrix(Q)), (lambda M: M)
+
+
+def setup_dynval_out(robot, Q):
+    """dynval batched with numpy's ``out=``: M written into one (N, nv, nv) array the caller allocated once, before
+    timing (beside the fresh result of ``dynval batched``; :func:`dynval.lagrange.composite.terms`, the compiled
+    core the engine calls, with the engine's tables and the same q; the engine's own ``mass_matrix(q, out=)``
+    when it has one)."""
+    engine = robot.lagrangian
+    out = np.empty((len(Q), robot.nv, robot.nv))
+    if "out" in inspect.signature(engine.mass_matrix).parameters:
+        return (lambda: engine.mass_matrix(Q, out=out)), (lambda M: M)
+    composite, tables = engine._tables  # a benchmark, not a test: the core as the engine calls it
+    g0, origin = engine.gravity_vector, engine.model.floating_origin
+    return (lambda: composite.terms(tables, Q, None, g0, origin, gravity_terms=False, out=out)["M"]), (lambda M: M)
 
 
 def setup_dynval_reference(robot, Q):
@@ -382,8 +399,8 @@ def setup_rtb(robot, Q):
     return run, lambda M: M
 
 
-SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_dynval_reference, setup_pin_crba, setup_pin_rnea,
-                            setup_adapter, setup_mujoco, setup_adam, setup_rtb)))
+SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_dynval_out, setup_dynval_reference, setup_pin_crba,
+                            setup_pin_rnea, setup_adapter, setup_mujoco, setup_adam, setup_rtb)))
 
 
 # ------------------------------------------------------------------ measurement
@@ -436,7 +453,7 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     runs, M_ref = {}, None
     for method in METHODS:  # dynval batched first: the reference of the check
         try:
-            n = n_configs if method in (METHODS[0], REFERENCE) else configurations_within_budget(
+            n = n_configs if method in (*METHODS[:2], REFERENCE) else configurations_within_budget(
                 SETUPS[method], robot, Q)  # the check's reference and the ratio's run the whole batch
             run, to_dynval = SETUPS[method](robot, Q[:n])
             M = np.asarray(to_dynval(np.array(run(), copy=True)), dtype=float)  # also the warm-up run

@@ -9,9 +9,14 @@ fastest of ``--repeat`` runs, one thread, as ``bench_mass_matrix.py``):
 - ``zeroed pages``: ``np.zeros((N, nv, nv))`` and one write per 2 MiB, so that every page is handed out
   and zeroed by the kernel, nothing more;
 - ``zeroed + filled``: the same array with every entry written once (``fill``);
-- ``pin.crba loop`` and ``dynval batched``: the two methods of the main benchmark (same setup functions);
+- ``written (out=)``: every entry of one array allocated once, before timing, written once (``fill``): the
+  write-only floor of a method that writes into a caller's array;
+- ``pin.crba loop``, ``dynval batched`` (a fresh M) and ``dynval batched out=`` (M into a caller's array): the
+  methods of the main benchmark (same setup functions);
 
-and prints µs per configuration with each method's time beyond the zeroed pages. Run from the repository
+and prints µs per configuration with each method's time beyond the zeroed pages, and the ratios that target 3
+of issue 21 names: a fresh M to the ``zeroed + filled`` floor (a fresh array written once), M with ``out=`` to
+the write-only floor. Run from the repository
 root::
 
     python benchmarks/memory_floor.py [--robots ur5 panda talos-fixed talos] [--json FILE]
@@ -22,7 +27,8 @@ import tempfile
 from pathlib import Path
 
 # first: it fixes the BLAS and OpenMP threads to 1 before numpy is imported
-from bench_mass_matrix import load_robot, setup_dynval_batched, setup_pin_crba, timed_runs  # isort: skip
+from bench_mass_matrix import (load_robot, setup_dynval_batched, setup_dynval_out, setup_pin_crba,  # isort: skip
+                               timed_runs)
 
 import numpy as np  # noqa: E402
 
@@ -47,8 +53,15 @@ def methods(robot, Q):
         out.fill(1.0)
         return out
 
-    return {"zeroed pages": zeroed, "zeroed + filled": filled, "pin.crba loop": setup_pin_crba(robot, Q)[0],
-            "dynval batched": setup_dynval_batched(robot, Q)[0]}
+    kept = np.empty((N, nv, nv))
+
+    def written():
+        kept.fill(1.0)
+        return kept
+
+    return {"zeroed pages": zeroed, "zeroed + filled": filled, "written (out=)": written,
+            "pin.crba loop": setup_pin_crba(robot, Q)[0], "dynval batched": setup_dynval_batched(robot, Q)[0],
+            "dynval batched out=": setup_dynval_out(robot, Q)[0]}
 
 
 def main(argv=None) -> None:
@@ -74,11 +87,16 @@ def main(argv=None) -> None:
                     times[k] += timed_runs(run, 1)
             us = {k: min(v) / args.samples * 1e6 for k, v in times.items()}
             floor = us["zeroed pages"]
+            ratios = {"fresh_to_zeroed_filled": us["dynval batched"] / us["zeroed + filled"],
+                      "out_to_written": us["dynval batched out="] / us["written (out=)"]}
             record = {"robot": name, "nv": robot.nv, "kib_per_config": robot.nv**2 * 8 / 1024,
-                      "us_per_config": us, "beyond_zeroed_pages": {k: v - floor for k, v in us.items()}}
+                      "us_per_config": us, "beyond_zeroed_pages": {k: v - floor for k, v in us.items()},
+                      "ratio_to_floor": ratios}
             records.append(record)
             print(f"{name:12s} {robot.nv:3d} {record['kib_per_config']:10.2f}  "
-                  + "  ".join(f"{k} {v:.3f} ({v - floor:+.3f})" for k, v in us.items()), flush=True)
+                  + "  ".join(f"{k} {v:.3f} ({v - floor:+.3f})" for k, v in us.items())
+                  + f"  | fresh / (zeroed + filled) {ratios['fresh_to_zeroed_filled']:.2f}, out= / written "
+                    f"{ratios['out_to_written']:.2f}", flush=True)
     write_json(args.json, info, records)
 
 
