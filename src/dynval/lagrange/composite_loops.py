@@ -93,6 +93,9 @@ _A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE = (JOINT.off
 (_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GJ, _TK) = (
     WORK.offset(b[0]) for b in WORK.blocks)
 _ND, _POSE = np.int64(WORK.width), WORK.span("R", "p")
+_SIX, _TEN = np.int64(6), np.int64(10)  # a twist's and a spatial inertia's slots
+_W0 = np.int64(0)  # the scratch array W read as row 0, slot 0 of D (the same strides, W[e BLOCK + b]; _stage)
+_AS_IS, _MIRRORED, _OFF_DIAGONAL = np.int64(0), np.int64(1), np.int64(2)  # _scatter's modes
 _u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
 
 #: the core's records: the model's tables (:class:`.composite.Tables`), a batch's inputs and flags, the outputs
@@ -111,13 +114,6 @@ SOURCES_DIGEST = "46e32fd7e787cab2643142bcc1e263532308627be320efc6b3aee22ee22dc2
 
 # ----------------------------------------------------------------------------- joint functions and the root
 @nb.njit(**HELPER)
-def _coordinate_column(column, chart):
-    """The column of independent coordinate ``column`` in the core's q: itself without a floating base; with one
-    (chart = 6), one more: the free-flyer's 7 columns (position, quaternion) stand for the chart's six."""
-    return column + 1 if chart else column
-
-
-@nb.njit(**HELPER)
 def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
     """The block's joint functions into trig[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
     joint and 1, 0, x for a prismatic one, x = gain_i q_column_i + offset_i at sample b0 + b (a chart coordinate
@@ -129,7 +125,7 @@ def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
             for b in range(count):
                 trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, 0.0
             continue
-        col, a, c0 = _u(_coordinate_column(column[i], chart)), gain[i], offset[i]
+        col, a, c0 = _u(column[i] + 1 if chart else column[i]), gain[i], offset[i]  # q: 7 columns for 6
         if not revolute[i]:
             for b in range(count):
                 trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
@@ -234,13 +230,6 @@ def _stage(D, k, slot, width, W, count):
 
 
 @nb.njit(**HELPER)
-def _get6(W, b):
-    """The first six values of the scratch array at sample b."""
-    return W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)], \
-        W[_u(5 * BLOCK + b)]
-
-
-@nb.njit(**HELPER)
 def _body(D, W, i, k, J, trig, n, count, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
     ``R I R^T`` in world axes, and its spatial inertia about the world origin, Ibar = R I R^T + m (|c|^2 1 - c c^T)
@@ -325,15 +314,15 @@ def _composite(D, parent, slot, width, count):
 def _scatter(O, rows, cols, column, gain, b0, count, out, mode):
     """Add O[e, b] into out[b0 + b] at the independent coordinates of tree pair (rows[e], cols[e]): entry
     (column[r], column[c]) gets gain[r] gain[c] O (mimic joints, x = G q + b: G^T X G; identity without).
-    ``mode`` 1 adds the transposed entry too (off the diagonal), 2 skips the diagonal pairs."""
+    ``mode`` _MIRRORED adds the transposed entry too (off the diagonal), _OFF_DIAGONAL skips the diagonal pairs."""
     for b in range(count):
         for e in range(rows.shape[0]):
             r, c = rows[e], cols[e]
-            if mode == 2 and r == c:
+            if mode == _OFF_DIAGONAL and r == c:
                 continue
             x = O[e * BLOCK + b] * gain[r] * gain[c]
             out[b0 + b, column[r], column[c]] += x
-            if mode == 1 and r != c:
+            if mode == _MIRRORED and r != c:
                 out[b0 + b, column[c], column[r]] += x
 
 
@@ -358,8 +347,8 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
             E = half * dot(crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
             O[e * BLOCK + b] = dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
             O2[e * BLOCK + b] = dot(Si, _get(D, j, _Z, b)) - E
-    _scatter(O, pair_b, pair_a, column, gain, b0, count, out, 0)
-    _scatter(O2, pair_a, pair_b, column, gain, b0, count, out, 2)  # a == b: the same number again
+    _scatter(O, pair_b, pair_a, column, gain, b0, count, out, _AS_IS)
+    _scatter(O2, pair_a, pair_b, column, gain, b0, count, out, _OFF_DIAGONAL)  # a == b: the same number again
 
 
 @nb.njit(**HELPER)
@@ -386,11 +375,11 @@ def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature,
 @nb.njit(**_JIT)
 def core(tab, batch, out):
     """Fill the :data:`Outputs` ``out`` (shapes as :func:`.composite.terms`; M, g and V empty when not asked for;
-    zeroed, but M only where no pair writes) from the :data:`CoreTables` ``tab`` and the :data:`Batch`
-    ``batch``: the states q (N, nv), with a floating base (N, nv + 1) (see :func:`_coordinate_column`), qd
-    (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 = (0, -g), each
-    tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted there in
-    the outputs)."""
+    zeroed, but M only where no pair writes) from the :data:`CoreTables` ``tab`` and the :data:`Batch` ``batch``:
+    the states q (N, nv), with a floating base (N, nv + 1) (the free-flyer's 7 columns, position and quaternion, for
+    the chart's 6), qd (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 =
+    (0, -g), each tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted
+    there in the outputs)."""
     parent, J, pair_a, pair_b, pair_chart, chart = tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, \
         tab.chart
     column, gain, offset, stores, adds = tab.column, tab.gain, tab.offset, tab.stores, tab.adds
@@ -414,8 +403,8 @@ def core(tab, batch, out):
         for i in range(n):  # kinematics and body inertias, outward
             _body(D, W, i, parent[i], J, trig, n, count, velocities)
         # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
-        _clear(D, n, _IC, 10)
-        _composite(D, parent, _IC, 10, count)
+        _clear(D, n, _IC, _TEN)
+        _composite(D, parent, _IC, _TEN, count)
         for j in range(n):
             for b in range(count):
                 _put(D, j, _F, b, _apply(D, j, _IC, _get(D, j, _S, b), b))
@@ -445,10 +434,10 @@ def core(tab, batch, out):
         # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
         for i in range(n):
             armature, a, col = J[i, _ARMATURE], gain[i], _u(column[i])
-            _stage(D, parent[i], _V, 6, W, count)
+            _stage(D, parent[i], _V, _SIX, W, count)
             for b in range(count):
                 r = a * qd[_u(b0 + b), col]
-                Vk, Si = _get6(W, b), _get(D, i, _S, b)
+                Vk, Si = _get(W, _W0, _W0, b), _get(D, i, _S, b)
                 Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
                       Vk[5] + Si[5] * r)
                 _put(D, i, _V, b, Vi)
@@ -462,16 +451,16 @@ def core(tab, batch, out):
             continue
         # sdot_j = V_parent(j) x s_j (1/2 V_base x s_j in a chart); the time route's is V_base x s_j there
         if chart:
-            _stage(D, base, _V, 6, W, count)
+            _stage(D, base, _V, _SIX, W, count)
         for j in range(chart):
             for b in range(count):
-                x = crm(_get6(W, b), _get(D, j, _S, b))
+                x = crm(_get(W, _W0, _W0, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, (0.5 * x[0], 0.5 * x[1], 0.5 * x[2], 0.5 * x[3], 0.5 * x[4], 0.5 * x[5]))
                 _put(D, j, _SDT, b, x)
         for j in range(chart, n):
-            _stage(D, parent[j], _V, 6, W, count)
+            _stage(D, parent[j], _V, _SIX, W, count)
             for b in range(count):
-                x = crm(_get6(W, b), _get(D, j, _S, b))
+                x = crm(_get(W, _W0, _W0, b), _get(D, j, _S, b))
                 _put(D, j, _SD, b, x)
                 _put(D, j, _SDT, b, x)
         # subtree momenta Hc_j = sum_k I_k V_k and inertia rates Id_j = sum_k Idot_k, inward
@@ -479,10 +468,10 @@ def core(tab, batch, out):
             _inertia_rate(D, i, J, count)
             for b in range(count):
                 _put(D, i, _HC, b, _apply(D, i, _IB, _get(D, i, _V, b), b))
-        _clear(D, n, _HC, 6)
-        _clear(D, n, _ID, 10)
-        _composite(D, parent, _HC, 6, count)
-        _composite(D, parent, _ID, 10, count)
+        _clear(D, n, _HC, _SIX)
+        _clear(D, n, _ID, _TEN)
+        _composite(D, parent, _HC, _SIX, count)
+        _composite(D, parent, _ID, _TEN, count)
         # R_ij = s_i . G_j + sdot_i . F_j with G_j = Id_j s_j + Ic_j sdot_j; Mdot likewise with the time route's
         for j in range(n):
             for b in range(count):
@@ -495,6 +484,6 @@ def core(tab, batch, out):
                 Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
                 O[e * BLOCK + b] = dot(Si, _get(D, j, _G, b)) + dot(_get(D, i, _SD, b), Fj)
                 O2[e * BLOCK + b] = dot(Si, _get(D, j, _GT, b)) + dot(_get(D, i, _SDT, b), Fj)
-        _scatter(O, pair_a, pair_b, column, gain, b0, count, Rm, 1)
-        _scatter(O2, pair_a, pair_b, column, gain, b0, count, Mdot, 1)
+        _scatter(O, pair_a, pair_b, column, gain, b0, count, Rm, _MIRRORED)
+        _scatter(O2, pair_a, pair_b, column, gain, b0, count, Mdot, _MIRRORED)
         _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, count, P)
