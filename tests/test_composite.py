@@ -218,11 +218,12 @@ def test_joint_table_columns_by_name():
         composite.pack(JOINT, model.n, mass=model.mass)
 
 
-def test_an_edit_to_the_cores_other_sources_is_never_run_stale(tmp_path, monkeypatch):
+def test_an_edit_to_the_cores_other_sources_is_never_run_stale(tmp_path):
     """numba keys the core's disk cache to composite_loops.py's stamp alone, so the digest of sincos.py and
     spatial_tuples.py (whose jitted code the core's machine code holds) is recorded in composite_loops.py: this
     test fails when they changed without it (update SOURCES_DIGEST, which renews the cache's key), and such a
     copy of the package runs its core uncached, with a note."""
+    import os
     import shutil
     import subprocess
     import sys
@@ -238,7 +239,7 @@ def test_an_edit_to_the_cores_other_sources_is_never_run_stale(tmp_path, monkeyp
     sincos.write_text(sincos.read_text() + "\n# an edit\n")
     code = "from dynval.lagrange import composite; print(composite.stale_sources(), composite.core._cache.__class__)"
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**__import__("os").environ, "PYTHONPATH": str(tmp_path / "src"),
+                         env={**os.environ, "PYTHONPATH": str(tmp_path / "src"),
                               "NUMBA_CACHE_DIR": str(tmp_path / "numba")})
     assert run.returncode == 0, run.stderr
     assert run.stdout.split()[0] == "True" and "NullCache" in run.stdout, run.stdout
