@@ -7,7 +7,9 @@ temporary folder), the same N seeded configurations (:func:`dynval.validate.samp
 ``--seed``: uniform within the joint limits, floating bases a random unit quaternion) go through:
 
 - ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch (the engine's
-  compiled core, :mod:`dynval.lagrange.composite`);
+  compiled core, :mod:`dynval.lagrange.composite`: ``DYNVAL_CORE=compiled`` unless set);
+- ``dynval batched out=``: the same core writing M into an (N, nv, nv) array allocated once before timing
+  (numpy's ``out=`` convention, ``mass_matrix(Q, out=)``): no fresh pages to zero;
 - ``dynval reference``: the numpy path the tests compare the core against (CoM Jacobians and einsums,
   :func:`dynval.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
 - ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
@@ -76,6 +78,9 @@ import os
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))  # before numpy (through dynval) is imported
+# the engine's compiled core, whatever the batch (a check computes with numpy until a compile pays: core_choice);
+# DYNVAL_CORE=numpy set by the caller times the numpy execution instead
+os.environ.setdefault("DYNVAL_CORE", "compiled")
 
 import argparse  # noqa: E402
 import contextlib  # noqa: E402
@@ -102,8 +107,8 @@ NAMED = ("pelican", "puma560", "ur5", "panda", "talos", "talos-fixed")
 CHAINS = (2, 4, 8, 16, 32, 64)
 QUICK_CHAINS = (2, 4, 8, 16)
 #: method names, in table order; the ratio column divides by REFERENCE
-METHODS = ("dynval batched", "dynval reference", "pin.crba loop", "pin.rnea columns", "dynval adapter",
-           "mujoco mj_crb loop", "adam numpy loop", "rtb Puma560.inertia loop")
+METHODS = ("dynval batched", "dynval batched out=", "dynval reference", "pin.crba loop", "pin.rnea columns",
+           "dynval adapter", "mujoco mj_crb loop", "adam numpy loop", "rtb Puma560.inertia loop")
 REFERENCE = "pin.crba loop"
 RTOL = 1e-12
 #: the second exponent fit uses the chains of at least this many links (per-call overheads dominate below)
@@ -189,6 +194,14 @@ def project(Gv, M_all):
 def setup_dynval_batched(robot, Q):
     engine = robot.lagrangian
     return (lambda: engine.mass_matrix(Q)), (lambda M: M)
+
+
+def setup_dynval_out(robot, Q):
+    """dynval batched with numpy's ``out=``: M written into one (N, nv, nv) array the caller allocated once, before
+    timing (beside the fresh result of ``dynval batched``), by the engine's ``mass_matrix(q, out=)``."""
+    engine = robot.lagrangian
+    out = np.empty((len(Q), robot.nv, robot.nv))
+    return (lambda: engine.mass_matrix(Q, out=out)), (lambda M: M)
 
 
 def setup_dynval_reference(robot, Q):
@@ -382,8 +395,8 @@ def setup_rtb(robot, Q):
     return run, lambda M: M
 
 
-SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_dynval_reference, setup_pin_crba, setup_pin_rnea,
-                            setup_adapter, setup_mujoco, setup_adam, setup_rtb)))
+SETUPS = dict(zip(METHODS, (setup_dynval_batched, setup_dynval_out, setup_dynval_reference, setup_pin_crba,
+                            setup_pin_rnea, setup_adapter, setup_mujoco, setup_adam, setup_rtb)))
 
 
 # ------------------------------------------------------------------ measurement
@@ -436,7 +449,7 @@ def bench_robot(label, robot, n_configs, repeat, seed) -> dict:
     runs, M_ref = {}, None
     for method in METHODS:  # dynval batched first: the reference of the check
         try:
-            n = n_configs if method in (METHODS[0], REFERENCE) else configurations_within_budget(
+            n = n_configs if method in (*METHODS[:2], REFERENCE) else configurations_within_budget(
                 SETUPS[method], robot, Q)  # the check's reference and the ratio's run the whole batch
             run, to_dynval = SETUPS[method](robot, Q[:n])
             M = np.asarray(to_dynval(np.array(run(), copy=True)), dtype=float)  # also the warm-up run

@@ -363,7 +363,8 @@ def test_read_only_cache_filled_beforehand_is_loaded(tmp_path):
 def test_source_stamp_covers_the_modules_the_core_imports(tmp_path):
     """The core's entry is keyed to composite_loops.py and to sincos.py and spatial_tuples.py, which it imports
     (before: numba's stamp was composite_loops.py's alone, and an edit to sincos.py ran stale machine code), not
-    to a module it does not import; cos_sin_array's to sincos.py alone."""
+    to a module it does not import; cos_sin_array's to sincos.py and spatial_tuples.py (its compile flags), not
+    to composite_loops.py."""
     shutil.copytree(SRC / "dynval", tmp_path / "dynval", ignore=shutil.ignore_patterns("__pycache__"))
     lagrange = tmp_path / "dynval" / "lagrange"
 
@@ -379,11 +380,14 @@ def test_source_stamp_covers_the_modules_the_core_imports(tmp_path):
     with open(lagrange / "spatial_tuples.py", "a") as f:
         f.write("# an edit\n")
     second = stamps()
-    assert second[0] != first[0] and second[1] == first[1]
+    assert second[0] != first[0] and second[1] != first[1]
     with open(lagrange / "sincos.py", "a") as f:
         f.write("# an edit\n")
     third = stamps()
-    assert third[0] not in (first[0], second[0]) and third[1] != first[1]
+    assert third[0] not in (first[0], second[0]) and third[1] not in (first[1], second[1])
+    with open(lagrange / "composite_loops.py", "a") as f:
+        f.write("# an edit\n")
+    assert stamps()[1] == third[1] and stamps()[0] != third[0]
 
 
 @pytest.mark.parametrize(("edited", "changes"), [("b.py", True), ("c.py", True), ("e.py", True), ("d.py", False),

@@ -181,3 +181,65 @@ def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
     for k, v in expected.items():
         assert np.isfinite(got[k]).all(), k
         np.testing.assert_array_equal(got[k], v, err_msg=k)
+
+
+@pytest.mark.parametrize("layout", ["JOINT", "WORK"])
+def test_layout_blocks_tile_the_row_without_overlap(layout):
+    """Each layout's blocks (declared once, offsets derived) are named once and tile [0, width) exactly: no two
+    blocks share a slot and none is left out; the slot constants the loops read are those offsets."""
+    from dynval.lagrange import composite_loops as cl
+
+    table = getattr(cl, layout)
+    names = [b[0] for b in table.blocks]
+    assert len(set(names)) == len(names)
+    owner = np.full(table.width, -1)
+    for k, name in enumerate(names):
+        s = table.slice(name)
+        assert 0 <= s.start < s.stop <= table.width
+        assert (owner[s] == -1).all(), (name, names[owner[s].max()])
+        owner[s] = k
+    assert (owner >= 0).all()
+    assert cl._ND == cl.WORK.width and cl._MASS == cl.JOINT.slice("mass").start
+    assert cl._POSE == 12 and cl._P == cl._R + 9  # R then p: the pose a loop copies at once (_stage)
+    assert all(type(getattr(cl, c)) is np.int64 for c in ("_R", "_IC", "_TK", "_COM", "_ARMATURE"))
+
+
+def test_joint_table_columns_by_name():
+    """tables writes each of the model's columns into its named block of the joint table (an edit to sincos.py
+    or spatial_tuples.py renewing the cache key: tests/test_compiled_cache.py, the source stamp)."""
+    from dynval.lagrange.tables import JOINT, pack
+
+    model = dynval.load("panda").lagrangian.tree
+    joint = composite.tables(model).joint
+    assert joint.shape == (model.n, JOINT.width)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("com")], model.com)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("mass")][:, 0], model.mass)
+    np.testing.assert_array_equal(joint[:, JOINT.slice("inertia")], model.inertia.reshape(model.n, 9))
+    with pytest.raises(ValueError, match="layout blocks"):
+        pack(JOINT, model.n, mass=model.mass)
+
+
+@pytest.mark.parametrize("name", ["ur5", "talos"])
+def test_out_receives_the_same_mass_matrix(name, rng):
+    """out= (numpy's convention): M is written into the caller's array, which is the result, the same numbers
+    as a fresh M; talos's M is not dense (pairs leave entries), so a NaN-filled out is zeroed where no pair
+    writes."""
+    robot = dynval.load(name)
+    tab = robot.lagrangian.tables
+    _, _, _, _, _, g0, q, _ = _states(robot, BLOCK + 3, rng)
+    fresh = _terms(robot, tab, q, None, g0)["M"]
+    buffer = np.full_like(fresh, np.nan)
+    got = _terms(robot, tab, q, None, g0, out=buffer, gravity_terms=False)
+    assert got["M"] is buffer and set(got) == {"M"}
+    np.testing.assert_array_equal(buffer, fresh)
+
+
+@pytest.mark.parametrize("bad, words", [(np.zeros((3, 6, 6), dtype=np.float32), "float64"),
+                                        (np.zeros((3, 6, 6)).transpose(0, 2, 1), "C-ordered"),
+                                        (np.zeros((2, 6, 6)), "shape"), ([[0.0]], "shape")])
+def test_out_of_the_wrong_kind_is_refused_by_name(bad, words):
+    from dynval.errors import InputError
+
+    robot = dynval.load("ur5")
+    with pytest.raises(InputError, match=f"out=.*{words}"):
+        _terms(robot, robot.lagrangian.tables, np.zeros((3, 6)), None, robot.lagrangian.gravity_vector, out=bad)

@@ -153,17 +153,19 @@ def test_a_check_does_not_import_numba(tmp_path):
     assert "compiling" not in out.stderr
 
 
-def test_the_joint_layout_tiles_its_row():
-    """Every slot of a joint row belongs to exactly one named range (offsets derived, none typed by hand),
-    and joint_table puts each column where the layout says."""
-    from dynval.lagrange.tables import JOINT, joint_table
 
-    owner = np.full(JOINT.width, -1)
-    for k, (name, width) in enumerate(JOINT.widths):
-        assert (owner[JOINT.slice(name)] == -1).all() and JOINT.slice(name).stop - JOINT.slice(name).start == width
-        owner[JOINT.slice(name)] = k
-    assert (owner >= 0).all() and JOINT.width == 48
-    columns = {name: np.full((2, width), float(k + 1)) for k, (name, width) in enumerate(JOINT.widths)}
-    np.testing.assert_array_equal(joint_table(**columns)[0], owner + 1.0)
-    with pytest.raises(TypeError, match="joint_table takes"):
-        joint_table(mass=np.ones(2))
+@pytest.mark.parametrize("setting", ["numpy", "compiled"])
+@pytest.mark.parametrize("name", ["panda", "talos"])
+def test_mass_matrix_out_in_either_execution(setting, name, monkeypatch, rng):
+    """engine.mass_matrix(q, out=M): M written into the caller's array, which is returned, the numbers of a fresh
+    M in the same execution (panda's mimic finger adds into entries; talos's M is not dense: a NaN-filled out is
+    zeroed where no pair writes)."""
+    monkeypatch.setenv("DYNVAL_CORE", setting)
+    eng = dynval.load(name).lagrangian
+    q, _ = _batch(eng, 9, rng)
+    buffer = np.full((9, eng.nv, eng.nv), np.nan)
+    got = eng.mass_matrix(q, out=buffer)
+    assert got is buffer
+    np.testing.assert_array_equal(buffer, eng.mass_matrix(q))
+    with pytest.raises(InputError, match=r"out= must be an ndarray of shape \(9, "):
+        eng.mass_matrix(q, out=buffer[:3])

@@ -190,9 +190,13 @@ class LagrangianDynamics:
         """B qd + K q: joint damping and springs, (n,) or (N, n), N m or N."""
         return self._one("B qd + K q", q=q, qd=qd)
 
-    def mass_matrix(self, q):
-        """M(q), (n, n) or (N, n, n), kg m^2 or kg (Spong Eq 7.50)."""
-        return self._one("M", q=q)
+    def mass_matrix(self, q, out=None):
+        """M(q), (n, n) or (N, n, n), kg m^2 or kg (Spong Eq 7.50); with ``out`` (N, n, n), a batch's M written
+        into that array (numpy's convention: float64, C-ordered, aligned, writable; returned)."""
+        if out is None:
+            return self._one("M", q=q)
+        (q,), _ = batch_state(self.nq, self.nv, q=q)
+        return self._core(np.require(q, np.float64, ("C", "A")), mass_matrix=True, gravity_terms=False, out=out)["M"]
 
     def coriolis_matrix(self, q, qd):
         """C(q, qd) from Christoffel symbols of the analytic dM/dq, (n, n) or (N, n, n), kg m^2/s."""

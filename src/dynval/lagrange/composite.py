@@ -1,8 +1,9 @@
 """The engine's compiled core: every quantity of Lagrange's equation from the bodies' energies in world axes.
 
-This is the path :class:`~dynval.lagrange.LagrangianDynamics` computes with. The numpy modules beside it
-(:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`, :mod:`.energy`) write the same sums over CoM
-Jacobians; they are kept only as the reference the tests compare this core against.
+One of the core's two executions on the same :class:`~.tables.Tables` (the other, with no compile, is
+:mod:`.composite_numpy`; :mod:`.core_choice` picks one for the work a command plans). The numpy modules
+:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`, :mod:`.energy` write the same sums over CoM
+Jacobians; they are kept only as the reference the tests compare both executions against.
 
 The kinetic energy of body k is ``T_k = 1/2 V_k^T I_k V_k`` (Lynch & Park 2017, Eq 8.42; lecture notes
 Eq 2.1), with everything in world axes at the world origin: ``V_k = (w_k, v_k)`` the body's twist (angular
@@ -37,27 +38,27 @@ second derivatives are symmetric averages (:func:`~.kinematics.support_weights`)
 1/2 V_base x s_j`` and each pair (i != j) of base coordinates gets ``-1/2 (s_i x s_j) . Hc`` in P (and in
 dg/dq, with Ic a0); Mdot keeps the axes fixed in the base body, ``sdot_j = V_base x s_j``.
 
-The loops are in :mod:`.composite_loops`, compiled with numba; this module turns a model into their tables
-and a batch into their inputs, and gives the compiled functions their disk cache (:func:`cached`: compiled
-once per machine, then loaded). Every file of that cache carries a SHA-256 of its content, checked before
-numba reads it: numba's own files are unchecked, and a truncated or garbled one ended every run in a
-traceback (UnpicklingError, EOFError, OverflowError, UnicodeDecodeError) or killed the process while loading
-or running its machine code (SIGILL, SIGSEGV, an LLVM abort), seen on truncated, emptied and byte-flipped
-copies. A file that fails the check is removed, with a note on stderr, and the function compiled again (as on
-a first run); where numba finds no writable cache directory, the functions compile for the run only, with a
-note. Every array reaches the core C-ordered, aligned, writable float64 (int64, bool), so that no input layout
-or dtype makes numba compile another specialisation (read-only, non-contiguous, Fortran-ordered, float32,
-integer or big-endian arrays are copied, :func:`plain`).
+The loops are in :mod:`.composite_loops`, compiled with numba; this module turns a batch into their inputs,
+and gives the compiled functions their disk cache (:func:`.jit_cache.cached`: compiled once per machine, then
+loaded, in dynval's cache directory, ``dynval cache``). Every file of that cache carries a SHA-256 of its
+content, checked before numba reads it: numba's own files are unchecked, and a truncated or garbled one ended
+every run in a traceback (UnpicklingError, EOFError, OverflowError, UnicodeDecodeError) or killed the process
+while loading or running its machine code (SIGILL, SIGSEGV, an LLVM abort), seen on truncated, emptied and
+byte-flipped copies. A file that fails the check is removed, with a note on stderr, and the function compiled
+again (as on a first run); where numba finds no writable cache directory, the functions compile for the run
+only, with a note. Every array reaches the core C-ordered, aligned, writable float64 (int64, bool), so that no
+input layout or dtype makes numba compile another specialisation (read-only, non-contiguous, Fortran-ordered,
+float32, integer or big-endian arrays are copied, :func:`plain`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .composite_loops import core
+from .composite_loops import Batch, CoreTables, Outputs, core
 from .jit_cache import cached
 from .sincos import cos_sin_array
-from .tables import Tables, tables  # noqa: F401  (the core's tables, re-exported)
+from .tables import Tables, checked_out, tables  # noqa: F401  (the core's tables, re-exported)
 
 cached(core)
 cached(cos_sin_array)
@@ -73,7 +74,7 @@ def plain(x, dtype=np.float64) -> np.ndarray:
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
           derivatives: bool = False, gravity_jacobian: bool = False, mass_matrix: bool = True,
-          gravity_terms: bool = True) -> dict:
+          gravity_terms: bool = True, out: np.ndarray | None = None) -> dict:
     """The terms of Lagrange's equation on a batch, from the compiled core.
 
     Parameters
@@ -99,6 +100,9 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         M too (default); False for g, V (and T) alone, without the (N, nv, nv) array.
     gravity_terms : bool
         g and V too (default); False for M (and T, R, P, Mdot) without them.
+    out : ndarray (N, nv, nv), optional
+        Where to write M (numpy's convention: the result ``M`` is this array): float64, C-ordered, aligned and
+        writable, so that the core writes it in place (no copy, no zeroing of a dense M); with ``mass_matrix``.
 
     Returns
     -------
@@ -110,7 +114,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     """
     # C-ordered, aligned, writable float64 (read in place when it is one, as a user's batch is, so that only the
     # results take memory): the core's one compiled specialisation, whatever the caller's layout or dtype
-    q = plain(q)
+    q, user_out = plain(q), out
     N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
     if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
         raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
@@ -126,14 +130,22 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
     # the heap hands back costs a pass over it)
     out = {k: (np.empty if k == "M" and tab.dense else np.zeros)((N, nv, nv) if w else (0, nv, nv))
-           for k, w in wanted.items()}
+           for k, w in wanted.items() if not (k == "M" and user_out is not None)}
+    if user_out is not None:
+        out["M"] = checked_out(user_out, (N, nv, nv), mass_matrix)
+        if not tab.dense:
+            out["M"].fill(0.0)
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
-    index, flag = np.int64, np.bool_
-    core(plain(tab.parent, index), plain(tab.joint), plain(tab.pair_a, index), plain(tab.pair_b, index),
-         plain(tab.pair_chart), int(tab.chart), plain(tab.column, index), plain(tab.gain), plain(tab.offset),
-         plain(tab.stores, index), plain(tab.adds, index), plain(tab.pair_weight), plain(tab.pair_armature), q,
-         plain(tab.revolute, flag), rates, np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0, derivatives,
-         gravity_jacobian, out["M"], out["g"], out["V"], out["T"], out["R"], out["P"], out["Mdot"], out["dg"])
+    index = np.int64
+    core(CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
+                    pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
+                    column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
+                    stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
+                    pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_)),
+         Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
+               derivatives=derivatives, gravity_jacobian=gravity_jacobian),
+         Outputs(**out))
     wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}
+

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tables import JOINT
+from .tables import JOINT, checked_out
 
 #: samples per pass: a pass's (S, n, 6, 6) temporaries stay near 10 MB for a 38-body tree
 SAMPLES_PER_PASS = 1024
@@ -253,7 +253,7 @@ def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
 
 
 def terms(tab, q, qd, gravity, placement=None, derivatives: bool = False, gravity_jacobian: bool = False,
-          mass_matrix: bool = True, gravity_terms: bool = True) -> dict:
+          mass_matrix: bool = True, gravity_terms: bool = True, out: np.ndarray | None = None) -> dict:
     """:func:`.composite.terms` (the same arguments and results, to rounding), computed with numpy."""
     q = np.asarray(q, dtype=float)
     N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
@@ -268,7 +268,10 @@ def terms(tab, q, qd, gravity, placement=None, derivatives: bool = False, gravit
     a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
     nv = tab.nv
     wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
-    out = {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}
+    user_out, out = out, {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}
+    if user_out is not None:  # M written into the caller's array (zeros where no pair writes)
+        out["M"] = checked_out(user_out, (N, nv, nv), mass_matrix)
+        out["M"].fill(0.0)
     out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
                T=np.empty(N if velocities else 0))
     for start in range(0, N, SAMPLES_PER_PASS):

@@ -11,70 +11,70 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import spatial
+from ..errors import InputError
 from ..model import Model
 from . import mimic
 from .kinematics import support_weights
 
 
-@dataclass(frozen=True)
 class Layout:
-    """Named slot ranges of a flat row, each offset derived from the widths before it (so that no two
-    overlap and no offset is typed by hand)."""
+    """Named blocks of consecutive slots in one row, declared once in order: each block's offset is the sum of
+    the widths before it, ``width`` the row's. ``blocks`` holds (name, width, meaning) rows; numpy readers of a
+    table get a block by name (``JOINT.slice("com")``), the loops its offset as a module constant."""
 
-    widths: tuple[tuple[str, int], ...]
+    def __init__(self, *blocks: tuple[str, int, str]):
+        self.blocks, self._widths = blocks, {name: width for name, width, _meaning in blocks}
+        self._offsets = dict(zip(self._widths, np.cumsum([0] + list(self._widths.values()))[:-1].tolist()))
+        self.width = sum(self._widths.values())
 
-    def offset(self, name: str) -> int:
-        """The first slot of ``name``."""
-        names = [k for k, _ in self.widths]
-        return sum(w for _, w in self.widths[:names.index(name)])
+    def offset(self, name: str) -> np.int64:
+        """Block ``name``'s first slot (np.int64: a non-literal constant in the loops)."""
+        return np.int64(self._offsets[name])
 
     def slice(self, name: str) -> slice:
-        """The slots of ``name``, ``row[layout.slice(name)]``."""
-        start = self.offset(name)
-        return slice(start, start + dict(self.widths)[name])
+        """Block ``name``'s slots, for a table's columns: ``table[:, JOINT.slice("com")]`` (n, 3)."""
+        start = self._offsets[name]
+        return slice(start, start + self._widths[name])
 
-    @property
-    def width(self) -> int:
-        """Slots in a row."""
-        return sum(w for _, w in self.widths)
+    def span(self, first: str, last: str) -> np.int64:
+        """Slots from block ``first``'s start to block ``last``'s end (declared in that order)."""
+        return np.int64(self.slice(last).stop - self._offsets[first])
+
+#: the joint and body constants, one row per joint (:attr:`Tables.joint`)
+JOINT = Layout(
+    ("rotation", 9, "A: joint i's rotation in its parent body, X_R Rot(a, q) = A + sin q B + (1 - cos q) C "
+                    "(Rodrigues), row-major"),
+    ("rotation_sin", 9, "B"), ("rotation_versin", 9, "C"),
+    ("axis", 3, "X_R a, the joint axis in the parent body"), ("origin", 3, "the joint origin in the parent body"),
+    ("com", 3, "the body's CoM in body axes, m"), ("inertia", 9, "its rotational inertia about the CoM, kg m^2"),
+    ("mass", 1, "kg"), ("revolute", 1, "1.0 revolute, 0.0 prismatic"), ("armature", 1, "kg m^2 or kg"))
 
 
-#: Joint constants, one row per joint in Tables.joint: joint i's rotation in its parent body,
-#: X_R Rot(a, q) = rotation + sin q rotation_sin + (1 - cos q) rotation_versin (Rodrigues, each row-major),
-#: the axis X_R a and the origin in the parent body, the body's CoM and rotational inertia about it in body
-#: axes (row-major), mass, 1.0 if revolute (0.0 prismatic), armature.
-JOINT = Layout((("rotation", 9), ("rotation_sin", 9), ("rotation_versin", 9), ("axis", 3), ("origin", 3),
-                ("com", 3), ("inertia", 9), ("mass", 1), ("revolute", 1), ("armature", 1)))
-
-
-def joint_table(**columns) -> np.ndarray:
-    """The (n, JOINT.width) joint constants the core reads, from one (n, width) array per :data:`JOINT` name
-    (rotation, rotation_sin, rotation_versin (n, 9); axis, origin, com (n, 3); inertia (n, 9); mass, revolute,
-    armature (n,))."""
-    if set(columns) != {k for k, _ in JOINT.widths}:
-        raise TypeError(f"joint_table takes {[k for k, _ in JOINT.widths]}, got {sorted(columns)}")
-    n = len(columns["mass"])
-    J = np.zeros((n, JOINT.width))
-    for name, width in JOINT.widths:
-        J[:, JOINT.slice(name)] = np.asarray(columns[name], dtype=float).reshape(n, width)
-    return J
+def pack(layout, n: int, **columns) -> np.ndarray:
+    """The (n, layout.width) table of a :class:`Layout` (:data:`JOINT`): each
+    block's columns (n, width) or (n,), every block given once by name."""
+    if set(columns) != {b[0] for b in layout.blocks}:
+        raise ValueError(f"layout blocks {sorted(b[0] for b in layout.blocks)}, given {sorted(columns)}")
+    table = np.zeros((n, layout.width))
+    for name, width, _meaning in layout.blocks:
+        table[:, layout.slice(name)] = np.asarray(columns[name], dtype=float).reshape(n, width)
+    return table
 
 
 @dataclass(frozen=True)
 class Tables:
     """A :class:`~dynval.model.Model` as the core's flat arrays (numpy, built once per model).
 
-    ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, JOINT.width) the joint and body constants
-    (:data:`JOINT`); the supporting pairs ``a <= b`` (a supports b, a == b included) as ``pair_a``,
-    ``pair_b``, and ``pair_chart`` 1.0 for two different coordinates of a floating base's chart;
-    ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool; tree coordinate r is
-    ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x = G q + b; the
-    same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair, ``pair_weight``
-    gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0); M's writes per sample
-    as (flat index into an (nv, nv) matrix, pair) rows, each pair's entry and its mirror (none on the
-    diagonal): ``stores`` each entry's first value, in address order, and ``adds`` those added to it after
-    (mimic joints sharing an entry); ``dense`` when they write every entry of M (a serial chain: its M
-    needs no zeroing).
+    ``parent`` (n,) with the fixed root as slot n; ``joint`` (n, JOINT.width) the joint and body constants (the
+    layout :data:`JOINT`: a block by name, ``joint[:, JOINT.slice("com")]``); the supporting pairs
+    ``a <= b`` (a supports b, a == b included) as ``pair_a``, ``pair_b``, and ``pair_chart`` 1.0 for two different
+    coordinates of a floating base's chart; ``chart`` as :attr:`dynval.model.Model.chart`; ``revolute`` (n,) bool;
+    tree coordinate r is ``gain[r]`` times independent coordinate ``column[r]`` plus ``offset[r]`` (mimic joints, x
+    = G q + b; the same map takes the terms back, G^T X G), ``nv`` independent coordinates; per pair,
+    ``pair_weight`` gain_a gain_b and ``pair_armature`` gain_a^2 armature_a on a diagonal pair (else 0); M's writes
+    per sample as (flat index into an (nv, nv) matrix, pair) rows, each pair's entry and its mirror (none on the
+    diagonal): ``stores`` each entry's first value, in address order, and ``adds`` those added to it after (mimic
+    joints sharing an entry); ``dense`` when they write every entry of M (a serial chain: its M needs no zeroing).
     """
 
     parent: np.ndarray
@@ -104,10 +104,10 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
     G = np.eye(n) if G is None else G
     column, gain = mimic.gather_map(G)
     X_R, K = model.placement[:, :3, :3], spatial.skew(model.axes)
-    joint = joint_table(rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
-                        rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
-                        origin=model.placement[:, :3, 3], com=model.com, inertia=model.inertia.reshape(n, 9),
-                        mass=model.mass, revolute=model.revolute, armature=model.armature)
+    joint = pack(JOINT, n, rotation=X_R.reshape(n, 9), rotation_sin=(X_R @ K).reshape(n, 9),
+                 rotation_versin=(X_R @ K @ K).reshape(n, 9), axis=np.einsum("nab,nb->na", X_R, model.axes),
+                 origin=model.placement[:, :3, 3], com=model.com, inertia=model.inertia.reshape(n, 9),
+                 mass=model.mass, revolute=model.revolute, armature=model.armature)
     W = support_weights(model)
     pairs = np.array([(a, b) for b in range(n) for a in range(b + 1) if W[a, b] > 0], dtype=np.int64).reshape(-1, 2)
     pair_a, pair_b = pairs[:, 0].copy(), pairs[:, 1].copy()
@@ -128,3 +128,17 @@ def tables(model: Model, G: np.ndarray | None = None, offset: np.ndarray | None 
                   pair_weight=gain[pair_a] * gain[pair_b],
                   pair_armature=np.where(diagonal, gain[pair_a] ** 2 * model.armature[pair_a], 0.0),
                   stores=stores, adds=writes[~first], dense=bool(first.sum() == nv * nv))
+
+
+def checked_out(out, shape: tuple, mass_matrix: bool) -> np.ndarray:
+    """``out`` itself when either execution of the core can write M into it: an ndarray of ``shape``, float64,
+    C-ordered, aligned and writable (a copy would not be the caller's array); an
+    :class:`~dynval.errors.InputError` naming ``out`` otherwise."""
+    if not mass_matrix:
+        raise InputError("out= receives M: it needs mass_matrix=True")
+    if not isinstance(out, np.ndarray) or out.shape != shape:
+        raise InputError(f"out= must be an ndarray of shape {shape}, got {getattr(out, 'shape', type(out).__name__)}")
+    if out.dtype != np.float64 or not (out.flags.c_contiguous and out.flags.aligned and out.flags.writeable):
+        raise InputError(f"out= must be a writable, C-ordered, aligned float64 array, got {out.dtype} "
+                         f"(C-ordered {out.flags.c_contiguous}, writable {out.flags.writeable})")
+    return out
