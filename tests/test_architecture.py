@@ -213,6 +213,22 @@ def test_a_check_lints_each_robot_once(monkeypatch, capsys):
     assert "triangle-inequality" in capsys.readouterr().err  # its finding is still shown, once
 
 
+def test_symbolic_is_an_engine_on_the_lower_layers_only():
+    """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
+    lint, report or cli, not even inside a function."""
+    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants", "catalogue", "schema", "model",
+             "inertial", "engine", "symbolic"}
+    package = SRC / "symbolic"
+    modules = sorted(package.glob("*.py"))
+    assert len(modules) >= 7 and not (SRC / "lagrange" / "symbolic.py").exists()
+    for path in modules:
+        bad = {t for t, _, _ in imports(path) if component(t) not in (None, *lower)}
+        assert not bad, (path.name, bad)
+    probe = "def f():\n    from ..robot import load\n    from .. import lagrange\n"
+    found = {t for t, _, _ in imports(package / "probe.py", probe)}  # never written
+    assert found == {"dynval.robot", "dynval.lagrange"} and not found <= {f"dynval.{c}" for c in lower}
+
+
 def test_the_rules_see_a_leak():
     """The reader resolves an upward import inside a function and a private import, as if the text were
     a module of the Lagrangian engine (a rule that cannot fail would hold nothing)."""
@@ -221,3 +237,63 @@ def test_the_rules_see_a_leak():
     found = imports(probe, text)
     assert found == [("dynval.robot", "load", 2), ("dynval.model", "_frozen", 3)]
     assert LAYER[component("dynval.robot")] > LAYER[component(_module_name(probe))]
+
+
+TESTS = Path(__file__).resolve().parent
+#: what a test module may import from tests/: the references and the fixtures; never another test module
+TEST_SHARED = {"references", "conftest"}
+#: imports of a helper module owned by another change, waiting for it (tests/bad_inputs.py re-exports
+#: references.time_limit for test_sweep_hardening.py only; both go when that file imports from references)
+TEST_PENDING = {("test_sweep_hardening.py", "bad_inputs")}
+#: the engine classes whose private state no test reads (their public methods and attributes are the interface)
+ENGINE_CLASSES = {SRC / "lagrange" / "__init__.py": "LagrangianDynamics",
+                  SRC / "pinocchio_backend.py": "PinocchioDynamics", SRC / "symbolic" / "engine.py": "SymbolicDynamics"}
+
+
+def _private_members(path: Path, cls: str) -> set[str]:
+    """The private names of class ``cls`` in ``path``: its _methods and the self._attributes it assigns."""
+    node = next(n for n in ast.parse(path.read_text()).body if isinstance(n, ast.ClassDef) and n.name == cls)
+    names = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+    names |= {n.attr for n in ast.walk(node) if isinstance(n, ast.Attribute) and isinstance(n.ctx, ast.Store)
+              and getattr(n.value, "id", "") == "self"}
+    return {n for n in names if n.startswith("_") and not n.startswith("__")}
+
+
+def _test_imports(text: str) -> set[str]:
+    """The modules of tests/ that ``text`` imports (top level or inside a function)."""
+    found = set()
+    for node in ast.walk(ast.parse(text)):
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+            [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else [])
+        found |= {n.split(".")[0] for n in names if (TESTS / f"{n.split('.')[0]}.py").is_file()}
+    return found
+
+
+def _private_reads(text: str, private: set[str]) -> set[str]:
+    return {n.attr for n in ast.walk(ast.parse(text)) if isinstance(n, ast.Attribute) and n.attr in private}
+
+
+PRIVATE = set().union(*(_private_members(p, c) for p, c in ENGINE_CLASSES.items()))
+
+
+def test_tests_import_only_the_references_and_conftest():
+    """Test modules share through tests/references.py and conftest.py's fixtures, never import one another."""
+    bad = [f"{p.name}: {m}" for p in sorted(TESTS.glob("*.py")) for m in sorted(_test_imports(p.read_text()))
+           if m not in TEST_SHARED and (p.name, m) not in TEST_PENDING]
+    assert not bad, "a test module imports another test module (share through tests/references.py):\n" + "\n".join(bad)
+
+
+def test_tests_read_no_engines_private_state():
+    """No test reads an engine's private members (``eng._tables``): what a test needs is public."""
+    bad = [f"{p.name}: {sorted(r)}" for p in sorted(TESTS.glob("*.py")) if p.name != "test_architecture.py"
+           and (r := _private_reads(p.read_text(), PRIVATE))]
+    assert not bad, "tests read an engine's private state:\n" + "\n".join(bad)
+
+
+def test_the_test_rules_see_a_leak():
+    """The two rules above on texts that break them: an import of a test module (inside a function too)
+    and a read of a private attribute of LagrangianDynamics."""
+    assert "_tables" in PRIVATE and "_offset" in PRIVATE and "mass_matrix" not in PRIVATE
+    text = "import test_cli\ndef f():\n    from test_mimic import GRIPPER\nfrom references import urdf\n"
+    assert _test_imports(text) == {"test_cli", "test_mimic", "references"}
+    assert _private_reads("tab = robot.lagrangian._tables[1]\nM = eng.mass_matrix(q)\n", PRIVATE) == {"_tables"}

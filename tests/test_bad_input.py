@@ -1,4 +1,4 @@
-"""Every class of bad input in tests/bad_inputs.py gets what it should, quickly (through the
+"""Every class of bad input in tests/references.py gets what it should, quickly (through the
 Python API; the same cases through the command line are in test_cli_bad_input.py)."""
 
 import re
@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 
 import dynval
-from bad_inputs import CASES, target, time_limit
 from dynval.errors import DynvalError
 from dynval.lint import lint
 from dynval.validate import validate
+from references import CASES, target, time_limit
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -9,12 +9,7 @@ import pytest
 import dynval
 import dynval.errors
 from dynval.cli import main
-
-
-def run(*args):
-    """Run the installed entry point's code in a subprocess, as a user would."""
-    p = subprocess.run([sys.executable, "-m", "dynval", *args], capture_output=True, text=True, timeout=300)
-    return p.returncode, p.stdout, p.stderr
+from references import run_dynval, urdf
 
 
 def test_list_names_every_catalogue_robot(capsys):
@@ -40,7 +35,7 @@ def test_urdf_with_set_writes_file(tmp_path):
 
 def test_check_passes_and_writes_json_and_markdown(tmp_path):
     js, md = tmp_path / "r.json", tmp_path / "r.md"
-    code, out, err = run("check", "pelican", "pendulum", "--samples", "50", "--json", str(js), "--markdown", str(md))
+    code, out, err = run_dynval("check", "pelican", "pendulum", "--samples", "50", "--json", js, "--markdown", md)
     assert code == 0, err
     assert "2/2 robots passed" in out and "Mdot - 2C skew" in out
     data = json.loads(js.read_text())
@@ -107,13 +102,13 @@ def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
 def test_malformed_urdf_is_exit_2(tmp_path):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'>")
-    code, _, err = run("check", str(bad))
+    code, _, err = run_dynval("check", str(bad))
     assert code == 2 and "malformed XML" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("cmd", [[], ["list"], ["show"], ["urdf"], ["check"], ["step"], ["simulate"]])
 def test_help_everywhere(cmd):
-    code, out, _ = run(*cmd, "--help")
+    code, out, _ = run_dynval(*cmd, "--help")
     assert code == 0 and "usage: dynval" in out
 
 
@@ -295,11 +290,10 @@ def test_piped_check_prints_each_report_as_it_finishes():
 def test_check_goes_on_past_a_robot_it_cannot_check(tmp_path):
     """Several robots, one refused (a negative mass: no engine can compute with it): the others are still checked
     and reported; the refused one gets its one-line error and the exit code is 2."""
-    from bad_inputs import urdf
 
     bad = tmp_path / "negative_mass.urdf"
     bad.write_text(urdf().replace('<mass value="1"/>', '<mass value="-1"/>', 1))
-    code, out, err = run("check", "pendulum", str(bad), "pelican", "--samples", "20", "-q")
+    code, out, err = run_dynval("check", "pendulum", str(bad), "pelican", "--samples", "20", "-q")
     assert code == 2 and "Traceback" not in err
     assert "pendulum: PASS" in out and "pelican: PASS" in out
     assert "2/3 robots passed, 0 failed, 1 not checked: negative_mass.urdf" in out

@@ -1,12 +1,12 @@
-"""The classes of bad input of tests/bad_inputs.py through the command line: `dynval check`
+"""The classes of bad input of tests/references.py through the command line: `dynval check`
 exits 2 with one line on stderr, `dynval lint` 0, 1 or 2 (test_bad_input.py: the Python API)."""
 
 import pytest
 
-from bad_inputs import CASES, target, time_limit
 from dynval.cli import main
 from dynval.errors import DynvalError
 from dynval.lint import lint
+from references import CASES, target, time_limit
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])

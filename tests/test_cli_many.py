@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bad_inputs import urdf
 from dynval.cli import main
 from dynval.outputs import exit_code
+from references import urdf
 
 ROOT = Path(__file__).resolve().parents[1]
 

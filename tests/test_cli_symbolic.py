@@ -5,30 +5,7 @@ import textwrap
 import pytest
 
 from dynval.cli import main
-
-KELLY = '''
-import math
-import numpy as np
-
-m1, m2, l1, lc1, lc2, I1, I2, g0 = 6.5225, 2.0458, 0.26, 0.0983, 0.0229, 0.1213, 0.0116, 9.81
-g_value = 9.81  # a number: not a function, ignored
-
-
-def M(q):
-    c2 = math.cos(q[1])
-    return np.array([[m1*lc1**2 + m2*(l1**2 + lc2**2 + 2*l1*lc2*c2) + I1 + I2, m2*(lc2**2 + l1*lc2*c2) + I2],
-                     [m2*(lc2**2 + l1*lc2*c2) + I2, m2*lc2**2 + I2]])
-
-
-def C(q, qd):
-    h = m2*l1*lc2*math.sin(q[1])
-    return np.array([[-h*qd[1], -h*(qd[0] + qd[1])], [h*{c21}, 0.0]])
-
-
-def g(q):
-    return np.array([(m1*lc1 + m2*l1)*g0*math.sin(q[0]) + m2*lc2*g0*math.sin(q[0] + q[1]),
-                     m2*lc2*g0*math.sin(q[0] + q[1])])
-'''
+from references import KELLY, run_dynval
 
 
 def test_equations_prints_the_lecture_steps(capsys):
@@ -144,11 +121,10 @@ def test_equations_print_the_urdf_decimals_exactly(tmp_path):
     from sympy.parsing.sympy_parser import parse_expr, rationalize, standard_transformations
 
     from dynval import catalogue, symbolic
-    from test_cli import run
 
     path = tmp_path / "p.urdf"
     path.write_text(catalogue.get("pelican").render().replace('xyz="0 0 -0.26"', 'xyz="0 0 -0.04999999999999999"'))
-    code, out, err = run("equations", str(path))
+    code, out, err = run_dynval("equations", path)
     assert code == 0 and err == "", err
     eom = symbolic.derive(str(path))
     names = {str(s): s for s in (*eom.q, sp.Symbol("g"))}

@@ -17,7 +17,7 @@ from dynval.lagrange.energy import kinetic_energy, potential_energy
 from dynval.lagrange.gravity import gravity, gravity_jacobian
 from dynval.lagrange.kinematics import State
 from dynval.lagrange.mass_matrix import mass_matrix_partials_along, mass_matrix_rate
-from strategies import trees
+from references import GRIPPER, trees
 
 #: inertial terms (kg m^2, their rates) and gravity terms (N m, J) are compared to rounding of their size
 INERTIAL, GRAVITATIONAL = ("M", "R", "P", "Mdot", "T"), ("g", "dg", "V")
@@ -43,6 +43,14 @@ def _states(robot, N, rng):
     x, xd, root = eng.tree_state(q, qd)
     x_core = np.concatenate([q[:, :7], x[:, 6:]], axis=1) if eng.floating else x
     return eng.tree, x_core, xd, x, root, eng.gravity_vector, q, qd
+
+
+def _engine_tables(robot):
+    """The core's tables as the engine builds them, from its public parts: its tree, its mimic map G and the
+    model's offsets b (:meth:`dynval.model.Model.mimic_map`), the floating base's rows (zero) in front."""
+    eng = robot.lagrangian
+    offset = np.concatenate([np.zeros(eng.tree.n - eng.model.n), eng.model.mimic_map()[1]])
+    return composite.tables(eng.tree, eng.G, offset)
 
 
 def _terms(robot, tab, q, qd, g0, **kw):
@@ -88,7 +96,7 @@ def test_zoo_core_matches_reference(zoo_robot, rng):
                                  HealthCheck.function_scoped_fixture])
 @given(text=trees())
 def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
-    """Random trees of revolute, continuous, prismatic and fixed joints (the fuzzer's, tests/strategies.py)."""
+    """Random trees of revolute, continuous, prismatic and fixed joints (the fuzzer's, tests/references.py)."""
     path = tmp_path_factory.mktemp("tree") / "fuzz.urdf"
     path.write_text(text)
     assert_core_matches_reference(dynval.load(str(path)), rng, N=5)
@@ -123,7 +131,6 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     those of the whole tree at x projected, G^T X G and G^T g. The gripper's finger mimics with gain -1.5
     and offset 0.001, on a floating base (the base rows' pairs weighted by the gain)."""
     from dynval.lagrange.mimic import project_matrix, project_vector
-    from test_mimic import GRIPPER
 
     if name == "gripper":
         (tmp_path / "gripper.urdf").write_text(GRIPPER)
@@ -134,7 +141,7 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     model, x_core, xd, _, _, g0, q, qd = _states(robot, 9, rng)
     kw = dict(derivatives=True, gravity_jacobian=True)
     tree = _terms(robot, composite.tables(model), x_core, xd, g0, **kw)
-    reduced = _terms(robot, eng._tables[1], q, qd, g0, **kw)
+    reduced = _terms(robot, _engine_tables(robot), q, qd, g0, **kw)
     for k in ("M", "R", "P", "Mdot", "dg"):
         expected = project_matrix(eng.G, tree[k])
         np.testing.assert_allclose(reduced[k], expected, rtol=1e-13, atol=1e-14 * np.abs(expected).max(), err_msg=k)
@@ -168,8 +175,7 @@ def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
     with np.empty handing out NaN-filled memory the terms are the same numbers. ur5 and panda (a mimic finger
     adding to its source's entries) are dense, talos (two legs, two arms) is not."""
     robot = dynval.load(name)
-    eng = robot.lagrangian
-    tab = eng._tables[1]
+    tab = _engine_tables(robot)
     assert tab.dense == (name != "talos")
     assert len(set(tab.stores[:, 0])) == len(tab.stores)  # one store per entry, any addition after it
     assert set(tab.adds[:, 0]) <= set(tab.stores[:, 0]) and (len(tab.adds) > 0) == (name == "panda")

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import dynval
-from bad_inputs import time_limit
 from dynval import inputs, simulation
 from dynval.cli import main
 from dynval.errors import DynvalError, ParameterError
@@ -17,6 +16,7 @@ from dynval.inputs import exact_number
 from dynval.simulation import Budget, default_q0, estimate_evaluations, integrate, simulate
 from dynval.statespace import fastest_rate, linearize
 from dynval.step_response import step_response
+from references import time_limit
 
 
 def _cli(capsys, *argv) -> tuple[int, str]:

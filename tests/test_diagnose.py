@@ -1,8 +1,6 @@
 """dynval.diagnose and check-model --diagnose (issue 13): a wrong number or a wrong structure."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -10,29 +8,20 @@ import pytest
 import dynval
 from dynval import catalogue
 from dynval.base_parameters import base_parameters
+from dynval.cli import main
 from dynval.diagnose import diagnose, to_text
-from test_cli_symbolic import KELLY
-
-
-def _kelly(c21="qd[0]", **numbers):
-    """Kelly's Pelican closed form (tests/test_cli_symbolic.py) with c21 and any of its numbers replaced."""
-    src = KELLY.format(c21=c21)
-    for k, v in numbers.items():
-        src += f"\n{k} = {v!r}\n"
-    ns = {}
-    exec(src, ns)
-    return {k: ns[k] for k in ("M", "C", "g")}
+from references import KELLY, kelly_model
 
 
 def test_a_correct_model_is_the_urdf():
-    d = diagnose("pelican", **_kelly())
+    d = diagnose("pelican", **kelly_model())
     assert d.consistent and not d.differences and d.realisable is None
     assert max(d.residual.values()) < 1e-12
     np.testing.assert_allclose(d.fitted, d.base.values, rtol=1e-10, atol=1e-13)
 
 
 def test_c21_with_the_wrong_velocity_is_a_structural_error_in_C_at_q2_q1():
-    d = diagnose("pelican", **_kelly(c21="qd[1]"))
+    d = diagnose("pelican", **kelly_model(c21="qd[1]"))
     assert not d.consistent
     assert max(d.share, key=d.share.get) == "C qd" and d.share["C qd"] > 0.99
     assert d.entries["C"][0][0] == "(q2, q1)" and d.entries["C"][0][1] > 0.5
@@ -44,14 +33,14 @@ def test_m2_mistyped_everywhere_is_consistent_with_other_numbers():
     """Every m2 of Kelly's model is 2.5 instead of 2.0458: a rigid-body model of the same structure; the base
     parameters holding m link2 differ, and their fitted values are those of the URDF with m2 = 2.5 (Pinocchio's
     reading of that URDF, through the same regrouping) to 1e-9."""
-    d = diagnose("pelican", **_kelly(m2=2.5))
+    d = diagnose("pelican", **kelly_model(m2=2.5))
     assert d.consistent
     named = {x.combination for x in d.differences}
     assert named == {"mz link1 - 0.26 m link2", "Iyy link1 + 0.0676 m link2", "mz link2", "Iyy link2"}
     truth = d.base.of(dynval.load("pelican", m2=2.5).pinocchio.inertial_parameters())
     np.testing.assert_allclose(d.fitted, truth, rtol=1e-9, atol=1e-12)
     assert d.realisable is True
-    assert diagnose("pelican", **_kelly(m2=-2.5)).realisable is False  # no body has a negative mass
+    assert diagnose("pelican", **kelly_model(m2=-2.5)).realisable is False  # no body has a negative mass
 
 
 def test_puma_with_a_wrong_link3_inertia_names_link3s_base_parameters(tmp_path):
@@ -72,26 +61,25 @@ def test_puma_with_a_wrong_link3_inertia_names_link3s_base_parameters(tmp_path):
                                rtol=1e-9, atol=1e-12)
 
 
-def test_check_model_diagnose_from_a_shell(tmp_path):
+def test_check_model_diagnose_from_the_command_line(tmp_path, capsys):
     path = tmp_path / "kelly.py"
     path.write_text(KELLY.format(c21="qd[1]"))
     out = tmp_path / "d.json"
-    p = subprocess.run([sys.executable, "-m", "dynval", "check-model", "pelican", str(path), "--diagnose", "-q",
-                        "--samples", "100", "--json", str(out)], capture_output=True, text=True, timeout=300)
-    assert p.returncode == 1 and "Traceback" not in p.stderr
-    assert "structure wrong" in p.stdout and "(q2, q1)" in p.stdout
+    code = main(["check-model", "pelican", str(path), "--diagnose", "-q", "--samples", "100", "--json", str(out)])
+    stdout = capsys.readouterr().out
+    assert code == 1 and "structure wrong" in stdout and "(q2, q1)" in stdout
     data = json.loads(out.read_text())["robots"][0]["diagnosis"]
     assert data["consistent"] is False and data["entries"]["C"][0][0] == "(q2, q1)"
 
 
-def test_params_from_a_shell():
-    p = subprocess.run([sys.executable, "-m", "dynval", "params", "pelican"], capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 0 and "pelican: 6 base parameters of 20" in p.stdout
-    assert "mz link1 - 0.26 m link2" in p.stdout and "-l1*m2 - lc1*m1" in p.stdout
-    bad = subprocess.run([sys.executable, "-m", "dynval", "params", "pelican", "--samples", "0"],
-                         capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "samples" in bad.stderr
+def test_params_from_the_command_line(capsys):
+    assert main(["params", "pelican"]) == 0
+    stdout = capsys.readouterr().out
+    assert "pelican: 6 base parameters of 20" in stdout
+    assert "mz link1 - 0.26 m link2" in stdout and "-l1*m2 - lc1*m1" in stdout
+    assert main(["params", "pelican", "--samples", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "samples" in err
 
 
 def test_diagnose_refuses_bad_input():
@@ -104,7 +92,7 @@ def test_diagnose_refuses_bad_input():
 
 
 def test_base_parameters_of_the_diagnosis_are_the_robots():
-    assert diagnose("pelican", **_kelly()).base.kept == base_parameters("pelican").kept
+    assert diagnose("pelican", **kelly_model()).base.kept == base_parameters("pelican").kept
 
 
 def test_base_parameters_refuse_bad_input():
@@ -124,7 +112,7 @@ def test_g_alone_names_only_the_parameters_g_determines():
     """Every m2 of Kelly's g is 2.5: g determines the pelican's 4 first-moment base parameters (of 6); the two
     that differ are named with their fitted values (those of the URDF with m2 = 2.5), no rotational inertia
     (before: 'Iyy link1 + 0.0676 m link2' and 'Iyy link2' were named, fitted as 0)."""
-    d = diagnose("pelican", g=_kelly(m2=2.5)["g"])
+    d = diagnose("pelican", g=kelly_model(m2=2.5)["g"])
     assert d.consistent and (len(d.base), d.total) == (4, 6)
     for row in d.base.K:  # each determined parameter combines masses and first moments only
         assert all(d.base.labels[j].startswith(FIRST_MOMENTS) for j in np.nonzero(row)[0])
@@ -137,17 +125,17 @@ def test_g_alone_names_only_the_parameters_g_determines():
 
 
 def test_g_alone_of_a_correct_model_names_nothing():
-    d = diagnose("pelican", g=_kelly()["g"])
+    d = diagnose("pelican", g=kelly_model()["g"])
     assert d.consistent and not d.differences and d.realisable is None, to_text(d)
 
 
 def test_every_term_given_fits_every_base_parameter():
-    d = diagnose("pelican", **_kelly())
+    d = diagnose("pelican", **kelly_model())
     assert len(d.base) == d.total == len(base_parameters("pelican")) == 6 and " of 6" not in to_text(d)
 
 
 def test_print_of_a_diagnosis_is_the_cli_text(capsys):
-    d = diagnose("pelican", **_kelly(c21="qd[1]"))
+    d = diagnose("pelican", **kelly_model(c21="qd[1]"))
     print(d)
     out = capsys.readouterr().out
     assert out == to_text(d) + "\n" and out.startswith("pelican: diagnosis of the model's M, C qd, g")

@@ -7,7 +7,6 @@ Both tests are marked slow: ``python -m pytest -m "not slow"`` leaves them out.
 """
 
 import os
-import signal
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -17,28 +16,11 @@ import dynval
 from dynval import catalogue
 from dynval.errors import DynvalError
 from dynval.validate import validate
-from strategies import trees
+from references import time_limit, trees
 
 EXAMPLES = int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300"))
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-
-
-class Deadline:
-    """Raise TimeoutError if the block takes longer than ``seconds`` (never hang)."""
-
-    def __init__(self, seconds):
-        self.seconds = seconds
-
-    def __enter__(self):
-        def boom(*_):
-            raise TimeoutError(f"example took longer than {self.seconds} s")
-        self.old = signal.signal(signal.SIGALRM, boom)
-        signal.setitimer(signal.ITIMER_REAL, self.seconds)
-
-    def __exit__(self, *exc):
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, self.old)
 
 
 @pytest.mark.slow
@@ -47,7 +29,7 @@ class Deadline:
 def test_random_trees_validate(text, tmp_path_factory):
     path = tmp_path_factory.mktemp("tree") / "fuzz.urdf"
     path.write_text(text)
-    with Deadline(30):
+    with time_limit(30):
         report = validate(dynval.load(str(path)), samples=8, seed=1)
     assert report.passed, str(report)
 
@@ -96,7 +78,7 @@ def mutated(draw):
 def test_mutations_are_validated_or_refused(text, tmp_path_factory):
     path = tmp_path_factory.mktemp("mut") / "mutant.urdf"
     path.write_text(text)
-    with Deadline(30):
+    with time_limit(30):
         try:
             robot = dynval.load(str(path))
             report = validate(robot, samples=5, seed=2)

@@ -17,7 +17,7 @@ import pytest
 
 from dynval import catalogue
 from dynval.cli import main
-from test_fuzz import Deadline
+from references import time_limit
 
 CASES = max(20, int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300")) // 4)
 #: each run's wall-time bound (s): the slowest legitimate run drawn here (a 5 s simulation of a 2-DOF arm with its
@@ -87,7 +87,7 @@ def test_fuzz_cli(case, tmp_path, capsys):
     argv, text = command_line(case)
     (tmp_path / "hostile.urdf").write_text(text)
     argv = [a.replace("{urdf}", str(tmp_path / "hostile.urdf")).replace("{out}", str(tmp_path)) for a in argv]
-    with Deadline(SECONDS):
+    with time_limit(SECONDS):
         try:
             code = main(argv)
         except SystemExit as e:  # argparse: usage errors exit 2

@@ -6,13 +6,13 @@ and passes; never a traceback, never a FAIL."""
 import pytest
 
 import dynval
-from bad_inputs import base_joints, base_links, joint, link, time_limit, urdf
 from dynval.errors import DynvalError
 from dynval.lint import BLOCKING, MAX_MAGNITUDE, MIN_TOTAL_MASS, lint
+from references import base_joints, base_links, joint, link, time_limit, urdf
 
 
 def _arm(field: str, value: float) -> str:
-    """The 2-link arm of tests/bad_inputs.py with one kind of number set to ``value``."""
+    """The 2-link arm of tests/references.py with one kind of number set to ``value``."""
     v = repr(value)
     if field == "mass":
         return urdf(links=base_links(link(mass=v)))

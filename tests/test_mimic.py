@@ -12,27 +12,8 @@ import pytest
 
 import dynval
 from dynval.errors import URDFError
+from references import GRIPPER
 
-GRIPPER = """<?xml version="1.0"?>
-<robot name="gripper">
-  <link name="palm"><inertial><mass value="1.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
-  </inertial></link>
-  <link name="wrist"><inertial><origin xyz="0 0 0.05"/><mass value="0.5"/>
-    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial></link>
-  <link name="left"><inertial><origin xyz="0 0.01 0.03"/><mass value="0.1"/>
-    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="2e-5"/></inertial></link>
-  <link name="right"><inertial><origin xyz="0 -0.01 0.03" rpy="0.2 0 0"/><mass value="0.12"/>
-    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1.2e-4" iyz="0" izz="3e-5"/></inertial></link>
-  <joint name="wrist_roll" type="revolute"><parent link="palm"/><child link="wrist"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="5" velocity="3"/></joint>
-  <joint name="left_finger" type="prismatic"><parent link="wrist"/><child link="left"/>
-    <origin xyz="0 0.02 0.1"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
-    <dynamics damping="0.3"/></joint>
-  <joint name="right_finger" type="prismatic"><parent link="wrist"/><child link="right"/>
-    <origin xyz="0 -0.02 0.1"/><axis xyz="0 1 0"/><limit lower="-0.04" upper="0" effort="20" velocity="0.2"/>
-    <dynamics damping="0.2"/><mimic joint="left_finger" multiplier="-1.5" offset="0.001"/></joint>
-</robot>
-"""
 GAIN, OFFSET = -1.5, 0.001
 
 

@@ -7,11 +7,11 @@ import json
 import pytest
 
 import dynval
-from bad_inputs import joint, urdf
 from dynval import plots
 from dynval import report as rep
 from dynval.cli import main
 from dynval.sweep import check_one
+from references import joint, urdf
 
 FAKE = "pelican: PASS"  # what a hostile name would print as a line of its own
 NAME = "q1&#10;" + FAKE + "&#13;&#9;"  # newline, carriage return, tab (XML can hold no ESC)

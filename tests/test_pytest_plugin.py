@@ -1,11 +1,13 @@
 """The pytest plugin (dynval.pytest_plugin, entry point pytest11): a passing and a broken URDF through
-``pytest --dynval`` in a subprocess (pytester), and a failing row's message."""
+``pytest --dynval`` run in-process by pytester (the plugin loads through its pytest11 entry point there too), and a
+failing row's message."""
 
 import re
 
 import dynval
 from dynval import pytest_plugin
 from dynval.cli import main
+from references import kelly_model
 
 pytest_plugins = ["pytester"]
 
@@ -19,7 +21,7 @@ def test_plugin_makes_one_test_per_row(pytester, tmp_path):
     assert main(["urdf", "pelican", "-o", str(good)]) == 0
     broken = tmp_path / "broken.urdf"
     broken.write_text(re.sub(r'<mass value="[^"]+"/>', '<mass value="-1"/>', good.read_text(), count=1))
-    result = pytester.runpytest_subprocess("--dynval", str(good), "--dynval", str(broken), "--dynval-samples", "20",
+    result = pytester.runpytest_inprocess("--dynval", str(good), "--dynval", str(broken), "--dynval-samples", "20",
                                            "-v", "-p", "no:cacheprovider")
     rows = len(dynval.validate(str(good), samples=20).checks)
     result.assert_outcomes(passed=rows, failed=1)
@@ -38,14 +40,14 @@ def test_plugin_k_selects_one_row(pytester, tmp_path):
     good = tmp_path / "pelican.urdf"
     assert main(["urdf", "pelican", "-o", str(good)]) == 0
     rows = len(dynval.validate(str(good), samples=10).checks)
-    result = pytester.runpytest_subprocess("--dynval", str(good), "--dynval-samples", "10", "-k", "pelican[M]",
+    result = pytester.runpytest_inprocess("--dynval", str(good), "--dynval-samples", "10", "-k", "pelican[M]",
                                            "-p", "no:cacheprovider")
     result.assert_outcomes(passed=1, deselected=rows - 1)
 
 
 def test_plugin_reads_the_ini_option(pytester):
     pytester.makeini("[pytest]\ndynval_robots =\n    pendulum\n")
-    result = pytester.runpytest_subprocess("--dynval-samples", "10", "-p", "no:cacheprovider")
+    result = pytester.runpytest_inprocess("--dynval-samples", "10", "-p", "no:cacheprovider")
     result.assert_outcomes(passed=len(dynval.validate("pendulum", samples=10).checks))
 
 
@@ -53,9 +55,8 @@ def test_a_failing_row_says_its_worst_sample():
     """The failing row's message: summary, header, the row, its worst sample's state (a model with the c21 bug,
     as no URDF makes the two engines disagree)."""
     from dynval.report import to_text
-    from test_validate_model import C_c21_wrong_velocity, M, g
 
-    report = dynval.validate_model("pelican", samples=50, M=M, C=C_c21_wrong_velocity, g=g)
+    report = dynval.validate_model("pelican", samples=50, **kelly_model(c21="qd[1]"))
     row = report.check("C qd")
     text = pytest_plugin._row_text(to_text(report), row, report)
     lines = text.splitlines()
@@ -67,8 +68,6 @@ def test_a_failing_row_says_its_worst_sample():
 def test_the_pre_commit_hook_lints_the_files_it_is_given(tmp_path):
     """.pre-commit-hooks.yaml: dynval lint on the commit's URDF files (pre-commit appends them); exit 1 on a lint
     error in any of them."""
-    import subprocess
-    import sys
     from pathlib import Path
 
     import yaml
@@ -80,6 +79,6 @@ def test_the_pre_commit_hook_lints_the_files_it_is_given(tmp_path):
     assert main(["urdf", "pelican", "-o", str(good)]) == 0
     bad = tmp_path / "bad.urdf"
     bad.write_text(re.sub(r'<mass value="[^"]+"/>', '<mass value="-1"/>', good.read_text(), count=1))
-    run = [sys.executable, "-m", "dynval", *hook["entry"].split()[1:]]
-    assert subprocess.run(run + [str(good)], capture_output=True).returncode == 0
-    assert subprocess.run(run + [str(good), str(bad)], capture_output=True).returncode == 1
+    command = hook["entry"].split()[1:]  # dynval's own arguments, as the installed `dynval` gets them
+    assert main([*command, str(good)]) == 0
+    assert main([*command, str(good), str(bad)]) == 1

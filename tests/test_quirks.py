@@ -6,14 +6,14 @@ Each file is the Pelican's URDF (``dynval urdf pelican``) with one quirk: an XML
 link with an indefinite inertia welded to the fixed root (example-robot-data's tiago antenna).
 """
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 import dynval
+from dynval.cli import main
 from dynval.lint import lint
+from references import run_dynval
 
 QUIRKS = Path(__file__).parent / "quirks"
 CORPUS = {
@@ -22,10 +22,6 @@ CORPUS = {
     "trailing_nul.urdf": "xml-trailing-nul",
     "welded_bad_inertia.urdf": "inertia-not-psd",
 }
-
-
-def dynval_cli(*args):
-    return subprocess.run([sys.executable, "-m", "dynval", *args], capture_output=True, text=True, timeout=120)
 
 
 def test_the_corpus_is_complete():
@@ -41,13 +37,14 @@ def test_lint_names_the_quirk_as_a_warning(name):
 
 
 @pytest.mark.parametrize("name", sorted(CORPUS))
-def test_lint_and_check_agree_through_the_cli(name):
+def test_lint_and_check_agree_through_the_cli(name, capsys):
     path = str(QUIRKS / name)
-    linted = dynval_cli("lint", path)
-    assert linted.returncode == 0 and CORPUS[name] in linted.stdout, linted.stdout + linted.stderr
-    checked = dynval_cli("check", path, "--samples", "20", "-q")
-    assert checked.returncode == 0 and "PASS" in checked.stdout, checked.stdout + checked.stderr
-    assert "Traceback" not in checked.stderr
+    code = main(["lint", path])
+    out, err = capsys.readouterr()
+    assert code == 0 and CORPUS[name] in out, out + err
+    code = main(["check", path, "--samples", "20", "-q"])
+    out, err = capsys.readouterr()
+    assert code == 0 and "PASS" in out, out + err
 
 
 def test_quirky_files_give_the_plain_files_dynamics():
@@ -57,13 +54,12 @@ def test_quirky_files_give_the_plain_files_dynamics():
         assert (dynval.load(QUIRKS / name).lagrangian.mass_matrix([0.3, -0.4]) == plain).all()
 
 
-def test_malformed_xml_is_one_line_without_lxml_location(tmp_path):
+def test_malformed_xml_is_one_line_without_lxml_location(tmp_path, capsys):
     bad = tmp_path / "bad.urdf"
     bad.write_text((QUIRKS / "xml_version_0.urdf").read_text().replace("</robot>", "</robt>"))
-    result = dynval_cli("check", str(bad))
-    assert result.returncode == 2
-    err = result.stderr.strip().splitlines()
-    assert len(err) == 1 and "malformed XML" in err[0] and "(<string>" not in err[0], result.stderr
+    assert main(["check", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "malformed XML" in err[0] and "(<string>" not in err[0], err
 
 
 @pytest.mark.parametrize("inertia, codes", [
@@ -124,11 +120,11 @@ def test_pinocchio_parser_noise_becomes_a_report_note(tmp_path):
     visual = '<visual><geometry><mesh filename="package://none/x.stl" scale="1 1 1 1"/></geometry></visual>'
     path = tmp_path / "mesh_scale.urdf"
     path.write_text(text.replace('<link name="link2">', '<link name="link2">' + visual, 1))
-    result = dynval_cli("check", str(path), "--samples", "20")
-    assert result.returncode == 0 and result.stderr == "", result.stderr
-    notes = [line for line in result.stdout.splitlines() if line.startswith("  note: Pinocchio's URDF parser")]
-    assert len(notes) == 2 and "Mesh scale was specified, but could not be parsed" in notes[0], result.stdout
-    assert "at line" not in result.stdout
+    code, out, err = run_dynval("check", path, "--samples", "20")  # the process's own stderr (fd 2): empty
+    assert code == 0 and err == "", err
+    notes = [line for line in out.splitlines() if line.startswith("  note: Pinocchio's URDF parser")]
+    assert len(notes) == 2 and "Mesh scale was specified, but could not be parsed" in notes[0], out
+    assert "at line" not in out
 
 
 @pytest.mark.parametrize("change, expected", [

@@ -14,12 +14,12 @@ from lxml import etree
 
 import dynval
 import dynval.constants
-from bad_inputs import chain, time_limit, urdf
 from dynval.catalogue import example_robot_data as erd
 from dynval.cli import main
 from dynval.errors import DynvalError, ParameterError
 from dynval.lint import lint
 from dynval.schema import MAX_LINKS, MAX_TREE_DEPTH
+from references import chain, time_limit, urdf
 
 SRC = Path(dynval.__file__).resolve().parents[1]
 

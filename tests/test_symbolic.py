@@ -17,7 +17,6 @@ import pytest
 import sympy as sp
 
 import dynval
-import test_architecture as architecture
 from dynval import catalogue, symbolic
 from dynval.engine import QUANTITIES, Dynamics
 from dynval.errors import DynvalError, ParameterError, UnknownRobotError, UnsupportedModelError, URDFError
@@ -404,22 +403,6 @@ def test_import_dynval_does_not_import_sympy():
     code = "import sys, dynval; dynval.load('pendulum'); print('sympy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
-
-
-def test_symbolic_is_an_engine_on_the_lower_layers_only():
-    """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
-    lint, report or cli, not even inside a function (read with tests/test_architecture.py's import reader)."""
-    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants", "catalogue", "schema", "model",
-             "inertial", "engine", "symbolic"}
-    package = architecture.SRC / "symbolic"
-    modules = sorted(package.glob("*.py"))
-    assert len(modules) >= 7 and not (architecture.SRC / "lagrange" / "symbolic.py").exists()
-    for path in modules:
-        bad = {t for t, _, _ in architecture.imports(path) if architecture.component(t) not in (None, *lower)}
-        assert not bad, (path.name, bad)
-    probe = "def f():\n    from ..robot import load\n    from .. import lagrange\n"
-    found = {t for t, _, _ in architecture.imports(package / "probe.py", probe)}  # never written
-    assert found == {"dynval.robot", "dynval.lagrange"} and not found <= {f"dynval.{c}" for c in lower}
 
 
 def test_catalogue_builds_are_backend_agnostic():

@@ -14,11 +14,11 @@ import dynval
 import dynval.inputs
 import dynval.lint
 import dynval.sampling
-from bad_inputs import base_links, joint, link, urdf
 from dynval.errors import DynvalError
 from dynval.model_check import validate_model
 from dynval.report import Check, Report, to_markdown, to_text
 from dynval.validate import sample_chunks, sample_states, validate
+from references import base_links, joint, link, urdf
 
 dv = importlib.import_module("dynval.validate")  # dynval.validate is the function
 
