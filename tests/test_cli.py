@@ -107,9 +107,10 @@ def test_malformed_urdf_is_exit_2(tmp_path):
 
 
 @pytest.mark.parametrize("cmd", [[], ["list"], ["show"], ["urdf"], ["check"], ["step"], ["simulate"]])
-def test_help_everywhere(cmd):
-    code, out, _ = run_dynval(*cmd, "--help")
-    assert code == 0 and "usage: dynval" in out
+def test_help_everywhere(cmd, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main([*cmd, "--help"])
+    assert exit_.value.code == 0 and "usage: dynval" in capsys.readouterr().out
 
 
 def test_lint_exit_codes_and_json(tmp_path, capsys):
@@ -204,15 +205,13 @@ def test_set_is_refused_with_a_sweep(capsys):
     assert "--set cannot be combined with --zoo, --jobs or --executor" in capsys.readouterr().err
 
 
-def test_files_are_named_by_file_name(tmp_path):
+def test_files_are_named_by_file_name(tmp_path, capsys):
     """Two files of the same <robot name> are told apart in the report: by file name, the robot name beside."""
-    import subprocess
-    import sys
-
     path = tmp_path / "p7.urdf"
     assert main(["urdf", "pelican", "-o", str(path)]) == 0
-    out = subprocess.run([sys.executable, "-m", "dynval", "check", "pelican", str(path), "-q", "--samples", "20"],
-                         capture_output=True, text=True).stdout.splitlines()
+    capsys.readouterr()
+    assert main(["check", "pelican", str(path), "-q", "--samples", "20"]) == 0
+    out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("pelican: PASS") and out[1].startswith("p7.urdf (pelican): PASS"), out
     assert dynval.load(path).name == "p7.urdf (pelican)"
 
@@ -287,14 +286,15 @@ def test_piped_check_prints_each_report_as_it_finishes():
     assert p.returncode == 0 and first < lint < second, lines
 
 
-def test_check_goes_on_past_a_robot_it_cannot_check(tmp_path):
+def test_check_goes_on_past_a_robot_it_cannot_check(tmp_path, capsys):
     """Several robots, one refused (a negative mass: no engine can compute with it): the others are still checked
     and reported; the refused one gets its one-line error and the exit code is 2."""
 
     bad = tmp_path / "negative_mass.urdf"
     bad.write_text(urdf().replace('<mass value="1"/>', '<mass value="-1"/>', 1))
-    code, out, err = run_dynval("check", "pendulum", str(bad), "pelican", "--samples", "20", "-q")
-    assert code == 2 and "Traceback" not in err
+    code = main(["check", "pendulum", str(bad), "pelican", "--samples", "20", "-q"])
+    out, err = capsys.readouterr()
+    assert code == 2
     assert "pendulum: PASS" in out and "pelican: PASS" in out
     assert "2/3 robots passed, 0 failed, 1 not checked: negative_mass.urdf" in out
     assert len([line for line in err.splitlines() if line.startswith("dynval: error:")]) == 1, err

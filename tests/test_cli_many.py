@@ -100,13 +100,10 @@ def test_check_says_what_a_lint_error_means_for_the_verdict(capsys):
     assert "triangle" in err and "does not change its verdict" in err and "checked anyway" not in err
 
 
-def test_readme_pre_commit_config_passes_this_repository():
+def test_readme_pre_commit_config_passes_this_repository(capsys):
     """README's .pre-commit-config.yaml snippet, run as pre-commit would (the hook's entry, the snippet's args,
     then the files) over this repository's own URDFs: it must pass, as `dynval check --all` does; and its rev is
     no tag that does not exist (dynval has none)."""
-    import subprocess
-    import sys
-
     text = (ROOT / "README.md").read_text()
     snippet = yaml.safe_load(re.search(r"```yaml\n(# \.pre-commit-config\.yaml.*?)```", text, re.S).group(1))
     repo = snippet["repos"][0]
@@ -114,10 +111,10 @@ def test_readme_pre_commit_config_passes_this_repository():
     hook = repo["hooks"][0]
     shipped = next(h for h in yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text()) if h["id"] == hook["id"])
     files = sorted(str(p) for p in (ROOT / "urdf").glob("*.urdf") if re.search(shipped["files"], str(p)))
-    run = [sys.executable, "-m", "dynval", *shipped["entry"].split()[1:], *hook.get("args", []), *files]
-    p = subprocess.run(run, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout + p.stderr
-    assert "puma560" in p.stdout and "triangle-inequality" in p.stdout
+    code = main([*shipped["entry"].split()[1:], *hook.get("args", []), *files])  # `dynval` takes the entry's rest
+    out, err = capsys.readouterr()
+    assert code == 0, out + err
+    assert "puma560" in out and "triangle-inequality" in out
 
 
 LONG = "a" * 5000

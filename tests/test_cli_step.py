@@ -6,8 +6,6 @@ closed forms in test_statespace.py; their bad-input cases are in test_cli.py."""
 import contextlib
 import io
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -132,13 +130,12 @@ def test_simulate_with_set_and_the_help(capsys):
     assert info.value.code == 0 and "settling time (2 %)" in out and "%%" not in out
 
 
-def test_bad_input_from_a_shell(tmp_path):
-    """As a user sees it: exit 2, one line on stderr, no traceback, nothing written."""
+def test_bad_input_from_the_command_line(tmp_path, capsys):
+    """As a user sees it: exit 2, one line on stderr, nothing written."""
     target = tmp_path / "missing" / "x.png"
-    p = subprocess.run([sys.executable, "-m", "dynval", "simulate", "pelican", "--q0", "1", "--plot", str(target)],
-                       capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
-    assert "--plot" in p.stderr and not target.exists()
+    assert main(["simulate", "pelican", "--q0", "1", "--plot", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--plot" in err and not target.exists()
 
 
 def test_step_default_stays_near_the_operating_point():

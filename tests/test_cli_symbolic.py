@@ -5,7 +5,7 @@ import textwrap
 import pytest
 
 from dynval.cli import main
-from references import KELLY, run_dynval
+from references import KELLY
 
 
 def test_equations_prints_the_lecture_steps(capsys):
@@ -114,9 +114,9 @@ def test_check_model_file_that_exits_is_refused(body, tmp_path, capsys):
     assert len(err) == 1 and "SystemExit" in err[0]
 
 
-def test_equations_print_the_urdf_decimals_exactly(tmp_path):
+def test_equations_print_the_urdf_decimals_exactly(tmp_path, capsys):
     """Issue 12.15: 0.04999999999999999 in the file is not printed as 0.05. Each printed M entry, read back
-    with its decimals as exact rationals, is the derivation's exact M entry (subprocess, as a user runs it)."""
+    with its decimals as exact rationals, is the derivation's exact M entry."""
     import sympy as sp
     from sympy.parsing.sympy_parser import parse_expr, rationalize, standard_transformations
 
@@ -124,7 +124,8 @@ def test_equations_print_the_urdf_decimals_exactly(tmp_path):
 
     path = tmp_path / "p.urdf"
     path.write_text(catalogue.get("pelican").render().replace('xyz="0 0 -0.26"', 'xyz="0 0 -0.04999999999999999"'))
-    code, out, err = run_dynval("equations", path)
+    code = main(["equations", str(path)])
+    out, err = capsys.readouterr()
     assert code == 0 and err == "", err
     eom = symbolic.derive(str(path))
     names = {str(s): s for s in (*eom.q, sp.Symbol("g"))}

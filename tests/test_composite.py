@@ -88,7 +88,10 @@ def test_core_matches_reference_floating(name, rng):
 
 @pytest.mark.slow
 def test_zoo_core_matches_reference(zoo_robot, rng):
-    assert_core_matches_reference(zoo_robot, rng)
+    """On 5 states, as the random trees: the zoo's trees are what it adds; the blocks of states (more than one,
+    the last partial) are the catalogue's and the floating robots' above (tiago_dual, n = 101, took 56 s under
+    load on BLOCK + 3 states, the numpy reference's share growing with each)."""
+    assert_core_matches_reference(zoo_robot, rng, N=5)
 
 
 @settings(max_examples=60, deadline=None, derandomize=True, database=None,

@@ -198,29 +198,36 @@ def test_pinocchio_aba_inverts_rnea(robot, rng):
 # ------------------------------------------------------------------ Lagrangian: analytic dM/dq
 
 
-def _assert_dM_matches_central_difference(robot, rng):
+def _assert_dM_matches_central_difference(robot, rng, directions=None, N=3):
+    """dM/dq at N random configurations against central differences of M: along each joint (``directions`` None),
+    or along that many random unit directions v, sum_l dM[..., l] v_l (a wrong column shows unless v_l = 0: 2
+    evaluations of M per direction instead of 2 n, for the zoo's large trees; a 0.1 % error in one column of
+    tiago_dual's (n = 101) is caught with 3)."""
     from dynval.lagrange.mass_matrix import mass_matrix, mass_matrix_partials
 
     n = robot.model.n  # the model's own joints (mimic joints included: the tree before any reduction)
-    q = rng.uniform(-1.5, 1.5, (3, n))
+    q = rng.uniform(-1.5, 1.5, (N, n))
     _, dM = mass_matrix_partials(robot.model, q)
     h = 1e-6
     scale = np.abs(mass_matrix(robot.model, q)).max()
-    for l in range(n):
-        e = np.zeros(n)
-        e[l] = h
-        fd = (mass_matrix(robot.model, q + e) - mass_matrix(robot.model, q - e)) / (2 * h)
-        np.testing.assert_allclose(dM[..., l], fd, rtol=1e-6, atol=1e-7 * scale)
+    if directions is None:
+        V = np.eye(n)
+    else:
+        V = rng.standard_normal((directions, n))
+        V /= np.linalg.norm(V, axis=1, keepdims=True)
+    for v in V:
+        fd = (mass_matrix(robot.model, q + h * v) - mass_matrix(robot.model, q - h * v)) / (2 * h)
+        np.testing.assert_allclose(dM @ v, fd, rtol=1e-6, atol=1e-7 * scale)
 
 
-def _assert_contractions_match_the_tensor(robot, rng):
+def _assert_contractions_match_the_tensor(robot, rng, N=4):
     """The engine's O(n^3) route, dM/dq contracted with qd before the sum over bodies, against the whole
     (N, n, n, n) tensor contracted afterwards, and its C against the Christoffel symbols of the tensor."""
     from dynval.lagrange.coriolis import christoffel, coriolis_matrix
     from dynval.lagrange.mass_matrix import mass_matrix_partials, mass_matrix_partials_along
 
     n = robot.model.n
-    q, qd = rng.uniform(-1.5, 1.5, (4, n)), rng.uniform(-2.0, 2.0, (4, n))
+    q, qd = rng.uniform(-1.5, 1.5, (N, n)), rng.uniform(-2.0, 2.0, (N, n))
     M, dM = mass_matrix_partials(robot.model, q)
     M2, R, P = mass_matrix_partials_along(robot.model, q, qd)
     scale = np.abs(M).max() * np.abs(qd).max()  # dM/dq may be exactly 0 (lecture_example1): rounding of M's size
@@ -237,7 +244,9 @@ def test_contracted_partials_match_the_tensor(robot, rng):
 
 @pytest.mark.slow
 def test_zoo_contracted_partials_match_the_tensor(zoo_robot, rng):
-    _assert_contractions_match_the_tensor(zoo_robot, rng)
+    """As on the catalogue, at one configuration: the whole tensor costs O(n^4) in the numpy reference (12 s of
+    tiago_dual's, n = 101, per configuration under load), and one random state reaches every entry of a tree."""
+    _assert_contractions_match_the_tensor(zoo_robot, rng, N=1)
 
 
 def test_lagrangian_dM_matches_central_difference(robot, rng):
@@ -248,7 +257,8 @@ def test_lagrangian_dM_matches_central_difference(robot, rng):
 
 @pytest.mark.slow
 def test_zoo_dM_matches_central_difference(zoo_robot, rng):
-    _assert_dM_matches_central_difference(zoo_robot, rng)
+    """As on the catalogue, at one configuration along 3 random directions (see the contracted partials' test)."""
+    _assert_dM_matches_central_difference(zoo_robot, rng, directions=3, N=1)
 
 
 def test_empty_batches_keep_their_shapes(robot, engine):
