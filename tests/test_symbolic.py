@@ -378,10 +378,19 @@ def test_derivations_are_cached():
     a, b = symbolic.derive("pelican"), symbolic.derive("pelican", m2=3.0)
     assert symbolic.cache_info()["catalogue"].hits == hits + 2
     assert a.M is b.M and b.values["m2"] == 3.0 and a.values["m2"] == 2.0458
-    symbolic.cache_clear()
-    assert symbolic.cache_info()["catalogue"].currsize == symbolic.cache_info()["urdf"].currsize == 0
-    c = symbolic.derive("pelican")
-    assert c.M is not a.M and c.M == a.M and symbolic.cache_info()["catalogue"].currsize == 1
+
+
+def test_cache_clear_forgets_every_derivation():
+    """In a process of its own: clearing this one's cache would make every later test derive its robots again
+    (anthropomorphic3 alone took 15-20 s under load)."""
+    code = ("from dynval import symbolic\n"
+            "a = symbolic.derive('pelican'); symbolic.derive('urdf/pendulum.urdf'); symbolic.cache_clear()\n"
+            "sizes = [symbolic.cache_info()[k].currsize for k in ('catalogue', 'urdf')]\n"
+            "c = symbolic.derive('pelican')\n"
+            "print(sizes, c.M is not a.M and c.M == a.M, symbolic.cache_info()['catalogue'].currsize)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[1]).stdout
+    assert out.split() == ["[0,", "0]", "True", "1"], out
 
 
 def test_render_prints_the_lecture_steps():
