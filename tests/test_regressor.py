@@ -66,7 +66,12 @@ def test_inertial_parameters_both_ways(rng):
         inertial.physical(np.zeros(10))
 
 
-@pytest.mark.parametrize("name, count", [("pendulum", 3), ("pelican", 6), ("anthropomorphic3", 15), ("puma560", 36)])
+#: anthropomorphic3's symbolic regressor (the closed form checked here) costs 16 s of CPU with its derivation: slow
+SYMBOLIC_SLOW = pytest.param("anthropomorphic3", marks=pytest.mark.slow)
+
+
+@pytest.mark.parametrize("name, count", [("pendulum", 3), ("pelican", 6), pytest.param(
+    "anthropomorphic3", 15, marks=pytest.mark.slow), ("puma560", 36)])
 def test_base_parameter_counts(name, count):
     """Planar 2R in a vertical plane (pelican): 6 base parameters, Khalil & Dombre's ZZR1, MXR1, MY1, ZZ2, MX2,
     MY2 (here about y, the link along -z: Iyy, mz, mx); a pendulum: its two moments and the point's inertia.
@@ -117,7 +122,7 @@ def test_regressors_agree_on_every_fixed_base_zoo_arm(zoo_robot):
     _agree(zoo_robot, samples=5)
 
 
-@pytest.mark.parametrize("name", ["pelican", "scara", "anthropomorphic3"])
+@pytest.mark.parametrize("name", ["pelican", "scara", SYMBOLIC_SLOW])
 def test_symbolic_regressor_is_pinocchios(name, rng):
     """dynval.symbolic.regressor (exact, geometry in symbols) at the catalogue's numbers and random states is
     Pinocchio's computeJointTorqueRegressor."""

@@ -23,7 +23,9 @@ from dynval.errors import DynvalError, ParameterError, UnknownRobotError, Unsupp
 from dynval.validate import validate
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
-DERIVABLE = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3", "anthropomorphic3", "scara"]
+#: anthropomorphic3's derivation is the suite's longest (12 s of CPU, its regressor 4 s more): run with the slow tests
+DERIVABLE = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3",
+             pytest.param("anthropomorphic3", marks=pytest.mark.slow), "scara"]
 
 
 def zero(expr) -> bool:

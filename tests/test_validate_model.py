@@ -93,7 +93,7 @@ def test_a_different_but_valid_c_passes():
     For 2 DOF no such X exists (X = [[0, w], [-w, 0]], X qd = 0 forces w = 0); for 3 DOF,
     X = [qd]x (the cross-product matrix, X qd = qd x qd = 0) is one."""
     robot = dynval.load("anthropomorphic3")
-    engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
+    engine = robot.lagrangian  # the candidate's M and C (Pinocchio is the reference validate_model compares with)
 
     def C_other(q, qd):
         cross = np.array([[0.0, -qd[2], qd[1]], [qd[2], 0.0, -qd[0]], [-qd[1], qd[0], 0.0]])
@@ -125,8 +125,9 @@ def test_same_samples_as_validate():
 
 
 def test_the_symbolic_model_checks_out_as_a_user_model():
-    """The derived closed form, lambdified by hand into per-configuration functions."""
-    robot = dynval.load("anthropomorphic3")
+    """The derived closed form, lambdified by hand into per-configuration functions (the SCARA: 4 DOF, a
+    prismatic quill; anthropomorphic3's derivation is the slow tests')."""
+    robot = dynval.load("scara")
     engine = symbolic.SymbolicDynamics(symbolic.derive(robot))
     report = dynval.validate_model(robot, samples=200, seed=0, M=engine.mass_matrix, C=engine.coriolis_matrix,
                                    g=engine.gravity, tau=engine.inverse_dynamics)
