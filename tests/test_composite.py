@@ -17,7 +17,7 @@ from dynval.lagrange.energy import kinetic_energy, potential_energy
 from dynval.lagrange.gravity import gravity, gravity_jacobian
 from dynval.lagrange.kinematics import State
 from dynval.lagrange.mass_matrix import mass_matrix_partials_along, mass_matrix_rate
-from strategies import trees
+from references import GRIPPER, trees
 
 #: inertial terms (kg m^2, their rates) and gravity terms (N m, J) are compared to rounding of their size
 INERTIAL, GRAVITATIONAL = ("M", "R", "P", "Mdot", "T"), ("g", "dg", "V")
@@ -80,7 +80,10 @@ def test_core_matches_reference_floating(name, rng):
 
 @pytest.mark.slow
 def test_zoo_core_matches_reference(zoo_robot, rng):
-    assert_core_matches_reference(zoo_robot, rng)
+    """On 5 states, as the random trees: the zoo's trees are what it adds; the blocks of states (more than one,
+    the last partial) are the catalogue's and the floating robots' above (tiago_dual, n = 101, took 56 s under
+    load on BLOCK + 3 states, the numpy reference's share growing with each)."""
+    assert_core_matches_reference(zoo_robot, rng, N=5)
 
 
 @settings(max_examples=60, deadline=None, derandomize=True, database=None,
@@ -88,7 +91,7 @@ def test_zoo_core_matches_reference(zoo_robot, rng):
                                  HealthCheck.function_scoped_fixture])
 @given(text=trees())
 def test_core_matches_reference_on_random_trees(text, tmp_path_factory, rng):
-    """Random trees of revolute, continuous, prismatic and fixed joints (the fuzzer's, tests/strategies.py)."""
+    """Random trees of revolute, continuous, prismatic and fixed joints (the fuzzer's, tests/references.py)."""
     path = tmp_path_factory.mktemp("tree") / "fuzz.urdf"
     path.write_text(text)
     assert_core_matches_reference(dynval.load(str(path)), rng, N=5)
@@ -123,7 +126,6 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     those of the whole tree at x projected, G^T X G and G^T g. The gripper's finger mimics with gain -1.5
     and offset 0.001, on a floating base (the base rows' pairs weighted by the gain)."""
     from dynval.lagrange.mimic import project_matrix, project_vector
-    from test_mimic import GRIPPER
 
     if name == "gripper":
         (tmp_path / "gripper.urdf").write_text(GRIPPER)

@@ -15,10 +15,10 @@ import time
 import pytest
 
 import dynval
-from bad_inputs import time_limit
 from dynval import sweep as sweep_function
 from dynval.cli import main
 from dynval.errors import ParameterError
+from references import time_limit
 
 sw = sys.modules["dynval.sweep"]  # the module (dynval.sweep is the function)
 SRC = os.path.dirname(os.path.dirname(dynval.__file__))

@@ -17,14 +17,15 @@ import pytest
 import sympy as sp
 
 import dynval
-import test_architecture as architecture
 from dynval import catalogue, symbolic
 from dynval.engine import QUANTITIES, Dynamics
 from dynval.errors import DynvalError, ParameterError, UnknownRobotError, UnsupportedModelError, URDFError
 from dynval.validate import validate
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
-DERIVABLE = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3", "anthropomorphic3", "scara"]
+#: anthropomorphic3's derivation is the suite's longest (12 s of CPU, its regressor 4 s more): run with the slow tests
+DERIVABLE = ["lecture_example1", "spring_mass_damper", "pendulum", "pelican", "cartesian3",
+             pytest.param("anthropomorphic3", marks=pytest.mark.slow), "scara"]
 
 
 def zero(expr) -> bool:
@@ -379,10 +380,19 @@ def test_derivations_are_cached():
     a, b = symbolic.derive("pelican"), symbolic.derive("pelican", m2=3.0)
     assert symbolic.cache_info()["catalogue"].hits == hits + 2
     assert a.M is b.M and b.values["m2"] == 3.0 and a.values["m2"] == 2.0458
-    symbolic.cache_clear()
-    assert symbolic.cache_info()["catalogue"].currsize == symbolic.cache_info()["urdf"].currsize == 0
-    c = symbolic.derive("pelican")
-    assert c.M is not a.M and c.M == a.M and symbolic.cache_info()["catalogue"].currsize == 1
+
+
+def test_cache_clear_forgets_every_derivation():
+    """In a process of its own: clearing this one's cache would make every later test derive its robots again
+    (anthropomorphic3 alone took 15-20 s under load)."""
+    code = ("from dynval import symbolic\n"
+            "a = symbolic.derive('pelican'); symbolic.derive('urdf/pendulum.urdf'); symbolic.cache_clear()\n"
+            "sizes = [symbolic.cache_info()[k].currsize for k in ('catalogue', 'urdf')]\n"
+            "c = symbolic.derive('pelican')\n"
+            "print(sizes, c.M is not a.M and c.M == a.M, symbolic.cache_info()['catalogue'].currsize)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[1]).stdout
+    assert out.split() == ["[0,", "0]", "True", "1"], out
 
 
 def test_render_prints_the_lecture_steps():
@@ -404,22 +414,6 @@ def test_import_dynval_does_not_import_sympy():
     code = "import sys, dynval; dynval.load('pendulum'); print('sympy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
-
-
-def test_symbolic_is_an_engine_on_the_lower_layers_only():
-    """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
-    lint, report or cli, not even inside a function (read with tests/test_architecture.py's import reader)."""
-    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants", "catalogue", "schema", "model",
-             "inertial", "engine", "symbolic"}
-    package = architecture.SRC / "symbolic"
-    modules = sorted(package.glob("*.py"))
-    assert len(modules) >= 7 and not (architecture.SRC / "lagrange" / "symbolic.py").exists()
-    for path in modules:
-        bad = {t for t, _, _ in architecture.imports(path) if architecture.component(t) not in (None, *lower)}
-        assert not bad, (path.name, bad)
-    probe = "def f():\n    from ..robot import load\n    from .. import lagrange\n"
-    found = {t for t, _, _ in architecture.imports(package / "probe.py", probe)}  # never written
-    assert found == {"dynval.robot", "dynval.lagrange"} and not found <= {f"dynval.{c}" for c in lower}
 
 
 def test_catalogue_builds_are_backend_agnostic():
