@@ -17,7 +17,7 @@ from .catalogue import example_robot_data as erd
 from .errors import DynvalError, ParameterError, one_line
 from .inputs import printable, shown
 from .outputs import check_output, check_outputs, exit_code, named, write
-from .progress import Progress
+from .progress import Progress, Running
 
 
 def _parse_sets(pairs) -> dict:
@@ -232,20 +232,24 @@ def _executor(args):
 
 
 def _check_sweep(args, targets) -> int:
-    """'check' on a process pool or cluster: a progress line per robot, then the summary table."""
+    """'check' on a process pool or cluster, the longest robots first: a progress line per robot naming those still
+    running (and a heartbeat while none ends), then the summary table."""
     from . import report as rep
     from .sweep import sweep
 
     executor, close = _executor(args)
+    running = Running(len(targets))
 
     def progress(done, total, result):
         verdict = {True: "pass", False: "FAIL", None: "not checked"}[result.passed]
-        print(f"[{done}/{total}] {result.robot}: {verdict} ({result.seconds:.1f} s)"
-              + (f": {result.reason}" if result.reason else ""), file=sys.stderr, flush=True)
+        running.finished(result.target, f"[{done}/{total}] {result.robot}: {verdict} ({result.seconds:.1f} s)"
+                         + (f": {result.reason}" if result.reason else ""))
 
     try:
-        results = sweep(targets, executor, samples=args.samples, seed=args.seed, floating_base=args.floating_base,
-                        progress=progress)
+        with running:
+            results = sweep(targets, executor, samples=args.samples, seed=args.seed,
+                            floating_base=args.floating_base, progress=progress,
+                            started=lambda k, target: running.started(target, os.path.basename(target)))
     finally:
         if close is not None:
             close()

@@ -30,12 +30,16 @@ class Progress:
             self.last = now
             share = min(max(done / total, 0.0), 1.0) if total else 0.0
             line = f"{label}: {100 * share:.0f} % ({now - (self.start if since is None else since):.0f} s)"
-            if self.tty:
-                sys.stderr.write(f"\r[{'#' * int(30 * share):<30}] {line:<60}")
-                self.drawn = True
-            else:
-                sys.stderr.write(f"dynval: {line}\n")
-            sys.stderr.flush()
+            self._draw(f"\r[{'#' * int(30 * share):<30}] {line:<60}", line)
+
+    def _draw(self, redrawn: str, line: str) -> None:
+        """Write ``redrawn`` in place on a terminal (the caller holds the lock), else ``line`` as a log line."""
+        if self.tty:
+            sys.stderr.write(redrawn)
+            self.drawn = True
+        else:
+            sys.stderr.write(f"dynval: {line}\n")
+        sys.stderr.flush()
 
     @contextlib.contextmanager
     def during(self, done: float, total: float, label: str):
@@ -62,3 +66,83 @@ class Progress:
                 sys.stderr.write("\r" + " " * 100 + "\r")
                 sys.stderr.flush()
                 self.drawn = False
+
+
+class Running(Progress):
+    """Progress of a sweep on stderr, naming the targets still running: one permanent line per target that
+    ends (the caller's text, then ``; running: ...``), and while none ends a heartbeat ``[done/total]
+    running: a (41 s), b (3 s)`` (redrawn in place on a terminal, one line every EVERY seconds in a log),
+    after QUIET_FOR seconds without a line. Every line fits in WIDTH characters (names past it are counted).
+
+    ``started(key, name)`` when a target is handed to a worker, ``finished(key, text)`` when it ends;
+    ``with running:`` around the sweep runs the heartbeat."""
+
+    WIDTH = 100
+
+    def __init__(self, total: int):
+        super().__init__()
+        self.total, self.done, self.since = total, 0, []  # (key, name, start), in start order
+        self._stop = threading.Event()
+        self._thread = None
+
+    def started(self, key, name: str) -> None:
+        with self._lock:
+            self.since.append((key, name, time.monotonic()))
+
+    def running(self, room: int) -> str:
+        """The running targets, longest running first, with their seconds, in at most ``room`` characters (the
+        first one always; the others past ``room`` counted)."""
+        now = time.monotonic()
+        items = [f"{name} ({now - t:.0f} s)" for _, name, t in self.since]
+        for k in range(len(items), 0, -1):
+            text = ", ".join(items[:k]) + (f" and {len(items) - k} more" if k < len(items) else "")
+            if len(text) <= room or k == 1:
+                return text
+        return "none"
+
+    def finished(self, key, text: str) -> None:
+        """Print ``text`` for the target ``key`` that ended, then the targets still running, on one line."""
+        with self._lock:
+            keys = [k for k, _, _ in self.since]
+            if key in keys:  # the first of equal keys (a target named twice)
+                del self.since[keys.index(key)]
+            self.done += 1
+            self._clear()
+            tail = f"; running: {self.running(self.WIDTH - len(text) - 11)}" if self.since else ""
+            sys.stderr.write(f"{text}{tail}\n")
+            sys.stderr.flush()
+            self.last = time.monotonic()
+
+    def beat(self) -> None:
+        """The heartbeat line, when QUIET_FOR seconds passed since the last line (and REDRAW / EVERY since the
+        last beat)."""
+        now = time.monotonic()
+        with self._lock:
+            wait = (self.REDRAW if self.drawn else self.QUIET_FOR) if self.tty else max(self.EVERY, self.QUIET_FOR)
+            if not self.since or now - self.last < wait:
+                return
+            head = f"[{self.done}/{self.total}] running: "
+            line = head + self.running(self.WIDTH - len(head) - 8)
+            self._draw(f"\r{line:<{self.WIDTH}}", line)
+            self.last = now
+
+    def _clear(self) -> None:
+        if self.drawn:
+            sys.stderr.write("\r" + " " * self.WIDTH + "\r")
+            self.drawn = False
+
+    def __enter__(self):
+        self._thread = threading.Thread(target=self._beats, name="dynval-running", daemon=True)
+        self._thread.start()
+        return self
+
+    def _beats(self) -> None:
+        while not self._stop.wait(self.REDRAW):
+            self.beat()
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join()
+        with self._lock:
+            self._clear()
+            sys.stderr.flush()
