@@ -216,17 +216,38 @@ def _end_with_parent(parent: int, pdeathsig: bool) -> None:
 
 _MAIN_LOCK = threading.Lock()
 
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""The environment variables that size the BLAS / LAPACK thread pools numpy uses (OpenBLAS, OpenMP, MKL), set
+for the workers of a :class:`WorkerPool` to :func:`blas_threads` (those the caller has set are kept)."""
+
+
+def blas_threads(workers: int) -> int:
+    """BLAS threads per worker when ``workers`` share the usable cores: their share, at least 1 (loky's rule).
+
+    Measured (2-core AMD EPYC shared with other jobs, numpy's OpenBLAS 0.3.31): on a batch of 1000 SPD
+    101×101 matrices (tiago_dual's M), eigvalsh 1.40 s with one thread, 11.1 s with OpenBLAS's default (one
+    per core); solve 0.31 s vs 45 s. Two workers that each start a thread per core make 4 threads on 2 cores,
+    and OpenBLAS's threads wait for each other: tiago_dual's check was dominated by it.
+    """
+    return max(usable_cores() // max(workers, 1), 1)
+
 
 @contextlib.contextmanager
-def _main_hidden():
-    """While workers are spawned, ``__main__`` is a bare module: "spawn" then does not re-run the user's
-    script in each worker (an unguarded script would start pools from its workers: BrokenProcessPool)."""
+def _spawning(threads: int):
+    """While workers are spawned: ``__main__`` is a bare module, so "spawn" does not re-run the user's script
+    in each worker (an unguarded script would start pools from its workers: BrokenProcessPool), and the
+    :data:`BLAS_THREAD_VARIABLES` the caller has not set are ``threads`` (a spawned worker takes the
+    environment of the moment)."""
     with _MAIN_LOCK:
         main = sys.modules.get("__main__")
         sys.modules["__main__"] = types.ModuleType("__main__")
+        unset = [k for k in BLAS_THREAD_VARIABLES if k not in os.environ]
+        os.environ.update({k: str(threads) for k in unset})
         try:
             yield
         finally:
+            for k in unset:
+                os.environ.pop(k, None)
             if main is None:
                 del sys.modules["__main__"]
             else:
@@ -235,15 +256,17 @@ def _main_hidden():
 
 class WorkerPool(cf.ProcessPoolExecutor):
     """dynval's process pool: "spawn" workers that do not import the caller's ``__main__`` (so they run
-    dynval's functions, not functions defined in a script) and that end with their parent."""
+    dynval's functions, not functions defined in a script), that end with their parent, and whose BLAS uses
+    their share of the cores (:func:`blas_threads`), not a thread per core each."""
 
     def __init__(self, max_workers: int):
         on_main = threading.current_thread() is threading.main_thread()
         super().__init__(max_workers=max_workers, mp_context=multiprocessing.get_context("spawn"),
                          initializer=_end_with_parent, initargs=(os.getpid(), on_main))
+        self.blas_threads = blas_threads(max_workers)
 
     def submit(self, fn, /, *args, **kwargs):
-        with _main_hidden():  # the pool spawns its workers inside submit
+        with _spawning(self.blas_threads):  # the pool spawns its workers inside submit
             return super().submit(fn, *args, **kwargs)
 
 
