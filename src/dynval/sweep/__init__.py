@@ -1,4 +1,4 @@
-"""``dynval.sweep``: validate many robots, each in its own worker, on any executor.
+"""``dynval.sweep``: validate many robots, each in its own worker, on any executor, the longest first.
 
 One result per target, in the targets' order, whatever the executor (a process pool by default,
 a dask.distributed cluster through ``Client.get_executor()``, or any other
@@ -6,11 +6,15 @@ a dask.distributed cluster through ``Client.get_executor()``, or any other
 however many robots there are; the same seeds give the same results on every executor. A robot
 that cannot be loaded or checked comes back with its specific reason, never skipped.
 
+Order: the targets are handed over longest expected first (:mod:`dynval.sweep.schedule`, a cost model read
+off each URDF's text), to a pool that states its worker count no more than it has workers, so that a
+started target is a running one (the ``started`` callback, which the CLI's progress names).
+
 Bounds: the default pool (:func:`default_executor`) starts at most one worker per usable core and no more
 than the available memory holds at :data:`WORKER_MEMORY` each, says so on stderr when it starts fewer than
-asked, spawns workers that do not re-run the caller's script, and ties them to their parent (they end when
-it dies, SIGKILL included). A dask address is parsed, then probed for a scheduler's handshake, then
-connected, each step bounded (:data:`DASK_BOUND` in all); a peer that is not a scheduler is named.
+asked, spawns workers that do not re-run the caller's script and whose BLAS takes their share of the cores
+(:func:`blas_threads`), and ties them to their parent (they end when it dies, SIGKILL included). A dask
+address is parsed, probed and connected in bounded time (:mod:`dynval.sweep.cluster`, :data:`DASK_BOUND`).
 """
 
 from __future__ import annotations

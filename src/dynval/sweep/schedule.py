@@ -54,14 +54,17 @@ def size_of(target: str, floating_base: bool | None = None) -> Size:
 
 
 def expected_seconds(size: Size, samples: int) -> float:
-    """A worker's expected seconds for one robot of this ``size`` at ``samples`` samples (the cost model;
-    its constants and their measurement are in :data:`COST_MODEL`)."""
-    a, b, c, p = COST_MODEL
-    return a + b * size.links + c * samples * max(size.nv, 1) ** p
+    """A worker's expected seconds for one robot of this ``size`` at ``samples`` samples: the cost model
+    ``a + c · samples · nv^p`` with (a, c, p) = :data:`COST_MODEL`. Only the order it gives is used."""
+    a, c, p = COST_MODEL
+    return a + c * samples * max(size.nv, 1) ** p
 
 
-COST_MODEL = (0.3, 0.0, 1e-6, 2.0)
-"""(a, b, c, p) of :func:`expected_seconds`: a + b·links + c·samples·nv^p seconds."""
+COST_MODEL = (0.5, 3.0e-6, 2.0)
+"""(a, c, p) of :func:`expected_seconds`: a + c·samples·nv^p seconds, nv counting mimic joints (both engines
+work in the full tree). Fitted to one worker's times with one BLAS thread at 1000 samples (2-core AMD EPYC,
+loaded by other jobs): tiago_dual (nv 101) 30.3 s, talos_full (50) 8.3 s, g1_with_hand (49) 9.0 s; M's
+eigenvalues and solves are O(nv³) per sample but the O(nv²) terms dominate up to nv ≈ 100."""
 
 
 def longest_first(costs: Sequence[float]) -> list[int]:
