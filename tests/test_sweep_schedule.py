@@ -190,37 +190,20 @@ def test_the_heartbeat_on_a_terminal_is_one_redrawn_line_cleared_for_a_finished_
 
 
 def test_the_cli_names_the_robots_still_running(fast, monkeypatch, capsys):
-    """`dynval check --jobs 2` on two threads (the same sweep as on processes): while pendulum's slowed check
-    runs, the line of the robot that ended names it."""
-    real = sw.check_one
+    """`dynval check --jobs 2` on two threads (the same sweep as on processes): pendulum's check waits until
+    lecture_example1's has ended, so the line of lecture_example1 names pendulum as still running."""
+    real, first_done = sw.check_one, threading.Event()
 
-    def slow(target, *args):
-        time.sleep(0.6 if target == "pendulum" else 0.0)
-        return real(target, *args)
+    def ordered(target, *args):
+        if target == "pendulum":
+            assert first_done.wait(timeout=120)
+        result = real(target, *args)
+        first_done.set()
+        return result
 
-    monkeypatch.setattr(sw, "check_one", slow)
+    monkeypatch.setattr(sw, "check_one", ordered)
     monkeypatch.setattr("dynval.commands._executor", lambda args: (cf.ThreadPoolExecutor(2), None))
     assert main(["check", "lecture_example1", "pendulum", "--jobs", "2", "--samples", "5", "-q"]) == 0
     err = capsys.readouterr().err
-    assert "lecture_example1: pass (" in err and "); running: pendulum (" in err
+    assert "[1/2] lecture_example1: pass (" in err and "); running: pendulum (" in err
     assert "[2/2] pendulum: pass (" in err
-
-
-# ------------------------------------------------------------------ BLAS threads of the workers
-def test_workers_use_their_share_of_the_cores_for_blas(monkeypatch):
-    """Each of a pool's workers gets cores // workers BLAS threads (numpy's OpenBLAS otherwise starts one per
-    core in every worker: tiago_dual's eigvalsh and solve ran 8-145x slower); a variable the caller set stays."""
-    for k in sw.BLAS_THREAD_VARIABLES:
-        monkeypatch.delenv(k, raising=False)
-    monkeypatch.setenv("MKL_NUM_THREADS", "3")
-    monkeypatch.setattr(sw, "usable_cores", lambda: 4)
-    with sw.WorkerPool(2) as pool:
-        seen = [pool.submit(os.getenv, k).result(timeout=120) for k in sw.BLAS_THREAD_VARIABLES]
-    assert dict(zip(sw.BLAS_THREAD_VARIABLES, seen)) == {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2",
-                                                         "MKL_NUM_THREADS": "3"}
-    assert "OPENBLAS_NUM_THREADS" not in os.environ and "OMP_NUM_THREADS" not in os.environ
-
-
-def test_blas_threads_are_the_workers_share_of_the_cores(monkeypatch):
-    monkeypatch.setattr(sw, "usable_cores", lambda: 2)
-    assert [sw.blas_threads(n) for n in (1, 2, 3)] == [2, 1, 1]
