@@ -207,3 +207,23 @@ def test_the_cli_names_the_robots_still_running(fast, monkeypatch, capsys):
     err = capsys.readouterr().err
     assert "[1/2] lecture_example1: pass (" in err and "); running: pendulum (" in err
     assert "[2/2] pendulum: pass (" in err
+
+
+# ------------------------------------------------------------------ BLAS threads of the workers
+def test_workers_use_their_share_of_the_cores_for_blas(monkeypatch):
+    """Each of a pool's workers gets cores // workers BLAS threads (numpy's OpenBLAS otherwise starts one per
+    core in every worker: tiago_dual's check took 2.3x the CPU); a variable the caller set stays."""
+    for k in sw.BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(k, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")
+    monkeypatch.setattr(sw, "usable_cores", lambda: 4)
+    with sw.WorkerPool(2) as pool:
+        seen = [pool.submit(os.getenv, k).result(timeout=120) for k in sw.BLAS_THREAD_VARIABLES]
+    assert dict(zip(sw.BLAS_THREAD_VARIABLES, seen)) == {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2",
+                                                         "MKL_NUM_THREADS": "3"}
+    assert "OPENBLAS_NUM_THREADS" not in os.environ and "OMP_NUM_THREADS" not in os.environ
+
+
+def test_blas_threads_are_the_workers_share_of_the_cores(monkeypatch):
+    monkeypatch.setattr(sw, "usable_cores", lambda: 2)
+    assert [sw.blas_threads(n) for n in (1, 2, 3)] == [2, 1, 1]

@@ -230,8 +230,10 @@ def blas_threads(workers: int) -> int:
 
     Measured (2-core AMD EPYC shared with other jobs, numpy's OpenBLAS 0.3.31): on a batch of 1000 SPD
     101×101 matrices (tiago_dual's M), eigvalsh 1.40 s with one thread, 11.1 s with OpenBLAS's default (one
-    per core); solve 0.31 s vs 45 s. Two workers that each start a thread per core make 4 threads on 2 cores,
-    and OpenBLAS's threads wait for each other: tiago_dual's check was dominated by it.
+    per core); solve 0.31 s vs 45 s. tiago_dual's whole check (1000 samples, one process, interleaved runs):
+    76 and 57 s wall (25.5 and 24.7 s CPU) with one thread, 138 and 146 s (53 and 58 s CPU) with the default.
+    Workers that each start a thread per core put more threads than cores to work, and OpenBLAS's threads
+    spin waiting for each other.
     """
     return max(usable_cores() // max(workers, 1), 1)
 
