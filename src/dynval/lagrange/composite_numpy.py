@@ -8,14 +8,15 @@ inertias are 6x6 matrices about the world origin, angular part first,
 
     I_k = [[Ibar_k, [h_k]x], [[h_k]x^T, m_k 1]],     Ibar_k = R I R^T - m [c]x [c]x,   h_k = m_k c_k,
 
-so that ``I_k (w, v) = (Ibar w + h x v, m v - h x w)`` as the core's ten numbers give it.
+so that ``I_k (w, v) = (Ibar w + h x v, m v - h x w)`` as the core's ten numbers give it. g and V need only
+the masses and CoMs: ``Ic_j a0 = sum_k (m_k c_k x a, m_k a)`` over the subtree, a0 = (0, a).
 
-It costs no compile (numba is not imported), and about 10-40 us per state (it pays numpy's per-call
-overhead per body); the compiled core costs a compile once per machine, then a few percent of that. The
-engine computes a batch here until the work done here would have paid for a compile
-(:mod:`.core_choice`). Both are dynval's own; the tests hold each to the numpy reference modules
-(:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`, :mod:`.energy`), a different arrangement of the
-same sums, and to each other.
+It costs no compile (numba is not imported): a few ms per call (numpy's per-operation overhead, per body)
+and then 10-700 us per state for every term (pelican to talos, 2 cores of an AMD EPYC); the compiled core
+costs a compile once per machine, then a few percent of that. The engine computes here unless the work a
+command plans would pay for the compile (:mod:`.core_choice`). Both are dynval's own; the tests hold the
+compiled one to the numpy reference modules (:mod:`.kinematics`, :mod:`.mass_matrix`, :mod:`.gravity`,
+:mod:`.energy`, a different arrangement of the same sums), and this one to the compiled one.
 """
 
 from __future__ import annotations

@@ -12,7 +12,8 @@ is judged alone by the same rule. The compile is announced on stderr first when 
 compiled core. The estimate is a fixed formula of the tree's size (:func:`numpy_seconds`), not a clock and
 not what the process did before, so the same command computes with the same execution, and gives the same
 numbers to the last bit, wherever it runs: in a thread, a worker process, a test (the two executions differ
-by rounding, ~1e-15 relative; the tests hold each to the numpy reference modules).
+by rounding, ~1e-15 relative; the tests hold them to each other and the compiled one to the numpy reference
+modules).
 
 ``DYNVAL_CORE=numpy`` or ``compiled`` fixes the execution for the process (``auto``, the default, is the rule
 above).
