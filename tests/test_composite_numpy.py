@@ -90,23 +90,32 @@ def test_a_wrong_batch_shape_names_the_expected_one():
 
 
 # ----------------------------------------------------------------------------- the rule
-def test_the_planned_work_decides_and_not_the_history(monkeypatch):
-    """A batch alone goes to numpy unless its own estimated numpy time exceeds COMPILE_SECONDS; inside a plan,
-    every batch goes where the whole planned work says, and outside it again by itself (nothing accumulates)."""
+@pytest.mark.parametrize("cached", [False, True])
+def test_the_planned_work_decides_and_not_the_history(cached, monkeypatch):
+    """A batch alone, or the work planned around it, goes to numpy up to LOAD_SECONDS of estimated numpy time,
+    to the compiled core past COMPILE_SECONDS, and in between to the compiled core only when the disk cache
+    holds it; nothing accumulates from batch to batch."""
     monkeypatch.delenv("DYNVAL_CORE", raising=False)
+    monkeypatch.setattr(core_choice, "compiled_core_cached", lambda: cached)
     tab = dynval.load("talos").lagrangian.tables
     per_batch = core_choice.numpy_seconds(tab, 1000, velocities=True)
-    assert 10 < core_choice.COMPILE_SECONDS / per_batch < 10_000  # a check's 1000 samples: far below the price
-    past = int(2000 * core_choice.COMPILE_SECONDS / per_batch)  # states whose numpy time exceeds it
-    assert core_choice.numpy_seconds(tab, past, True) > core_choice.COMPILE_SECONDS
+    assert per_batch < core_choice.LOAD_SECONDS < core_choice.COMPILE_SECONDS  # a check's 1000 samples: numpy
+    states = {k: int(1000 * f / per_batch) for k, f in (("between", 0.5 * (core_choice.LOAD_SECONDS
+                                                                        + core_choice.COMPILE_SECONDS)),
+                                                        ("past", 2.0 * core_choice.COMPILE_SECONDS))}
+    assert core_choice.LOAD_SECONDS < core_choice.numpy_seconds(tab, states["between"], True) \
+        < core_choice.COMPILE_SECONDS < core_choice.numpy_seconds(tab, states["past"], True)
+    between = composite if cached else composite_numpy
     for _ in range(3 * int(core_choice.COMPILE_SECONDS / per_batch)):  # more than the price, batch by batch
         assert core_choice.execution(tab, 1000, True) is composite_numpy
-    assert core_choice.execution(tab, past, True) is composite
+    assert core_choice.execution(tab, states["between"], True) is between
+    assert core_choice.execution(tab, states["past"], True) is composite
     with core_choice.planned(2 * core_choice.COMPILE_SECONDS):
         assert core_choice.execution(tab, 1, False) is composite
-        with core_choice.planned(0.5 * core_choice.COMPILE_SECONDS):  # the innermost plan
-            assert core_choice.execution(tab, past, True) is composite_numpy
-        assert core_choice.execution(tab, 1, False) is composite
+        with core_choice.planned(0.5 * core_choice.LOAD_SECONDS):  # the innermost plan
+            assert core_choice.execution(tab, states["past"], True) is composite_numpy
+        with core_choice.planned(0.5 * (core_choice.LOAD_SECONDS + core_choice.COMPILE_SECONDS)):
+            assert core_choice.execution(tab, 1, True) is between
     assert core_choice.execution(tab, 1000, True) is composite_numpy
 
 

@@ -1,19 +1,23 @@
-"""Which execution of the core computes a batch: numpy, unless the work planned would pay for a compile.
+"""Which execution of the core computes a batch: numpy, unless the work planned would pay for the compiled core.
 
 The core's terms have two executions on the same :class:`~.tables.Tables`: numpy passes over the samples
 (:mod:`.composite_numpy`: no compile, a few ms per call and about 1-5 us per state and body) and the compiled
-loops (:mod:`.composite`: a compile of about a minute once per machine, then 20-100 times faster). A check of
-1000 samples needs well under a second of numpy work, so a first check must not wait for a compile; a long
-simulation or a check of millions of samples does pay for one. So the choice is made for the whole work a
-command plans, not batch by batch: inside :func:`planned` (validate declares its samples, a simulation or a
-step response its estimated right-hand-side evaluations) every batch goes to the compiled core when the
-planned work's estimated numpy time exceeds :data:`COMPILE_SECONDS`, else to numpy; outside it, each batch
-is judged alone by the same rule. The compile is announced on stderr first when the disk cache has no
-compiled core. The estimate is a fixed formula of the tree's size (:func:`numpy_seconds`), not a clock and
-not what the process did before, so the same command computes with the same execution, and gives the same
-numbers to the last bit, wherever it runs: in a thread, a worker process, a test (the two executions differ
+loops (:mod:`.composite`: a compile of 25-60 s once per machine, then about 1 s to load it from the disk cache
+in each process, then 20-100 times faster). A check of 1000 samples needs well under a second of numpy work,
+so a first check must not wait for a compile; a long simulation or a check of millions of samples does pay
+for one. So the choice is made for the whole work a command plans, not batch by batch: inside
+:func:`planned` (validate declares its samples, a simulation or a step response its estimated right-hand-side
+evaluations), and for a batch alone outside it, the estimated numpy time ``t`` decides:
+
+- ``t <= LOAD_SECONDS``: numpy (loading the compiled core would cost more);
+- ``t > COMPILE_SECONDS``: the compiled core, compiled first if the disk cache has none, the compile
+  announced on stderr before it starts;
+- in between: the compiled core when the disk cache holds it, else numpy.
+
+The estimate is a fixed formula of the tree's size (:func:`numpy_seconds`), not a clock and not what the
+process did before, so the same command on the same machine computes with the same execution (the two differ
 by rounding, ~1e-15 relative; the tests hold them to each other and the compiled one to the numpy reference
-modules).
+modules); a check of up to about 1000 samples always computes with numpy.
 
 ``DYNVAL_CORE=numpy`` or ``compiled`` fixes the execution for the process (``auto``, the default, is the rule
 above).
@@ -32,8 +36,12 @@ from . import composite_numpy
 from .tables import Tables
 
 #: the compile's expected time, s (``composite_loops.core`` from an empty cache, 2 cores of an AMD EPYC with
-#: AVX2, numba 0.68: 45-65 s measured; what a plan's numpy work is weighed against)
-COMPILE_SECONDS = 50.0
+#: AVX2, numba 0.68: 25 s measured, 20-45 s under load; what a plan's numpy work is weighed against when the
+#: disk cache has no compiled core)
+COMPILE_SECONDS = 30.0
+#: the time to import numba and load the compiled core from the disk cache, s (the same machine: 0.95 s), what
+#: a plan's numpy work is weighed against when the cache has it
+LOAD_SECONDS = 1.0
 #: numpy's cost per call, s: a fixed part and a part per body (Python's per-operation overhead), then per
 #: state a part per body and one per supporting pair, for all terms (velocities and derivatives) and for the
 #: configuration's terms alone (M, g, V); fitted to :mod:`.composite_numpy` on pelican, ur5, panda, solo12 and
@@ -97,12 +105,24 @@ def planned_states(engines, states: int, velocities: bool = True):
     return planned(sum(engine_seconds(e, states, velocities) for e in engines))
 
 
+def compiled_core_cached() -> bool:
+    """Whether the disk cache holds the compiled core (importing numba to ask, about 0.3 s; asked only for a
+    plan between LOAD_SECONDS and COMPILE_SECONDS of numpy work)."""
+    if _COMPILED:
+        return True
+    from . import composite
+    from .jit_cache import is_cached
+
+    return is_cached(composite.core)
+
+
 def execution(tab, N: int, velocities: bool) -> ModuleType:
     """The module whose ``terms`` computes a batch of N states (:mod:`.composite_numpy` or
     :mod:`.composite`), by the rule of the module docstring."""
     setting = _setting()
     if setting == "auto":
         plan = _PLAN.get()
-        setting = "compiled" if (numpy_seconds(tab, N, velocities) if plan is None else plan) > COMPILE_SECONDS \
-            else "numpy"
+        seconds = numpy_seconds(tab, N, velocities) if plan is None else plan
+        compiled = seconds > COMPILE_SECONDS or (seconds > LOAD_SECONDS and compiled_core_cached())
+        setting = "compiled" if compiled else "numpy"
     return composite_numpy if setting == "numpy" else _compiled_core()
