@@ -486,7 +486,7 @@ COMPILE_TESTS = "DYNVAL_COMPILE_TESTS"
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (65 s); {COMPILE_TESTS}=1 "
+@pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (25 s); {COMPILE_TESTS}=1 "
                     "runs it (CI's 15 min budget)")
 def test_check_with_a_garbled_core_cache_file(tmp_path):
     """The core's own entry (this session's, copied into a fresh DYNVAL_CACHE_DIR) with 16 bytes flipped at 2 %
