@@ -96,21 +96,27 @@ def _joint_functions(tab, q):
 def _kinematics(tab, q, placement):
     """Body poses R (S, n + 1, 3, 3), origins p (S, n + 1, 3) (row n the root) and joint twists s (S, n, 6),
     outward: R_i = R_k X_R Rot(q_i), p_i = p_k + R_k X_p + z_i d_i, z_i = R_k X_R a_i,
-    s_i = (z_i, p_i x z_i) (revolute) or (0, z_i) (prismatic)."""
+    s_i = (z_i, p_i x z_i) (revolute) or (0, z_i) (prismatic). The outward loop holds the samples last,
+    R (n + 1, 3, 3, S), so that each product is a few operations on contiguous rows of S numbers (numpy's
+    stacked 3x3 matmul costs about 6 times more)."""
     S, n, J = q.shape[0], tab.revolute.shape[0], tab.joint
-    R, p = np.empty((S, n + 1, 3, 3)), np.empty((S, n + 1, 3))
-    R[:, n], p[:, n] = _root(tab, q, placement)
     c, s, d = _joint_functions(tab, q)
-    # X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), every joint at every sample at once
-    L = (J[:, JOINT.slice("rotation")] + s[:, :, None] * J[:, JOINT.slice("rotation_sin")]
-         + (1.0 - c)[:, :, None] * J[:, JOINT.slice("rotation_versin")]).reshape(S, n, 3, 3)
-    z = np.empty((S, n, 3))
+    # X_R Rot(a, q) = A + sin q B + (1 - cos q) C (Rodrigues), every joint at every sample at once: (n, 3, 3, S)
+    L = (J[:, JOINT.slice("rotation"), None] + J[:, JOINT.slice("rotation_sin"), None] * s.T[:, None, :]
+         + J[:, JOINT.slice("rotation_versin"), None] * (1.0 - c).T[:, None, :]).reshape(n, 3, 3, S)
+    R, p, z = np.empty((n + 1, 3, 3, S)), np.empty((n + 1, 3, S)), np.empty((n, 3, S))
+    R_root, p_root = _root(tab, q, placement)
+    R[n], p[n] = np.moveaxis(R_root, 0, -1), p_root.T
+    axis, origin, slide = J[:, JOINT.slice("axis")], J[:, JOINT.slice("origin")], d.T
     for i in range(n):
         k = tab.parent[i]
-        Rk = R[:, k]
-        R[:, i] = Rk @ L[:, i]
-        z[:, i] = Rk @ J[i, JOINT.slice("axis")]
-        p[:, i] = p[:, k] + Rk @ J[i, JOINT.slice("origin")] + z[:, i] * d[:, i, None]
+        Rk, Li = R[k], L[i]
+        R[i] = Rk[:, 0, None] * Li[0] + Rk[:, 1, None] * Li[1] + Rk[:, 2, None] * Li[2]
+        z[i] = Rk[:, 0] * axis[i, 0] + Rk[:, 1] * axis[i, 1] + Rk[:, 2] * axis[i, 2]
+        p[i] = p[k] + Rk[:, 0] * origin[i, 0] + Rk[:, 1] * origin[i, 1] + Rk[:, 2] * origin[i, 2] + z[i] * slide[i]
+    # samples first, C-ordered (numpy's matmul takes another route, rounded otherwise, on strided views: a single
+    # state's terms would differ in the last bit from its row in a batch)
+    R, p, z = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (R, p, z))
     r = J[:, JOINT.offset("revolute")][:, None]
     s_twist = np.concatenate([r * z, r * _cross(p[:, :n], z) + (1.0 - r) * z], axis=-1)
     return R, p, s_twist
