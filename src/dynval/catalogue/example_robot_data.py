@@ -13,7 +13,6 @@ change; names and the floating or fixed base follow the upstream loaders where t
 from __future__ import annotations
 
 import functools
-import importlib.metadata
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -164,6 +163,8 @@ def models_dir() -> Path:
     env = os.environ.get("EXAMPLE_ROBOT_DATA_MODEL_DIR")
     if env:
         return Path(env)
+    import importlib.metadata  # on first use: its import costs 25 ms of every dynval import
+
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
