@@ -76,8 +76,8 @@ def _compiled_core() -> ModuleType:
         from .jit_cache import is_cached
 
         if not is_cached(composite.core):
-            print(f"dynval: note: compiling the Lagrangian core (about {COMPILE_SECONDS:.0f} s, once per machine; "
-                  "the work planned would take longer without it; DYNVAL_CORE=numpy never compiles)",
+            print(f"dynval: note: compiling the Lagrangian core (about {COMPILE_SECONDS:.0f} s, once per machine, "
+                  "for work that would take longer in numpy; DYNVAL_CORE=numpy never compiles)",
                   file=sys.stderr, flush=True)
         _COMPILED.append(composite)
     return _COMPILED[0]
