@@ -16,6 +16,7 @@ class Progress:
     thread then draws the label and the seconds it has taken)."""
 
     QUIET_FOR, REDRAW, EVERY = 2.0, 0.2, 10.0
+    WIDTH = 100  # a line drawn in place is blanked over this many characters
 
     def __init__(self):
         self.start = self.last = time.monotonic()
@@ -45,27 +46,38 @@ class Progress:
     def during(self, done: float, total: float, label: str):
         """Draw ``label`` (at ``done`` of ``total``) every REDRAW / EVERY seconds while the block runs; the line
         is cleared when it ends, so that what the block's caller prints next starts on a clean line."""
-        stop, since = threading.Event(), time.monotonic()
+        since = time.monotonic()
+        with self._heartbeat(lambda: self(done, total, label, since=since)):
+            yield self
 
-        def beat():
+    @contextlib.contextmanager
+    def _heartbeat(self, beat):
+        """Call ``beat()`` every REDRAW seconds from a thread while the block runs, then clear the line."""
+        stop = threading.Event()
+
+        def loop():
             while not stop.wait(self.REDRAW):
-                self(done, total, label, since=since)
+                beat()
 
-        thread = threading.Thread(target=beat, name="dynval-progress", daemon=True)
+        thread = threading.Thread(target=loop, name="dynval-progress", daemon=True)
         thread.start()
         try:
-            yield self
+            yield
         finally:
             stop.set()
             thread.join()
             self.close()
 
+    def _clear(self) -> None:
+        """Blank a line drawn in place (the caller holds the lock)."""
+        if self.drawn:
+            sys.stderr.write("\r" + " " * self.WIDTH + "\r")
+            self.drawn = False
+
     def close(self) -> None:
         with self._lock:
-            if self.drawn:
-                sys.stderr.write("\r" + " " * 100 + "\r")
-                sys.stderr.flush()
-                self.drawn = False
+            self._clear()
+            sys.stderr.flush()
 
 
 class Running(Progress):
@@ -77,13 +89,10 @@ class Running(Progress):
     ``started(key, name)`` when a target is handed to a worker, ``finished(key, text)`` when it ends;
     ``with running:`` around the sweep runs the heartbeat."""
 
-    WIDTH = 100
-
     def __init__(self, total: int):
         super().__init__()
         self.total, self.done, self.since = total, 0, []  # (key, name, start), in start order
-        self._stop = threading.Event()
-        self._thread = None
+        self._beating = None
 
     def started(self, key, name: str) -> None:
         with self._lock:
@@ -126,23 +135,10 @@ class Running(Progress):
             self._draw(f"\r{line:<{self.WIDTH}}", line)
             self.last = now
 
-    def _clear(self) -> None:
-        if self.drawn:
-            sys.stderr.write("\r" + " " * self.WIDTH + "\r")
-            self.drawn = False
-
     def __enter__(self):
-        self._thread = threading.Thread(target=self._beats, name="dynval-running", daemon=True)
-        self._thread.start()
+        self._beating = self._heartbeat(self.beat)
+        self._beating.__enter__()
         return self
 
-    def _beats(self) -> None:
-        while not self._stop.wait(self.REDRAW):
-            self.beat()
-
     def __exit__(self, *exc) -> None:
-        self._stop.set()
-        self._thread.join()
-        with self._lock:
-            self._clear()
-            sys.stderr.flush()
+        self._beating.__exit__(*exc)

@@ -196,7 +196,7 @@ class LagrangianDynamics:
         if out is None:
             return self._one("M", q=q)
         (q,), _ = batch_state(self.nq, self.nv, q=q)
-        return self._core(np.require(q, np.float64, ("C", "A")), mass_matrix=True, gravity_terms=False, out=out)["M"]
+        return self._core(q, mass_matrix=True, gravity_terms=False, out=out)["M"]  # the core makes q plain
 
     def coriolis_matrix(self, q, qd):
         """C(q, qd) from Christoffel symbols of the analytic dM/dq, (n, n) or (N, n, n), kg m^2/s."""

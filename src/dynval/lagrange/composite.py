@@ -58,18 +58,10 @@ import numpy as np
 from .composite_loops import Batch, CoreTables, Outputs, core
 from .jit_cache import cached
 from .sincos import cos_sin_array
-from .tables import Tables, checked_out, tables  # noqa: F401  (the core's tables, re-exported)
+from .tables import Tables, batch, plain, tables  # noqa: F401  (the core's tables, re-exported)
 
 cached(core)
 cached(cos_sin_array)
-
-
-def plain(x, dtype=np.float64) -> np.ndarray:
-    """``x`` as the core's arguments are compiled: a C-ordered, aligned, writable ndarray of native ``dtype``;
-    ``x`` itself when it is one, else a copy (numba keys a compiled specialisation by dtype, layout and
-    writability: a read-only, strided, Fortran-ordered, float32, integer or big-endian q would compile another
-    core, a minute's work, and keep both in numba's cache)."""
-    return np.require(x, dtype=dtype, requirements=("C", "A", "W", "E"))
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
@@ -112,31 +104,10 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         (N, nv, nv), ``[:, j, l] = dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices
         projected G^T X G with them.
     """
-    # C-ordered, aligned, writable float64 (read in place when it is one, as a user's batch is, so that only the
-    # results take memory): the core's one compiled specialisation, whatever the caller's layout or dtype
-    q, user_out = plain(q), out
-    N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
-    if q.ndim != 2 or q.shape[1] != columns:  # the core reads q unchecked
-        raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
-    X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
-    velocities = qd is not None
-    rates = plain(qd) if velocities else np.zeros((N, 0))
-    if velocities and rates.shape != (N, tab.nv):
-        raise ValueError(f"the core's qd is ({N}, {tab.nv}) for this tree, got {rates.shape}")
-    a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
-    derivatives, gravity_jacobian = bool(derivatives), bool(gravity_jacobian)
-    wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
-    nv = tab.nv
-    # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
-    # the heap hands back costs a pass over it)
-    out = {k: (np.empty if k == "M" and tab.dense else np.zeros)((N, nv, nv) if w else (0, nv, nv))
-           for k, w in wanted.items() if not (k == "M" and user_out is not None)}
-    if user_out is not None:
-        out["M"] = checked_out(user_out, (N, nv, nv), mass_matrix)
-        if not tab.dense:
-            out["M"].fill(0.0)
-    out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
-               T=np.empty(N if velocities else 0))
+    q, rates, X, a0, out, wanted = batch(tab, q, qd, gravity, placement, derivatives=derivatives,
+                                         gravity_jacobian=gravity_jacobian, mass_matrix=mass_matrix,
+                                         gravity_terms=gravity_terms, out=out)
+    rates = np.zeros((q.shape[0], 0)) if rates is None else rates  # the loops read qd.shape[1] == 0 as no rates
     index = np.int64
     core(CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
                     pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
@@ -144,8 +115,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
                     stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
                     pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_)),
          Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
-               derivatives=derivatives, gravity_jacobian=gravity_jacobian),
+               derivatives=bool(derivatives), gravity_jacobian=bool(gravity_jacobian)),
          Outputs(**out))
-    wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}
 

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tables import JOINT, checked_out
+from ..spatial import skew
+from .tables import JOINT, batch
 
 #: samples per pass: a pass's (S, n, 6, 6) temporaries stay near 10 MB for a 38-body tree
 SAMPLES_PER_PASS = 1024
@@ -34,13 +35,6 @@ def _cross(a, b):
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def _skew(a):
-    """[a]x (..., 3, 3) of vectors a (..., 3)."""
-    z = np.zeros(a.shape[:-1])
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    return np.stack([z, -a2, a1, a2, z, -a0, -a1, a0, z], axis=-1).reshape(a.shape + (3,))
 
 
 def crm(x, y):
@@ -57,7 +51,7 @@ def crf(x, f):
 
 def _motion_matrix(x):
     """crm(x) as a matrix (..., 6, 6): [[wx, 0], [vx, wx]], so that crm(x) y = x x y."""
-    W, V = _skew(x[..., :3]), _skew(x[..., 3:])
+    W, V = skew(x[..., :3]), skew(x[..., 3:])
     Z = np.zeros_like(W)
     return np.concatenate([np.concatenate([W, Z], axis=-1), np.concatenate([V, W], axis=-1)], axis=-2)
 
@@ -80,7 +74,7 @@ def _root(tab, q, placement):
         return np.broadcast_to(X_R, (S, 3, 3)), np.broadcast_to(X_p, (S, 3))
     u, w = q[:, 3:6], q[:, 6]
     Q = ((w * w - _dot(u, u))[:, None, None] * np.eye(3) + 2.0 * u[:, :, None] * u[:, None, :]
-         + 2.0 * w[:, None, None] * _skew(u))
+         + 2.0 * w[:, None, None] * skew(u))
     return X_R @ Q, X_p + q[:, :3] @ X_R.T
 
 
@@ -123,20 +117,20 @@ def _kinematics(tab, q, placement):
 
 
 def _spatial_inertias(tab, R, c):
-    """Body inertias about their CoMs in world axes Iw (S, n, 3, 3) and spatial inertias about the world origin
-    Ib (S, n, 6, 6), given the CoMs c (S, n, 3)."""
+    """Spatial inertias about the world origin Ib (S, n, 6, 6), given the CoMs c (S, n, 3): the rotational
+    inertia about the CoM in world axes R I R^T, then the parallel axis."""
     n, J = tab.revolute.shape[0], tab.joint
     m = J[:, JOINT.offset("mass")]
     Rb = R[:, :n]
     Iw = Rb @ J[:, JOINT.slice("inertia")].reshape(n, 3, 3) @ np.swapaxes(Rb, -1, -2)
-    C = _skew(c)
+    C = skew(c)
     mC = m[:, None, None] * C
     Ib = np.empty(c.shape[:2] + (6, 6))
     Ib[..., :3, :3] = Iw - mC @ C
     Ib[..., :3, 3:] = mC
     Ib[..., 3:, :3] = -mC
     Ib[..., 3:, 3:] = m[:, None, None] * np.eye(3)
-    return Iw, Ib
+    return Ib
 
 
 def _composite(tab, X):
@@ -149,30 +143,23 @@ def _composite(tab, X):
     return X
 
 
-def _products(tab, x, y, rows, cols):
+def _products(x, y, rows, cols):
     """x_r . y_c (S, pairs) for each pair (rows[e], cols[e]) of bodies: one batched matrix product x y^T
     (S, n, n) of all bodies' vectors, then the pairs' entries."""
     return np.matmul(x, np.swapaxes(y, -1, -2))[:, rows, cols]
 
 
-class _Scatter:
-    """Writes of per-pair values (S, pairs) into (S, nv, nv) matrices at the independent coordinates:
-    entry (column[r], column[c]) gets gain[r] gain[c] times the value (mimic joints: G^T X G)."""
-
-    def __init__(self, tab):
-        self.tab, self.nv = tab, tab.nv
-
-    def add(self, out, values, rows, cols, skip_diagonal=False, mirror=False):
-        """Add into out (S, nv, nv) at (rows[e], cols[e]); ``mirror`` the transposed entry too off the
-        diagonal, ``skip_diagonal`` no pair a == b."""
-        t = self.tab
-        keep = rows != cols if skip_diagonal else np.ones(rows.shape, dtype=bool)
-        w = values[:, keep] * (t.gain[rows] * t.gain[cols])[keep]
-        flat = out.reshape(out.shape[0], -1)
-        _add(flat, (t.column[rows] * self.nv + t.column[cols])[keep], w)
-        if mirror:
-            off = (rows != cols)[keep]
-            _add(flat, (t.column[cols] * self.nv + t.column[rows])[keep][off], w[:, off])
+def _scatter(tab, out, values, rows, cols, skip_diagonal=False, mirror=False):
+    """Add per-pair values (S, pairs) into out (S, nv, nv) at the independent coordinates of (rows[e], cols[e]):
+    entry (column[r], column[c]) gets gain[r] gain[c] times the value (mimic joints: G^T X G); ``mirror`` the
+    transposed entry too off the diagonal, ``skip_diagonal`` no pair a == b."""
+    keep = rows != cols if skip_diagonal else np.ones(rows.shape, dtype=bool)
+    w = values[:, keep] * (tab.gain[rows] * tab.gain[cols])[keep]
+    flat = out.reshape(out.shape[0], -1)
+    _add(flat, (tab.column[rows] * tab.nv + tab.column[cols])[keep], w)
+    if mirror:
+        off = (rows != cols)[keep]
+        _add(flat, (tab.column[cols] * tab.nv + tab.column[rows])[keep][off], w[:, off])
 
 
 def _add(flat, index, values):
@@ -183,7 +170,7 @@ def _add(flat, index, values):
         np.add.at(flat, (slice(None), index), values)
 
 
-def _pairs(tab, scatter, s, F, Ic, U, H, out):
+def _pairs(tab, s, F, Ic, U, H, out):
     """P (or dg/dq) over the supporting pairs a <= b, given U_j and H_j (:func:`.composite_loops._pairs`):
     out[b, a] += Ic_b s_b . U_a - E_ab,  out[a, b] += s_a . (s_b x* H_b + Ic_b U_b) - E_ab (a != b),
     E_ab = 1/2 (s_a x s_b) . H_b between two chart coordinates."""
@@ -194,18 +181,18 @@ def _pairs(tab, scatter, s, F, Ic, U, H, out):
     if len(chart):
         ca, cb = a[chart], b[chart]
         E[:, chart] = 0.5 * tab.pair_chart[chart] * _dot(crm(s[:, ca], s[:, cb]), H[:, cb])
-    scatter.add(out, _products(tab, F, U, b, a) - E, b, a)
-    scatter.add(out, _products(tab, s, Z, a, b) - E, a, b, skip_diagonal=True)
+    _scatter(tab, out, _products(F, U, b, a) - E, b, a)
+    _scatter(tab, out, _products(s, Z, a, b) - E, a, b, skip_diagonal=True)
 
 
 def _mass_matrix(tab, s, F, M):
     """M_ab = s_a . F_b gain_a gain_b + armature over the supporting pairs, written as the core's stores and
     adds (:class:`.tables.Tables`)."""
-    O = _products(tab, s, F, tab.pair_a, tab.pair_b) * tab.pair_weight + tab.pair_armature
+    O = _products(s, F, tab.pair_a, tab.pair_b) * tab.pair_weight + tab.pair_armature
     flat = M.reshape(M.shape[0], -1)  # zeros where no pair writes
     flat[:, tab.stores[:, 0]] = O[:, tab.stores[:, 1]]
     if len(tab.adds):
-        np.add.at(flat, (slice(None), tab.adds[:, 0]), O[:, tab.adds[:, 1]])
+        _add(flat, tab.adds[:, 0], O[:, tab.adds[:, 1]])
 
 
 def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
@@ -222,14 +209,13 @@ def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
         out["V"][:] = mc.sum(axis=1) @ a  # V = -g . sum_k m_k c_k
     if not (out["M"].shape[0] or gravity_jacobian or qd is not None):
         return  # g and V need no rotational inertia
-    Iw, Ib = _spatial_inertias(tab, R, c)
+    Ib = _spatial_inertias(tab, R, c)
     Ic = _composite(tab, Ib)
     F = _apply(Ic, s)
-    scatter = _Scatter(tab)
     if out["M"].shape[0]:
         _mass_matrix(tab, s, F, out["M"])
     if gravity_jacobian:
-        _pairs(tab, scatter, s, F, Ic, crm(a0, s), Ga, out["dg"])
+        _pairs(tab, s, F, Ic, crm(a0, s), Ga, out["dg"])
     if qd is None:
         return
     r = qd[:, tab.column] * tab.gain  # the tree coordinates' rates
@@ -254,37 +240,21 @@ def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
     Ids = _apply(Id, s)
     G, Gt = Ids + _apply(Ic, sd), Ids + _apply(Ic, sdt)
     a, b = tab.pair_a, tab.pair_b
-    scatter.add(out["R"], _products(tab, s, G, a, b) + _products(tab, sd, F, a, b), a, b, mirror=True)
-    scatter.add(out["Mdot"], _products(tab, s, Gt, a, b) + _products(tab, sdt, F, a, b), a, b, mirror=True)
-    _pairs(tab, scatter, s, F, Ic, sd, Hc, out["P"])
+    _scatter(tab, out["R"], _products(s, G, a, b) + _products(sd, F, a, b), a, b, mirror=True)
+    _scatter(tab, out["Mdot"], _products(s, Gt, a, b) + _products(sdt, F, a, b), a, b, mirror=True)
+    _pairs(tab, s, F, Ic, sd, Hc, out["P"])
 
 
 def terms(tab, q, qd, gravity, placement=None, derivatives: bool = False, gravity_jacobian: bool = False,
           mass_matrix: bool = True, gravity_terms: bool = True, out: np.ndarray | None = None) -> dict:
     """:func:`.composite.terms` (the same arguments and results, to rounding), computed with numpy."""
-    q = np.asarray(q, dtype=float)
-    N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
-    if q.ndim != 2 or q.shape[1] != columns:
-        raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
-    velocities = qd is not None
-    if velocities:
-        qd = np.asarray(qd, dtype=float)
-        if qd.shape != (N, tab.nv):
-            raise ValueError(f"the core's qd is ({N}, {tab.nv}) for this tree, got {qd.shape}")
-    X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
-    a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
-    nv = tab.nv
-    wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
-    user_out, out = out, {k: np.zeros((N, nv, nv) if w else (0, nv, nv)) for k, w in wanted.items()}
-    if user_out is not None:  # M written into the caller's array (zeros where no pair writes)
-        out["M"] = checked_out(user_out, (N, nv, nv), mass_matrix)
-        out["M"].fill(0.0)
-    out.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
-               T=np.empty(N if velocities else 0))
+    q, qd, X, a0, out, wanted = batch(tab, q, qd, gravity, placement, derivatives=derivatives,
+                                      gravity_jacobian=gravity_jacobian, mass_matrix=mass_matrix,
+                                      gravity_terms=gravity_terms, out=out)
+    N, velocities = q.shape[0], qd is not None
     for start in range(0, N, SAMPLES_PER_PASS):
         rows = slice(start, min(N, start + SAMPLES_PER_PASS))
         part = {k: v[rows] if v.shape[0] else v for k, v in out.items()}
         _pass(tab, q[rows], qd[rows] if velocities else None, a0, X, bool(derivatives), bool(gravity_jacobian),
               part)
-    wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
     return {k: v for k, v in out.items() if wanted[k]}

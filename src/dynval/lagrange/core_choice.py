@@ -1,7 +1,7 @@
 """Which execution of the core computes a batch: numpy, unless the work planned would pay for the compiled core.
 
 The core's terms have two executions on the same :class:`~.tables.Tables`: numpy passes over the samples
-(:mod:`.composite_numpy`: no compile, a few ms per call and about 1-5 us per state and body) and the compiled
+(:mod:`.composite_numpy`: no compile, a few ms per call and about 5-15 us per state and body) and the compiled
 loops (:mod:`.composite`: a compile of 25-60 s once per machine, then about 1 s to load it from the disk cache
 in each process, then 20-100 times faster). A check of 1000 samples needs well under a second of numpy work,
 so a first check must not wait for a compile; a long simulation or a check of millions of samples does pay

@@ -142,3 +142,45 @@ def checked_out(out, shape: tuple, mass_matrix: bool) -> np.ndarray:
         raise InputError(f"out= must be a writable, C-ordered, aligned float64 array, got {out.dtype} "
                          f"(C-ordered {out.flags.c_contiguous}, writable {out.flags.writeable})")
     return out
+
+
+def plain(x, dtype=np.float64) -> np.ndarray:
+    """``x`` as the core's arguments are compiled: a C-ordered, aligned, writable ndarray of native ``dtype``;
+    ``x`` itself when it is one, else a copy (numba keys a compiled specialisation by dtype, layout and
+    writability: a read-only, strided, Fortran-ordered, float32, integer or big-endian q would compile another
+    core, a minute's work, and keep both in numba's cache)."""
+    return np.require(x, dtype=dtype, requirements=("C", "A", "W", "E"))
+
+
+def batch(tab: Tables, q, qd, gravity, placement=None, *, derivatives: bool, gravity_jacobian: bool,
+          mass_matrix: bool, gravity_terms: bool, out=None) -> tuple:
+    """A batch as both executions of the core read it, and the outputs they write (shapes and flags as
+    :func:`.composite.terms`): ``(q, qd, X, a0, outputs, wanted)``, q and qd :func:`plain` (qd None without
+    rates), X the placement (4, 4), a0 = (0, -gravity) (6,), ``outputs`` every array by name (zeroed where a
+    term is added into; M not zeroed when its pairs store every entry, and ``out`` itself when given) and
+    ``wanted`` which of them the caller asked for. A q or qd of the wrong shape is a ValueError naming it (the
+    compiled loops read them unchecked)."""
+    q = plain(q)
+    N, columns = q.shape[0], tab.nv + (1 if tab.chart else 0)
+    if q.ndim != 2 or q.shape[1] != columns:
+        raise ValueError(f"the core's q is (N, {columns}) for this tree, got {q.shape}")
+    velocities = qd is not None
+    qd = plain(qd) if velocities else None
+    if velocities and qd.shape != (N, tab.nv):
+        raise ValueError(f"the core's qd is ({N}, {tab.nv}) for this tree, got {qd.shape}")
+    X = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
+    a0 = np.concatenate([np.zeros(3), -np.asarray(gravity, dtype=float)])
+    nv = tab.nv
+    wanted = {"M": mass_matrix, "R": derivatives, "P": derivatives, "Mdot": derivatives, "dg": gravity_jacobian}
+    # zero where no pair writes; M's pairs store their entries, so a dense M is not zeroed first (zeroing memory
+    # the heap hands back costs a pass over it)
+    outputs = {k: (np.empty if k == "M" and tab.dense else np.zeros)((N, nv, nv) if w else (0, nv, nv))
+               for k, w in wanted.items() if not (k == "M" and out is not None)}
+    if out is not None:
+        outputs["M"] = checked_out(out, (N, nv, nv), mass_matrix)
+        if not tab.dense:
+            outputs["M"].fill(0.0)
+    outputs.update(g=np.zeros((N if gravity_terms else 0, nv)), V=np.empty(N if gravity_terms else 0),
+                   T=np.empty(N if velocities else 0))
+    wanted.update(g=gravity_terms, V=gravity_terms, T=velocities)
+    return q, qd, X, a0, outputs, {k: bool(v) for k, v in wanted.items()}
