@@ -9,7 +9,7 @@ call with all N configurations (N, n), and *single*, a Python loop of (n,) calls
 configurations. Each time is the best of ``--repeat`` runs (``time.perf_counter``, one untimed warm-up first;
 loading the robots is not timed) divided by the number of configurations. The table gives µs per
 configuration and each Lagrangian execution / pinocchio; for ``terms`` in a batch it also gives the estimate
-:func:`dynval.lagrange.core_choice.numpy_seconds` makes of the numpy time (the rule that picks the execution
+:func:`dynval.engines.lagrange.core_choice.numpy_seconds` makes of the numpy time (the rule that picks the execution
 charges that estimate) against the measured one.
 
 Run from the repository root (``dynval`` installed, or else taken from ``src/``)::
@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from common import dynval, machine_info, write_json
-from dynval.lagrange import core_choice
+from dynval.engines.lagrange import core_choice
 
 OPERATIONS = {"mass_matrix": ("q",), "coriolis_matrix": ("q", "qd"), "gravity": ("q",),  # name: arguments
               "inverse_dynamics": ("q", "qd", "qdd"), "forward_dynamics": ("q", "qd", "tau"),

@@ -3,15 +3,15 @@
 What it measures, in one process and one run. For each robot (``pelican``, ``puma560``, ``ur5``,
 ``panda``, ``talos`` with its floating base, ``talos-fixed`` welded, and serial chains ``chainN`` of
 N = 2 ... 64 revolute links with alternating axes and full inertia tensors, written as URDF text to a
-temporary folder), the same N seeded configurations (:func:`dynval.validate.sample_states`, seed
+temporary folder), the same N seeded configurations (:func:`dynval.checks.validate.sample_states`, seed
 ``--seed``: uniform within the joint limits, floating bases a random unit quaternion) go through:
 
 - ``dynval batched``: ``robot.lagrangian.mass_matrix(Q)``, one call on the whole (N, nq) batch (the engine's
-  compiled core, :mod:`dynval.lagrange.composite`: ``DYNVAL_CORE=compiled`` unless set);
+  compiled core, :mod:`dynval.engines.lagrange.composite`: ``DYNVAL_CORE=compiled`` unless set);
 - ``dynval batched out=``: the same core writing M into an (N, nv, nv) array allocated once before timing
   (numpy's ``out=`` convention, ``mass_matrix(Q, out=)``): no fresh pages to zero;
 - ``dynval reference``: the numpy path the tests compare the core against (CoM Jacobians and einsums,
-  :func:`dynval.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
+  :func:`dynval.engines.lagrange.mass_matrix.mass_matrix`), in chunks of 500 configurations;
 - ``pin.crba loop``: a Python loop of ``pin.crba(model, data, q)`` over configurations converted to
   Pinocchio's q once, before timing (every result copied into one (N, nv, nv) array, allocated in each
   run as every method's result is: a fresh array, as dynval's methods return);
@@ -97,10 +97,10 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from common import dynval, machine_info, write_json  # noqa: E402
-from dynval.lagrange import mimic  # noqa: E402
-from dynval.lagrange.kinematics import State  # noqa: E402
-from dynval.lagrange.mass_matrix import mass_matrix  # noqa: E402
-from dynval.validate import sample_states  # noqa: E402
+from dynval.checks.validate import sample_states  # noqa: E402
+from dynval.engines.lagrange import mimic  # noqa: E402
+from dynval.engines.lagrange.kinematics import State  # noqa: E402
+from dynval.engines.lagrange.mass_matrix import mass_matrix  # noqa: E402
 from overheads import bench_adapter, bench_startup, print_adapter, print_startup  # noqa: E402
 
 NAMED = ("pelican", "puma560", "ur5", "panda", "talos", "talos-fixed")
@@ -669,7 +669,7 @@ def main(argv=None):
     robots = args.robots or [*NAMED, *(f"chain{n}" for n in (QUICK_CHAINS if q else CHAINS))]
     validate_robots = args.validate_robots or (
         [r for r in robots if not re.fullmatch(r"chain\d+", r)] if args.robots
-        else [*dynval.catalogue.definitions(), "ur5", "panda", "baxter", "talos", "talos-fixed"])
+        else [*dynval.model.catalogue.definitions(), "ur5", "panda", "baxter", "talos", "talos-fixed"])
     optional = [p for p in OPTIONAL if _installed(p)]
     info = machine_info("numpy", "pin", *optional, **{v: os.environ[v] for v in THREAD_VARIABLES},
                         n_configs=n_configs, repeat=repeat, seed=args.seed,

@@ -1,6 +1,6 @@
 """Timing benchmark: symbolic derivation (dynval.symbolic) of the catalogue robots.
 
-For each robot, ``dynval.symbolic.derive`` runs the lecture's four steps in SymPy
+For each robot, ``dynval.engines.symbolic.derive`` runs the lecture's four steps in SymPy
 (dynval's derivation cache is cleared before every run, so each run derives from
 scratch; SymPy itself is imported once, untimed, before). The table gives the first
 run (SymPy's own internal caches cold, as in a fresh process) and the best of
@@ -45,7 +45,7 @@ def time_derivation(name, repeat):
         (list of the run times in s, the EquationsOfMotion of the last run), or
         (None, error text) for a model symbolic derivation refuses.
     """
-    from dynval import symbolic
+    from dynval.engines import symbolic
     from dynval.errors import DynvalError
 
     times, eom = [], None
@@ -64,8 +64,8 @@ def bench_robot(name, repeat, samples):
     """Derive, measure and cross-check one robot; returns a record (dict)."""
     import sympy
 
-    from dynval import symbolic
-    from dynval.validate import validate
+    from dynval.checks.validate import validate
+    from dynval.engines import symbolic
 
     times, eom = time_derivation(name, repeat)
     rec = {"robot": name}

@@ -33,7 +33,7 @@ from bench_mass_matrix import (load_robot, setup_dynval_batched, setup_dynval_ou
 import numpy as np  # noqa: E402
 
 from common import machine_info, write_json  # noqa: E402
-from dynval.validate import sample_states  # noqa: E402
+from dynval.checks.validate import sample_states  # noqa: E402
 
 #: doubles per 2 MiB: one write each hands out (and zeroes) every page of the array
 HUGE_PAGE = 2**21 // 8

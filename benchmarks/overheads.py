@@ -1,7 +1,7 @@
 """Parts of bench_mass_matrix.py that time dynval's own overheads: the Pinocchio adapter per method against the
 raw Pinocchio calls it wraps, and start-up (import, --help, a first and a later ``dynval check pelican``).
 
-Adapter part: for each method of :class:`dynval.pinocchio_backend.PinocchioDynamics`, the adapter on a batch of
+Adapter part: for each method of :class:`dynval.engines.pinocchio.PinocchioDynamics`, the adapter on a batch of
 N states (what validate calls) against a Python loop of the bare Pinocchio call(s) the method makes, on the
 same states converted to Pinocchio's coordinates before timing and each result written into one
 preallocated array. Where the adapter answers from its unmimicked model (mimic joints: C, Mdot, dg/dq, T, V,
@@ -25,8 +25,8 @@ from functools import partial
 import numpy as np
 import pinocchio as pin
 
-from dynval.pinocchio_backend import crba_forward_dynamics, rnea_mass_matrix_rate
-from dynval.validate import sample_states
+from dynval.checks.validate import sample_states
+from dynval.engines.pinocchio import crba_forward_dynamics, rnea_mass_matrix_rate
 
 #: adapter method -> (the state arrays it takes, the result kind "vv" / "v" / "s")
 ADAPTER_METHODS = {

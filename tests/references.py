@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 from hypothesis import strategies as st
 
-from dynval import catalogue
-from dynval.catalogue import example_robot_data as erd
-from dynval.catalogue import urdf_writer as uw
+from dynval.model import catalogue
+from dynval.model.catalogue import example_robot_data as erd
+from dynval.model.catalogue import urdf_writer as uw
 
 #: every catalogue robot, by name (the ``robot`` fixture's parameters)
 CATALOGUE = list(catalogue.definitions())
@@ -428,7 +428,7 @@ def time_limit(seconds: float = 10):
 
 def run_dynval(*args, timeout=300, **options) -> tuple[int, str, str]:
     """``python -m dynval ARGS`` in a process of its own, as a user runs it: (exit code, stdout, stderr).
-    Only for what the process itself holds (its exit, its streams, its start-up); ``dynval.cli.main`` otherwise."""
+    Only for what the process itself holds (its exit, its streams, its start-up); ``dynval.app.cli.main`` otherwise."""
     p = subprocess.run([sys.executable, "-m", "dynval", *map(str, args)], capture_output=True, text=True,
                        timeout=timeout, **options)
     return p.returncode, p.stdout, p.stderr

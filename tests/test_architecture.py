@@ -1,21 +1,26 @@
 """The architecture, held by reading the imports (ast) of every module under src/dynval.
 
-Layers, lowest first; a module may import from its own layer or below, never above:
+The source is grouped by concept into packages (docs/architecture.md): foundation/, model/ (with the
+catalogue), formats/ (file readers), engines/ (the interface and one module or package per engine), checks/,
+identify/, sim/, app/. A *component* is a top-level module (dynval.robot) or one module or subpackage of a
+group (dynval.engines.lagrange, dynval.checks.validate). Layers of components, lowest first; a module may
+import from its own layer or below, never above:
 
-    foundation  errors, tolerances, inputs, spatial, xmlns, native, constants, cache_dir
-    model       catalogue, schema, model, inertial
-    engines     engine (the interface), lagrange, pinocchio_backend, symbolic
-    lint        lint
+    foundation  errors, tolerances, constants, foundation.{inputs, spatial, native, cache_dir, xmlns}
+    model       model (dynval's Model record), model.assemble, model.inertial, model.catalogue
+    formats     formats.{urdf, schema, yourdfpy_import, mjcf_mujoco}
+    engines     engines.interface, engines.{lagrange, pinocchio, mujoco, drake, symbolic}
+    lint        checks.lint
     robot       robot (assembles a model and its engines; dynval.load)
-    analyses    report, sampling, validate, model_check, statespace, simulation, step_response, sweep
-    front       plots, progress, outputs, commands, cache_command, cli, pytest_plugin, the package __init__ and
-                __main__
+    analyses    checks.{report, sampling, validate, model_check, sweep, compare}, sim.*, identify.*
+    front       app.*, the package __init__ and __main__
 
-Besides the order: no import cycle between components; only the Pinocchio adapter imports
-pinocchio; engines do not import each other (only the interface, dynval.engine); outside
-an engine package, only its public face is imported (``dynval.lagrange``, not
-``dynval.lagrange.mass_matrix``); no module imports another module's private names.
-Imports inside functions count as much as those at the top.
+Besides the order: no import cycle between components; each engine library is imported by its own adapter
+only (pinocchio by engines.pinocchio; mujoco by engines.mujoco and the reader that uses MuJoCo's compiler,
+formats.mjcf_mujoco; pydrake by engines.drake); engines do not import each other (only the interface);
+outside an engine package, only its public face is imported (``dynval.engines.lagrange``, not
+``dynval.engines.lagrange.mass_matrix``); no module imports another module's private names; a group's
+``__init__`` holds a docstring only. Imports inside functions count as much as those at the top.
 """
 
 import ast
@@ -29,22 +34,34 @@ import dynval
 
 SRC = Path(dynval.__file__).parent
 
+#: the packages that group components by concept; their __init__ is a docstring
+GROUPS = ("foundation", "model", "formats", "engines", "checks", "identify", "sim", "app")
 LAYERS = (
-    ("foundation", {"errors", "tolerances", "inputs", "spatial", "xmlns", "native", "constants", "cache_dir"}),
-    ("model", {"catalogue", "schema", "yourdfpy_import", "model", "inertial"}),
-    ("engines", {"engine", "lagrange", "pinocchio_backend", "symbolic"}),
-    ("lint", {"lint"}),
+    ("foundation", {"errors", "tolerances", "constants", "foundation", "foundation.inputs", "foundation.spatial",
+                    "foundation.native", "foundation.cache_dir", "foundation.xmlns"}),
+    ("model", {"model", "model.assemble", "model.inertial", "model.catalogue"}),
+    ("formats", {"formats", "formats.urdf", "formats.schema", "formats.yourdfpy_import", "formats.mjcf_mujoco"}),
+    ("engines", {"engines", "engines.interface", "engines.lagrange", "engines.pinocchio", "engines.mujoco",
+                 "engines.drake", "engines.symbolic"}),
+    ("lint", {"checks.lint"}),
     ("robot", {"robot"}),
-    ("analyses", {"report", "sampling", "validate", "model_check", "statespace", "simulation", "step_response", "sweep",
-                  "base_parameters", "diagnose"}),
-    ("front", {"plots", "progress", "outputs", "commands", "cache_command", "cli", "pytest_plugin", "__init__",
-               "__main__"}),
+    ("analyses", {"checks", "checks.report", "checks.rows", "checks.frames", "checks.sampling", "checks.validate",
+                  "checks.model_check",
+                  "checks.sweep", "checks.compare", "sim", "sim.statespace", "sim.simulation", "sim.step_response",
+                  "identify", "identify.base_parameters", "identify.diagnose"}),
+    ("front", {"app", "app.plots", "app.progress", "app.outputs", "app.commands", "app.cache_command", "app.cli",
+               "app.pytest_plugin", "__init__", "__main__"}),
 )
 LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}
-ENGINE_PACKAGES = {"lagrange", "symbolic"}
+#: the engines (their interface excluded) and those that are packages
+ENGINES = {"engines.lagrange", "engines.pinocchio", "engines.mujoco", "engines.drake", "engines.symbolic"}
+ENGINE_PACKAGES = {"engines.lagrange", "engines.symbolic", "engines.pinocchio"}
 #: the engines that compute from a Model alone; the symbolic engine also derives catalogue builds (with SymPy
 #: symbols for their parameters), so it reads robot definitions from the catalogue, and only those
-MODEL_ENGINES = {"lagrange", "pinocchio_backend"}
+MODEL_ENGINES = {"engines.lagrange", "engines.pinocchio", "engines.mujoco", "engines.drake"}
+#: the one component (or components) that may import each engine library
+ADAPTERS = {"pinocchio": {"engines.pinocchio"}, "mujoco": {"engines.mujoco", "formats.mjcf_mujoco"},
+            "pydrake": {"engines.drake"}}
 
 
 def _module_name(path: Path) -> str:
@@ -91,11 +108,14 @@ def imports(path: Path, text: str | None = None) -> list[tuple[str, str, int]]:
 
 
 def component(module: str) -> str | None:
-    """The top-level component of a dynval module ("lagrange" for dynval.lagrange.kinematics)."""
+    """The component of a dynval module: "engines.lagrange" for dynval.engines.lagrange.kinematics, "robot" for
+    dynval.robot, "checks" for the group's own __init__."""
     parts = module.split(".")
     if parts[0] != "dynval":
         return None
-    return parts[1] if len(parts) > 1 else "__init__"
+    if len(parts) == 1:
+        return "__init__"
+    return ".".join(parts[1:3]) if parts[1] in GROUPS and len(parts) > 2 else parts[1]
 
 
 MODULES = sorted(SRC.rglob("*.py"))
@@ -152,38 +172,48 @@ def test_no_cycles_between_components():
     assert not cycles, "import cycles: " + "; ".join(cycles)
 
 
-def test_only_the_adapter_imports_pinocchio():
+@pytest.mark.parametrize("library", sorted(ADAPTERS))
+def test_only_its_adapter_imports_an_engine_library(library):
     bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
-           if t.split(".")[0] == "pinocchio" and s != "dynval.pinocchio_backend"]
-    assert not bad, "pinocchio imported outside dynval.pinocchio_backend:\n" + "\n".join(bad)
+           if t.split(".")[0] == library and component(s) not in ADAPTERS[library]]
+    assert not bad, f"{library} imported outside {sorted(ADAPTERS[library])}:\n" + "\n".join(bad)
+
+
+def test_groups_hold_a_docstring_only():
+    """A group's __init__ (dynval.engines, dynval.checks, ...) imports nothing, so importing one component of a
+    group never loads its siblings; dynval.model is the exception: it is the Model record."""
+    def code(group):
+        return [n for n in ast.parse((SRC / group / "__init__.py").read_text()).body
+                if not (isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant))]
+    bad = [g for g in GROUPS if g != "model" and code(g)]
+    assert not bad, f"group packages with code in __init__: {bad}"
 
 
 def test_engines_do_not_import_each_other():
-    engines = LAYERS[LAYER["engine"]][1] - {"engine"}
     bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
-           if component(s) in engines and component(t) in engines and component(s) != component(t)]
-    assert not bad, "an engine imports another engine (only dynval.engine is shared):\n" + "\n".join(bad)
+           if component(s) in ENGINES and component(t) in ENGINES and component(s) != component(t)]
+    assert not bad, "an engine imports another engine (only dynval.engines.interface is shared):\n" + "\n".join(bad)
 
 
 def test_engines_depend_on_the_model_and_the_foundation_only():
-    """The numeric engines import nothing from dynval.catalogue, and no engine takes a physical constant from it
+    """The numeric engines import nothing from dynval.model.catalogue, and no engine takes a physical constant from it
     (``from ..catalogue import STANDARD_GRAVITY`` or ``catalogue.STANDARD_GRAVITY``): dynval.constants holds them."""
     bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
-           if component(s) in MODEL_ENGINES and component(t) == "catalogue"]
-    engines = LAYERS[LAYER["engine"]][1]
+           if component(s) in MODEL_ENGINES and component(t) == "model.catalogue"]
+    engines = LAYERS[LAYER["engines.interface"]][1]
     for path in (p for p in MODULES if component(_module_name(p)) in engines):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Attribute) and node.attr == "STANDARD_GRAVITY" and getattr(
                     node.value, "id", getattr(node.value, "attr", "")) == "catalogue":
                 bad.append(f"{_where(path, node.lineno)}: catalogue.STANDARD_GRAVITY")
     bad += [f"{_where(p, line)}: {t}.{n}" for s, p, t, n, line in EDGES
-            if component(s) in engines and component(t) == "catalogue" and n == "STANDARD_GRAVITY"]
+            if component(s) in engines and component(t) == "model.catalogue" and n == "STANDARD_GRAVITY"]
     assert not bad, "an engine depends on the catalogue:\n" + "\n".join(bad)
 
 
 def test_engine_packages_are_used_through_their_public_face():
     bad = [f"{_where(p, line)}: {t}" for s, p, t, _, line in EDGES
-           if component(t) in ENGINE_PACKAGES and component(s) != component(t) and t.count(".") > 1]
+           if component(t) in ENGINE_PACKAGES and component(s) != component(t) and t.count(".") > 2]
     assert not bad, "a module reaches into an engine package's submodules:\n" + "\n".join(bad)
 
 
@@ -193,51 +223,52 @@ def test_no_private_names_across_modules():
     assert not bad, "private names imported from another module:\n" + "\n".join(bad)
 
 
-@pytest.mark.parametrize("statement", ["import dynval", "import dynval.cli; dynval.cli.build_parser()"])
+@pytest.mark.parametrize("statement", ["import dynval", "import dynval.app.cli; dynval.app.cli.build_parser()"])
 def test_start_up_does_not_import_heavy_packages(statement):
     """``import dynval`` and the CLI's parser stay cheap: SymPy, matplotlib, yourdfpy/trimesh load on first use, and
     so does xml.sax.saxutils, which pulls in urllib.request and http.client (70 ms of ``import dynval``)."""
     code = f"{statement}; import sys; print(' '.join(sorted(m for m in ('sympy', 'matplotlib', 'yourdfpy', "\
-           "'trimesh', 'pinocchio', 'numba', 'xml.sax.saxutils', 'http.client') if m in sys.modules)))"
+           "'trimesh', 'pinocchio', 'numba', 'mujoco', 'xml.sax.saxutils', 'http.client') if m in sys.modules)))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == []
 
 
 def test_a_check_lints_each_robot_once(monkeypatch, capsys):
-    import dynval.lint
-    from dynval.cli import main
+    import dynval.checks.lint
+    from dynval.app.cli import main
 
     calls = []
-    original = dynval.lint.lint
-    monkeypatch.setattr(dynval.lint, "lint", lambda *a, **k: calls.append(a) or original(*a, **k))
+    original = dynval.checks.lint.lint
+    monkeypatch.setattr(dynval.checks.lint, "lint", lambda *a, **k: calls.append(a) or original(*a, **k))
     assert main(["check", "puma560", "--samples", "5", "-q"]) == 0
     assert len(calls) == 1
     assert "triangle-inequality" in capsys.readouterr().err  # its finding is still shown, once
 
 
 def test_symbolic_is_an_engine_on_the_lower_layers_only():
-    """dynval.symbolic imports dynval's lower layers only: no robot, lagrange, pinocchio_backend, validate,
-    lint, report or cli, not even inside a function."""
-    lower = {"errors", "tolerances", "inputs", "spatial", "xmlns", "constants", "catalogue", "schema", "model",
-             "inertial", "engine", "symbolic"}
-    package = SRC / "symbolic"
+    """dynval.engines.symbolic imports dynval's lower layers only: no robot, other engine, validate, lint,
+    report or cli, not even inside a function."""
+    lower = {"errors", "tolerances", "constants", *LAYERS[0][1], *LAYERS[1][1], *LAYERS[2][1], "engines.interface",
+             "engines.symbolic"}
+    package = SRC / "engines" / "symbolic"
     modules = sorted(package.glob("*.py"))
-    assert len(modules) >= 7 and not (SRC / "lagrange" / "symbolic.py").exists()
+    assert len(modules) >= 7 and not (SRC / "engines" / "lagrange" / "symbolic.py").exists()
     for path in modules:
         bad = {t for t, _, _ in imports(path) if component(t) not in (None, *lower)}
         assert not bad, (path.name, bad)
-    probe = "def f():\n    from ..robot import load\n    from .. import lagrange\n"
+    probe = "def f():\n    from ...robot import load\n    from .. import lagrange\n"
     found = {t for t, _, _ in imports(package / "probe.py", probe)}  # never written
-    assert found == {"dynval.robot", "dynval.lagrange"} and not found <= {f"dynval.{c}" for c in lower}
+    assert found == {"dynval.robot", "dynval.engines.lagrange"} and not {component(t) for t in found} <= lower
 
 
 def test_the_rules_see_a_leak():
     """The reader resolves an upward import inside a function and a private import, as if the text were
     a module of the Lagrangian engine (a rule that cannot fail would hold nothing)."""
-    text = "def f():\n    from ..robot import load\n    from ..model import _frozen\n    return load, _frozen\n"
-    probe = SRC / "lagrange" / "probe.py"  # never written: the text is read as if it lived there
+    text = "def f():\n    from ...robot import load\n    from ...model import _frozen\n    return load, _frozen\n"
+    probe = SRC / "engines" / "lagrange" / "probe.py"  # never written: the text is read as if it lived there
     found = imports(probe, text)
     assert found == [("dynval.robot", "load", 2), ("dynval.model", "_frozen", 3)]
+    assert component(_module_name(probe)) == "engines.lagrange"
     assert LAYER[component("dynval.robot")] > LAYER[component(_module_name(probe))]
 
 
@@ -245,8 +276,9 @@ TESTS = Path(__file__).resolve().parent
 #: what a test module may import from tests/: the references and the fixtures; never another test module
 TEST_SHARED = {"references", "conftest"}
 #: the engine classes whose private state no test reads (their public methods and attributes are the interface)
-ENGINE_CLASSES = {SRC / "lagrange" / "__init__.py": "LagrangianDynamics",
-                  SRC / "pinocchio_backend.py": "PinocchioDynamics", SRC / "symbolic" / "engine.py": "SymbolicDynamics"}
+ENGINE_CLASSES = {SRC / "engines" / "lagrange" / "__init__.py": "LagrangianDynamics",
+                  SRC / "engines" / "pinocchio" / "__init__.py": "PinocchioDynamics",
+                  SRC / "engines" / "symbolic" / "engine.py": "SymbolicDynamics"}
 
 
 def _private_members(path: Path, cls: str) -> set[str]:

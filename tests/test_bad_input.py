@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 import dynval
+from dynval.checks.lint import lint
+from dynval.checks.validate import validate
 from dynval.errors import DynvalError
-from dynval.lint import lint
-from dynval.validate import validate
 from references import CASES, target, time_limit
 
 README = Path(__file__).resolve().parents[1] / "README.md"

@@ -13,8 +13,9 @@ from pathlib import Path
 import pytest
 
 import dynval
-from dynval import cache_command, cache_dir
-from dynval.cli import main
+from dynval.app import cache_command
+from dynval.app.cli import main
+from dynval.foundation import cache_dir
 
 NOTE = "dynval: note: "
 

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import catalogue
-from dynval.catalogue.dh import DHRow, dh_to_spec
-from dynval.catalogue.urdf_writer import render
 from dynval.errors import DynvalError, ParameterError, UnknownRobotError
+from dynval.model import catalogue
+from dynval.model.catalogue.dh import DHRow, dh_to_spec
+from dynval.model.catalogue.urdf_writer import render
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 
@@ -111,7 +111,7 @@ def test_dh_converter_places_com_at_the_dh_frame(convention, tmp_path, rng):
     path = tmp_path / "dh.urdf"
     path.write_text(render(dh_to_spec("dh_test", rows, convention)))
     robot = dynval.load(str(path))
-    from dynval.lagrange.kinematics import forward_kinematics
+    from dynval.engines.lagrange.kinematics import forward_kinematics
 
     for q in rng.uniform(-1, 1, (5, 3)):
         kin = forward_kinematics(robot.model, q[None])

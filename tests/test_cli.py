@@ -8,7 +8,7 @@ import pytest
 
 import dynval
 import dynval.errors
-from dynval.cli import main
+from dynval.app.cli import main
 from references import run_dynval, urdf
 
 
@@ -46,7 +46,7 @@ def test_check_passes_and_writes_json_and_markdown(tmp_path):
 def test_check_exit_1_on_disagreement(monkeypatch, capsys):
     """A fault on the Lagrangian side gives exit code 1. It is injected where validate sees it: the
     engine computes every quantity through terms(), which calls the core's terms, in either execution."""
-    from dynval.lagrange import composite, composite_numpy
+    from dynval.engines.lagrange import composite, composite_numpy
 
     for execution in (composite, composite_numpy):
         def faulty(*args, original=execution.terms, **kwargs):
@@ -131,7 +131,7 @@ def test_check_notes_nonblocking_lint_errors(capsys):
 @pytest.mark.parametrize("cmd", ["show", "urdf", "check", "step", "simulate", "equations", "check-model"])
 def test_set_is_declared_once_for_every_command(cmd):
     """--set K=V, repeatable, on every command that loads a catalogue robot."""
-    from dynval.cli import build_parser
+    from dynval.app.cli import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command").choices[cmd]
     option = next(a for a in sub._actions if "--set" in a.option_strings)
@@ -167,7 +167,7 @@ def test_version(capsys):
 def test_urdf_all_creates_the_directory(tmp_path):
     out = tmp_path / "new" / "dir"
     assert main(["urdf", "--all", "-o", str(out)]) == 0
-    assert sorted(p.stem for p in out.glob("*.urdf")) == sorted(dynval.catalogue.definitions())
+    assert sorted(p.stem for p in out.glob("*.urdf")) == sorted(dynval.model.catalogue.definitions())
 
 
 def test_report_repr_is_one_line():
@@ -217,7 +217,7 @@ def test_files_are_named_by_file_name(tmp_path, capsys):
 
 def test_show_and_urdf_work_for_zoo_models(capsys):
     """What 'dynval list --zoo' lists, show and urdf accept (as check does); show prints the poses' values."""
-    from dynval.catalogue import example_robot_data as erd
+    from dynval.model.catalogue import example_robot_data as erd
 
     assert main(["show", "ur5"]) == 0
     out = capsys.readouterr().out
@@ -234,7 +234,7 @@ def test_show_and_urdf_work_for_zoo_models(capsys):
 
 def test_a_widened_tolerance_is_said_in_the_text_report():
     """ERD's human: cond(M) ~ 4e9 widens q̈'s tolerance; the passing row says so, and by how much."""
-    from dynval.report import WIDENED, to_text
+    from dynval.checks.report import WIDENED, to_text
 
     report = dynval.validate("human", samples=40)
     row = report.check("qdd")
@@ -250,7 +250,7 @@ def test_check_plot_shows_how_close_to_the_limit(tmp_path):
 
     import numpy as np
 
-    from dynval import plots
+    from dynval.app import plots
 
     one, two = dynval.validate("pelican", samples=50), dynval.validate("pendulum", samples=50)
     fig = plots.plot_check([one], tmp_path / "one.png")
@@ -262,7 +262,7 @@ def test_check_plot_shows_how_close_to_the_limit(tmp_path):
     heat = plots.plot_check([one, two], tmp_path / "two.png").axes[0].get_images()[0].get_array()
     assert heat.shape == (2, len(rows))
     assert heat[1, 0] == pytest.approx(np.log10(max(two.check("M").margin, 1e-12)))
-    data = json.loads(dynval.report.to_json([one]))["robots"][0]["checks"][0]
+    data = json.loads(dynval.checks.report.to_json([one]))["robots"][0]["checks"][0]
     assert "ratios" not in data and data["error_over_tolerance"] == pytest.approx(one.checks[0].margin)
     assert main(["check", "pelican", "--samples", "20", "-q", "--plot", str(tmp_path / "cli.png")]) == 0
     assert (tmp_path / "cli.png").stat().st_size > 10_000

@@ -3,9 +3,9 @@ exits 2 with one line on stderr, `dynval lint` 0, 1 or 2 (test_bad_input.py: the
 
 import pytest
 
-from dynval.cli import main
+from dynval.app.cli import main
+from dynval.checks.lint import lint
 from dynval.errors import DynvalError
-from dynval.lint import lint
 from references import CASES, target, time_limit
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from dynval.cli import main
-from dynval.outputs import exit_code
+from dynval.app.cli import main
+from dynval.app.outputs import exit_code
 from references import urdf
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -141,7 +141,7 @@ def test_a_model_file_raising_its_own_base_exception_is_one_line(tmp_path, capsy
 
 def test_a_bug_in_dynval_is_one_line_unless_debugging(monkeypatch, capsys):
     """An unexpected exception (a bug) is one line that says it is one, exit 2; DYNVAL_DEBUG=1 re-raises it."""
-    from dynval import cli
+    from dynval.app import cli
 
     def broken(args):
         raise TypeError("a bug")

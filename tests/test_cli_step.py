@@ -1,6 +1,6 @@
 """`dynval step` and `dynval simulate`: the printed report, the figure and the CSV files.
 
-The experiments themselves (dynval.step_response, dynval.simulation) are tested against
+The experiments themselves (dynval.sim.step_response, dynval.sim.simulation) are tested against
 closed forms in test_statespace.py; their bad-input cases are in test_cli.py."""
 
 import contextlib
@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import report
 from dynval import tolerances as tol
-from dynval.cli import main
-from dynval.simulation import simulate
-from dynval.step_response import step_response
+from dynval.app.cli import main
+from dynval.checks import report
+from dynval.sim.simulation import simulate
+from dynval.sim.step_response import step_response
 
 
 def _png_is_a_real_figure(path, min_width=500):
@@ -143,7 +143,7 @@ def test_step_default_stays_near_the_operating_point():
     the default step keeps every joint's linear response within STEP_DEFLECTION_REVOLUTE, and the nonlinear
     curves stay near the linear ones. The damper-spring-mass system keeps MATLAB's unit step (Fig 2.3)."""
     from dynval import tolerances
-    from dynval.step_response import step_response
+    from dynval.sim.step_response import step_response
 
     r = step_response(dynval.load("pelican"), 5.0, points=201)
     assert np.abs(r.linear[:, :2]).max() == pytest.approx(tolerances.STEP_DEFLECTION_REVOLUTE, rel=1e-12)
@@ -160,8 +160,8 @@ def test_step_stops_a_nonlinear_curve_where_the_plant_falls_over():
     (once took minutes of integration). Each such curve ends at the first sample past STEP_ESCAPE x its
     joint's bound, is finite before it and nan after; the base-yaw and wrist-2, -3 curves run to the end."""
     from dynval import tolerances
-    from dynval.report import step_text
-    from dynval.step_response import deflection_bounds, step_response
+    from dynval.checks.report import step_text
+    from dynval.sim.step_response import deflection_bounds, step_response
 
     robot = dynval.load("ur5")
     r = step_response(robot, engines=("lagrangian",), points=401)
@@ -185,7 +185,7 @@ def test_default_horizon_ignores_rounding_and_far_slow_modes():
     import math
 
     from dynval import tolerances
-    from dynval.step_response import default_horizon, linearize
+    from dynval.sim.step_response import default_horizon, linearize
 
     assert default_horizon(linearize(dynval.load("scara")).A) == 10.0
     A = linearize(dynval.load("ur5")).A
@@ -196,11 +196,11 @@ def test_default_horizon_ignores_rounding_and_far_slow_modes():
 
 def test_step_prints_progress_when_stderr_is_not_a_tty(monkeypatch, capsys):
     """Long work shows progress also in a log: one line now and then on stderr (Progress.EVERY)."""
-    from dynval import commands
+    from dynval.app import commands
 
     monkeypatch.setattr(commands.Progress, "QUIET_FOR", 0.0)
     monkeypatch.setattr(commands.Progress, "EVERY", 0.0)
-    monkeypatch.setattr("dynval.simulation.PROGRESS_EVERY", 0.0)
+    monkeypatch.setattr("dynval.sim.simulation.PROGRESS_EVERY", 0.0)
     assert main(["step", "pelican", "--t-end", "2"]) == 0
     err = capsys.readouterr().err.splitlines()
     assert err and all(line.startswith("dynval: nonlinear step, ") and line.endswith(" s)") for line in err)
@@ -210,8 +210,8 @@ def test_step_prints_progress_when_stderr_is_not_a_tty(monkeypatch, capsys):
 def test_step_figure_is_readable_and_selectable(tmp_path, capsys):
     """Six joints: 72 panels (12 outputs x 6 inputs) by default before; now the diagonal (each input's own
     joint), and --outputs / --inputs pick a grid."""
-    from dynval import plots
-    from dynval.step_response import step_response
+    from dynval.app import plots
+    from dynval.sim.step_response import step_response
 
     r = step_response(dynval.load("puma560"), 0.5, engines=(), points=21)
     fig = plots.plot_step(r, tmp_path / "d.png")

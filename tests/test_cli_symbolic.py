@@ -4,7 +4,7 @@ import textwrap
 
 import pytest
 
-from dynval.cli import main
+from dynval.app.cli import main
 from references import KELLY
 
 
@@ -120,7 +120,8 @@ def test_equations_print_the_urdf_decimals_exactly(tmp_path, capsys):
     import sympy as sp
     from sympy.parsing.sympy_parser import parse_expr, rationalize, standard_transformations
 
-    from dynval import catalogue, symbolic
+    from dynval.engines import symbolic
+    from dynval.model import catalogue
 
     path = tmp_path / "p.urdf"
     path.write_text(catalogue.get("pelican").render().replace('xyz="0 0 -0.26"', 'xyz="0 0 -0.04999999999999999"'))

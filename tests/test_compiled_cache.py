@@ -4,7 +4,7 @@ compiles the core twice.
 numba writes a cache entry as an index (.nbi) and a data file (.nbc) and reads them unchecked: a truncated or
 garbled file ended every run in a traceback (UnpicklingError, EOFError, OverflowError) or killed the process
 (SIGILL, SIGSEGV, an LLVM abort: a byte-flipped .nbc), and no writable cache directory at all ended it in
-numba's "no locator available". dynval.lagrange.jit_cache gives each compiled function a checked cache
+numba's "no locator available". dynval.engines.lagrange.jit_cache gives each compiled function a checked cache
 (a SHA-256 per file) in dynval's cache directory (DYNVAL_CACHE_DIR; NUMBA_CACHE_DIR when set): a damaged file is
 removed with one ``dynval: note:`` line naming it and the function is compiled again; fills are locked, so that
 concurrent first runs agree and leave one entry; a process killed mid-fill leaves nothing the next run trips on;
@@ -30,9 +30,9 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval.lagrange import composite
-from dynval.lagrange.composite_loops import core
-from dynval.lagrange.jit_cache import source_stamp
+from dynval.engines.lagrange import composite
+from dynval.engines.lagrange.composite_loops import core
+from dynval.engines.lagrange.jit_cache import source_stamp
 
 SRC = Path(dynval.__file__).resolve().parents[1]
 NOTE = "dynval: note: "
@@ -42,8 +42,8 @@ NOTE = "dynval: note: "
 KERNEL = """
 import os, sys
 import numpy as np
-import dynval.lagrange.composite  # gives the compiled functions their cache
-from dynval.lagrange.sincos import cos_sin_array
+import dynval.engines.lagrange.composite  # gives the compiled functions their cache
+from dynval.engines.lagrange.sincos import cos_sin_array
 x = np.linspace(-20.0, 20.0, 4001)
 c, s = np.empty_like(x), np.empty_like(x)
 PRELUDE
@@ -194,7 +194,8 @@ def _files(cache):
 
 def _package_entries():
     """cos_sin_array's files in the package's own __pycache__ (numba's in-tree cache), with their mtimes."""
-    return {p.name: p.stat().st_mtime_ns for p in (SRC / "dynval" / "lagrange" / "__pycache__").glob("sincos.*.nb?")}
+    cache = SRC / "dynval" / "engines" / "lagrange" / "__pycache__"
+    return {p.name: p.stat().st_mtime_ns for p in cache.glob("sincos.*.nb?")}
 
 
 def test_compiled_cache_lives_under_dynval_cache_dir(tmp_path):
@@ -366,14 +367,15 @@ def test_source_stamp_covers_the_modules_the_core_imports(tmp_path):
     to a module it does not import; cos_sin_array's to sincos.py and spatial_tuples.py (its compile flags), not
     to composite_loops.py."""
     shutil.copytree(SRC / "dynval", tmp_path / "dynval", ignore=shutil.ignore_patterns("__pycache__"))
-    lagrange = tmp_path / "dynval" / "lagrange"
+    lagrange = tmp_path / "dynval" / "engines" / "lagrange"
 
     def stamps():
         return source_stamp(lagrange / "composite_loops.py"), source_stamp(lagrange / "sincos.py")
 
     first = stamps()
-    assert first == (source_stamp(SRC / "dynval" / "lagrange" / "composite_loops.py"),
-                     source_stamp(SRC / "dynval" / "lagrange" / "sincos.py"))  # the path is not in the stamp
+    installed = SRC / "dynval" / "engines" / "lagrange"
+    assert first == (source_stamp(installed / "composite_loops.py"),
+                     source_stamp(installed / "sincos.py"))  # the path is not in the stamp
     with open(lagrange / "regressor.py", "a") as f:
         f.write("# an edit the core does not import\n")
     assert stamps() == first

@@ -1,4 +1,4 @@
-"""The compiled core (dynval.lagrange.composite) against the numpy reference (CoM Jacobians, einsum).
+"""The compiled core (dynval.engines.lagrange.composite) against the numpy reference (CoM Jacobians, einsum).
 
 The core computes M, dM/dq contracted with qd (R, P), Mdot, g, dg/dq, T and V from composite world-frame
 inertias; the reference modules (kinematics, mass_matrix, gravity, energy) compute them from the CoM
@@ -11,12 +11,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import dynval
-from dynval.lagrange import composite
-from dynval.lagrange.composite_loops import BLOCK
-from dynval.lagrange.energy import kinetic_energy, potential_energy
-from dynval.lagrange.gravity import gravity, gravity_jacobian
-from dynval.lagrange.kinematics import State
-from dynval.lagrange.mass_matrix import mass_matrix_partials_along, mass_matrix_rate
+from dynval.engines.lagrange import composite
+from dynval.engines.lagrange.composite_loops import BLOCK
+from dynval.engines.lagrange.energy import kinetic_energy, potential_energy
+from dynval.engines.lagrange.gravity import gravity, gravity_jacobian
+from dynval.engines.lagrange.kinematics import State
+from dynval.engines.lagrange.mass_matrix import mass_matrix_partials_along, mass_matrix_rate
 from references import GRIPPER, trees
 
 #: inertial terms (kg m^2, their rates) and gravity terms (N m, J) are compared to rounding of their size
@@ -125,7 +125,7 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
     """With the mimic map (G, b) the core reads the independent coordinates, x = G q + b, and its terms are
     those of the whole tree at x projected, G^T X G and G^T g. The gripper's finger mimics with gain -1.5
     and offset 0.001, on a floating base (the base rows' pairs weighted by the gain)."""
-    from dynval.lagrange.mimic import project_matrix, project_vector
+    from dynval.engines.lagrange.mimic import project_matrix, project_vector
 
     if name == "gripper":
         (tmp_path / "gripper.urdf").write_text(GRIPPER)
@@ -150,7 +150,7 @@ def test_compiled_sincos_is_libms_to_two_ulp(rng):
     """The core's own sin/cos (Cody-Waite reduction, fdlibm polynomials) against numpy's (libm) over joint
     angles and far beyond, within 2 ulp of 1; a block holding an angle beyond SINCOS_LIMIT falls back to numpy's
     (that block only: the others keep the compiled reduction)."""
-    from dynval.lagrange.sincos import SINCOS_LIMIT, cos_sin_array
+    from dynval.engines.lagrange.sincos import SINCOS_LIMIT, cos_sin_array
 
     x = np.concatenate([rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e5, 1e5, 20000), [0.0, np.pi / 4, -np.pi]])
     c, s = np.empty_like(x), np.empty_like(x)
@@ -189,7 +189,7 @@ def test_results_do_not_depend_on_what_memory_held(name, monkeypatch, rng):
 def test_layout_blocks_tile_the_row_without_overlap(layout):
     """Each layout's blocks (declared once, offsets derived) are named once and tile [0, width) exactly: no two
     blocks share a slot and none is left out; the slot constants the loops read are those offsets."""
-    from dynval.lagrange import composite_loops as cl
+    from dynval.engines.lagrange import composite_loops as cl
 
     table = getattr(cl, layout)
     names = [b[0] for b in table.blocks]
@@ -209,7 +209,7 @@ def test_layout_blocks_tile_the_row_without_overlap(layout):
 def test_joint_table_columns_by_name():
     """tables writes each of the model's columns into its named block of the joint table (an edit to sincos.py
     or spatial_tuples.py renewing the cache key: tests/test_compiled_cache.py, the source stamp)."""
-    from dynval.lagrange.tables import JOINT, pack
+    from dynval.engines.lagrange.tables import JOINT, pack
 
     model = dynval.load("panda").lagrangian.tree
     joint = composite.tables(model).joint

@@ -1,5 +1,5 @@
-"""The core's numpy execution (dynval.lagrange.composite_numpy) against its compiled one, and the rule that
-picks between them (dynval.lagrange.core_choice).
+"""The core's numpy execution (dynval.engines.lagrange.composite_numpy) against its compiled one, and the rule that
+picks between them (dynval.engines.lagrange.core_choice).
 
 The two executions compute the same sums on the same tables (the compiled loops scalar by scalar, numpy over
 arrays of samples, its spatial inertias as 6x6 matrices where the loops use ten numbers); tests/test_composite.py
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import dynval
+from dynval.engines.lagrange import composite, composite_numpy, core_choice
 from dynval.errors import InputError
-from dynval.lagrange import composite, composite_numpy, core_choice
 
 #: the terms by family: inertial (kg m^2, their rates) and gravitational (N m, J)
 INERTIAL, GRAVITATIONAL = ("M", "R", "P", "Mdot", "T"), ("g", "dg", "V")
@@ -184,7 +184,7 @@ def test_mass_matrix_out_in_either_execution(setting, name, monkeypatch, rng):
 def test_a_compile_is_announced_before_it_starts(cached, monkeypatch, capsys):
     """The first batch that goes to the compiled core says so on stderr, with the expected time, when the disk
     cache has no compiled core; once per process, and never when the cache has it."""
-    from dynval.lagrange import jit_cache
+    from dynval.engines.lagrange import jit_cache
 
     monkeypatch.setattr(core_choice, "_COMPILED", [])
     monkeypatch.setattr(jit_cache, "is_cached", lambda dispatcher: cached)

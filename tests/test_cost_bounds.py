@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import inputs, simulation
-from dynval.cli import main
+from dynval.app.cli import main
 from dynval.errors import DynvalError, ParameterError
-from dynval.inputs import exact_number
-from dynval.simulation import Budget, default_q0, estimate_evaluations, integrate, simulate
-from dynval.statespace import fastest_rate, linearize
-from dynval.step_response import step_response
+from dynval.foundation import inputs
+from dynval.foundation.inputs import exact_number
+from dynval.sim import simulation
+from dynval.sim.simulation import Budget, default_q0, estimate_evaluations, integrate, simulate
+from dynval.sim.statespace import fastest_rate, linearize
+from dynval.sim.step_response import step_response
 from references import time_limit
 
 
@@ -161,7 +162,7 @@ def test_points_bound_is_exact():
 # --------------------------------------------------------------------------- item 4: exact numbers in equations
 @pytest.fixture(scope="module")
 def pelican_eom():
-    from dynval import symbolic
+    from dynval.engines import symbolic
 
     return symbolic.derive("pelican")
 
@@ -223,7 +224,7 @@ def test_default_q0_of_prismatic_joints():
 
 
 def _report(passed_pd=True):
-    from dynval.report import Check, Report
+    from dynval.checks.report import Check, Report
 
     checks = [Check("M", "both", 1e-12, 1e-12, 1e-9, 1e-9, True, 0, ratios=np.array([1e-3, 1e-4])),
               Check("M positive definite", "pinocchio", 0.0, 0.0, 0.0, 0.0, passed_pd, 0, "",
@@ -234,7 +235,7 @@ def _report(passed_pd=True):
 def test_check_figure_draws_the_positive_definite_rows(tmp_path):
     """plot_check's one-robot figure left out the rows without per-sample ratios ("M positive definite"): now
     each has its row, with its verdict and note (red when it fails)."""
-    from dynval import plots
+    from dynval.app import plots
 
     fig = plots.plot_check([_report()], tmp_path / "one.png")
     ax = fig.axes[0]
@@ -248,7 +249,7 @@ def test_check_figure_draws_the_positive_definite_rows(tmp_path):
 
 def test_step_legend_covers_no_panel(tmp_path):
     """The legend sat inside the first panel, over its curves: it is the figure's, below every panel."""
-    from dynval import plots
+    from dynval.app import plots
 
     for name in ("spring_mass_damper", "pelican"):
         r = step_response(dynval.load(name), engines=(), points=201)
@@ -273,7 +274,7 @@ def test_velocity_that_overflows_is_refused_before_the_start(monkeypatch):
 def test_total_energy_at_a_huge_angle_is_finite():
     """A joint without a spring adds nothing to E at q = 1e300 (it added 0 x inf = nan): pelican's E there is
     T + V with cos(1e300), finite."""
-    from dynval.statespace import total_energy
+    from dynval.sim.statespace import total_energy
 
     robot = dynval.load("pelican")
     with np.errstate(all="raise"):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import catalogue
-from dynval.base_parameters import base_parameters
-from dynval.cli import main
-from dynval.diagnose import diagnose, to_text
+from dynval.app.cli import main
+from dynval.identify.base_parameters import base_parameters
+from dynval.identify.diagnose import diagnose, to_text
+from dynval.model import catalogue
 from references import KELLY, kelly_model
 
 

@@ -9,8 +9,8 @@ import functools
 import pytest
 
 import dynval
-from dynval.catalogue import example_robot_data as erd
-from dynval.validate import validate
+from dynval.checks.validate import validate
+from dynval.model.catalogue import example_robot_data as erd
 from references import CATALOGUE, ZOO_UNCHECKABLE
 
 COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval.lagrange import LagrangianDynamics
-from dynval.validate import validate
+from dynval.checks.validate import validate
+from dynval.engines.lagrange import LagrangianDynamics
 
 
 def faulty_engine(robot, joint, *, inertia=None, axis_sign=False, com=None, damping=None):
@@ -93,7 +93,7 @@ def test_wrong_christoffel_partials_fail_the_lagrangian_properties(monkeypatch):
     """dM/dq off by 50 % where only the Christoffel C sees it: C disagrees with Pinocchio, and
     on the Lagrangian side alone the skew check and h = C qd + g fail too, because Mdot and
     h come by another route (Jacobian rates; Lagrange's equation with the right dM/dq)."""
-    import dynval.lagrange.coriolis as coriolis
+    import dynval.engines.lagrange.coriolis as coriolis
 
     original = coriolis.coriolis_matrix  # C = 1/2 (R + P - P^T) from dM/dq contracted with qd
     monkeypatch.setattr(coriolis, "coriolis_matrix", lambda R, P: original(1.5 * R, 1.5 * P))

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import spatial
 from dynval.errors import InputError
+from dynval.foundation import spatial
 
 MASS = 2.5
 INERTIA = np.array([[0.11, 0.012, -0.02], [0.012, 0.23, 0.031], [-0.02, 0.031, 0.17]])  # about the CoM, kg m^2
@@ -155,7 +155,7 @@ def test_a_fault_in_the_base_inertia_is_caught(floating_arm):
     """The validator can fail on a floating robot: the trunk's mass 1 % off on the Lagrangian side."""
     import dataclasses
 
-    from dynval.lagrange import LagrangianDynamics
+    from dynval.engines.lagrange import LagrangianDynamics
 
     m = floating_arm.model
     faulty = dataclasses.replace(m, root_body=dataclasses.replace(m.root_body, mass=m.root_body.mass * 1.01))

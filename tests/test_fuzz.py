@@ -13,9 +13,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dynval
-from dynval import catalogue
+from dynval.checks.validate import validate
 from dynval.errors import DynvalError
-from dynval.validate import validate
+from dynval.model import catalogue
 from references import time_limit, trees
 
 EXAMPLES = int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300"))

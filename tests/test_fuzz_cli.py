@@ -15,8 +15,8 @@ import resource
 
 import pytest
 
-from dynval import catalogue
-from dynval.cli import main
+from dynval.app.cli import main
+from dynval.model import catalogue
 from references import time_limit
 
 CASES = max(20, int(os.environ.get("DYNVAL_FUZZ_EXAMPLES", "300")) // 4)

@@ -203,7 +203,7 @@ def _assert_dM_matches_central_difference(robot, rng, directions=None, N=3):
     or along that many random unit directions v, sum_l dM[..., l] v_l (a wrong column shows unless v_l = 0: 2
     evaluations of M per direction instead of 2 n, for the zoo's large trees; a 0.1 % error in one column of
     tiago_dual's (n = 101) is caught with 3)."""
-    from dynval.lagrange.mass_matrix import mass_matrix, mass_matrix_partials
+    from dynval.engines.lagrange.mass_matrix import mass_matrix, mass_matrix_partials
 
     n = robot.model.n  # the model's own joints (mimic joints included: the tree before any reduction)
     q = rng.uniform(-1.5, 1.5, (N, n))
@@ -223,8 +223,8 @@ def _assert_dM_matches_central_difference(robot, rng, directions=None, N=3):
 def _assert_contractions_match_the_tensor(robot, rng, N=4):
     """The engine's O(n^3) route, dM/dq contracted with qd before the sum over bodies, against the whole
     (N, n, n, n) tensor contracted afterwards, and its C against the Christoffel symbols of the tensor."""
-    from dynval.lagrange.coriolis import christoffel, coriolis_matrix
-    from dynval.lagrange.mass_matrix import mass_matrix_partials, mass_matrix_partials_along
+    from dynval.engines.lagrange.coriolis import christoffel, coriolis_matrix
+    from dynval.engines.lagrange.mass_matrix import mass_matrix_partials, mass_matrix_partials_along
 
     n = robot.model.n
     q, qd = rng.uniform(-1.5, 1.5, (N, n)), rng.uniform(-2.0, 2.0, (N, n))

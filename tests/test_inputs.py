@@ -5,7 +5,7 @@ import pytest
 
 import dynval
 from dynval.errors import DynvalError, InputError, ParameterError
-from dynval.inputs import check_horizon, finite_float, finite_vector
+from dynval.foundation.inputs import check_horizon, finite_float, finite_vector
 
 ENGINES = ["pinocchio", "lagrangian"]
 

@@ -6,8 +6,8 @@ and passes; never a traceback, never a FAIL."""
 import pytest
 
 import dynval
+from dynval.checks.lint import BLOCKING, MAX_MAGNITUDE, MIN_TOTAL_MASS, lint
 from dynval.errors import DynvalError
-from dynval.lint import BLOCKING, MAX_MAGNITUDE, MIN_TOTAL_MASS, lint
 from references import base_joints, base_links, joint, link, time_limit, urdf
 
 

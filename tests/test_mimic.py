@@ -93,7 +93,7 @@ def test_mimic_loop_is_refused(tmp_path):
     path.write_text(looped)
     with pytest.raises(URDFError, match="mimics itself through left_finger -> right_finger -> left_finger"):
         dynval.load(path)
-    report = dynval.lint.lint(path)
+    report = dynval.checks.lint.lint(path)
     assert {f.code for f in report.errors} == {"mimic-loop"} and not report.passed
 
 

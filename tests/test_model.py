@@ -5,7 +5,7 @@ import pytest
 
 import dynval
 from dynval.errors import URDFError
-from dynval.model import load_model
+from dynval.formats.urdf import load_model
 
 
 def _pinocchio_inertias(robot):
@@ -65,7 +65,7 @@ ROTATED = b"""<?xml version="1.0"?>
 
 def test_rotated_inertial_and_fixed_merge_by_hand():
     """R I R^T for a rotated <inertial>, then the parallel-axis theorem, written out here."""
-    from dynval.spatial import rpy_to_matrix
+    from dynval.foundation.spatial import rpy_to_matrix
 
     m = load_model(ROTATED)
     R = rpy_to_matrix([0.4, -0.5, 0.6])

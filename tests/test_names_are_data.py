@@ -7,10 +7,10 @@ import json
 import pytest
 
 import dynval
-from dynval import plots
-from dynval import report as rep
-from dynval.cli import main
-from dynval.sweep import check_one
+from dynval.app import plots
+from dynval.app.cli import main
+from dynval.checks import report as rep
+from dynval.checks.sweep import check_one
 from references import joint, urdf
 
 FAKE = "pelican: PASS"  # what a hostile name would print as a line of its own

@@ -6,9 +6,9 @@ import time
 
 import pytest
 
-from dynval import progress as progress_module
-from dynval.cli import main
-from dynval.progress import Progress
+from dynval.app import progress as progress_module
+from dynval.app.cli import main
+from dynval.app.progress import Progress
 
 
 @pytest.fixture
@@ -55,7 +55,7 @@ def test_a_single_robot_check_shows_progress(fast_progress, capsys, monkeypatch)
     made to last 0.3 s (a warm check of the pendulum can end before the first beat)."""
     import importlib
 
-    module = importlib.import_module("dynval.validate")  # dynval.validate is the function
+    module = importlib.import_module("dynval.checks.validate")  # dynval.validate is the function
     real = module.validate
 
     def slow(*args, **kwargs):

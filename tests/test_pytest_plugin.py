@@ -1,12 +1,12 @@
-"""The pytest plugin (dynval.pytest_plugin, entry point pytest11): a passing and a broken URDF through
+"""The pytest plugin (dynval.app.pytest_plugin, entry point pytest11): a passing and a broken URDF through
 ``pytest --dynval`` run in-process by pytester (the plugin loads through its pytest11 entry point there too), and a
 failing row's message."""
 
 import re
 
 import dynval
-from dynval import pytest_plugin
-from dynval.cli import main
+from dynval.app import pytest_plugin
+from dynval.app.cli import main
 from references import kelly_model
 
 pytest_plugins = ["pytester"]
@@ -54,7 +54,7 @@ def test_plugin_reads_the_ini_option(pytester):
 def test_a_failing_row_says_its_worst_sample():
     """The failing row's message: summary, header, the row, its worst sample's state (a model with the c21 bug,
     as no URDF makes the two engines disagree)."""
-    from dynval.report import to_text
+    from dynval.checks.report import to_text
 
     report = dynval.validate_model("pelican", samples=50, **kelly_model(c21="qd[1]"))
     row = report.check("C qd")

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 import dynval
-from dynval.cli import main
-from dynval.lint import lint
+from dynval.app.cli import main
+from dynval.checks.lint import lint
 from references import run_dynval
 
 QUIRKS = Path(__file__).parent / "quirks"

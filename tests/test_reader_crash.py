@@ -9,8 +9,9 @@ import signal
 
 import pytest
 
-from dynval import native, pinocchio_backend
-from dynval.cli import main
+from dynval.app.cli import main
+from dynval.engines import pinocchio as pinocchio_backend
+from dynval.foundation import native
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the trial build needs os.fork (POSIX)")
 

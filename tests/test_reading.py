@@ -14,11 +14,11 @@ from lxml import etree
 
 import dynval
 import dynval.constants
-from dynval.catalogue import example_robot_data as erd
-from dynval.cli import main
+from dynval.app.cli import main
+from dynval.checks.lint import lint
 from dynval.errors import DynvalError, ParameterError
-from dynval.lint import lint
-from dynval.schema import MAX_LINKS, MAX_TREE_DEPTH
+from dynval.formats.schema import MAX_LINKS, MAX_TREE_DEPTH
+from dynval.model.catalogue import example_robot_data as erd
 from references import chain, time_limit, urdf
 
 SRC = Path(dynval.__file__).resolve().parents[1]
@@ -37,7 +37,7 @@ def test_the_chain_that_crashed_pinocchio_is_one_line_and_exit_2(tmp_path):
     """6000 fixed joints in a chain: before, ``dynval check`` died in pin.buildModelFromUrdf (SIGSEGV)."""
     path = tmp_path / "chain6000.urdf"
     path.write_text(chain(6000))
-    done = _run("import sys; from dynval.cli import main; sys.exit(main(['check', sys.argv[1], '--samples', '5']))",
+    done = _run("import sys; from dynval.app.cli import main; sys.exit(main(['check', sys.argv[1], '--samples', '5']))",
                 path)
     err = done.stderr.strip().splitlines()
     assert done.returncode == 2, done.stderr[-500:]
@@ -66,7 +66,7 @@ def test_a_wide_tree_is_bounded_by_the_link_count(tmp_path):
     """MAX_LINKS links on one root load (a tree 1 deep); one more is refused, naming the link that crossed it."""
     text = chain(1, width=MAX_LINKS - 1)  # the root and MAX_LINKS - 1 children
     (tmp_path / "ok.urdf").write_text(text)
-    assert "too-large" not in {f.code for f in dynval.schema.check_document(etree.fromstring(text.encode()))}
+    assert "too-large" not in {f.code for f in dynval.formats.schema.check_document(etree.fromstring(text.encode()))}
     (tmp_path / "big.urdf").write_text(chain(1, width=MAX_LINKS))
     with pytest.raises(DynvalError, match=f"link 'c{MAX_LINKS - 1}l1': the document has {MAX_LINKS + 1} <link> "
                                           f"elements, more than MAX_LINKS = {MAX_LINKS}"):
@@ -165,7 +165,7 @@ def test_pinocchio_reads_the_utf8_copy_from_the_cache_whatever_the_file_name(tmp
 
 def test_a_utf16_file_is_checked_like_its_utf8_twin(tmp_path):
     path = tmp_path / "pelican16.urdf"
-    path.write_bytes(dynval.catalogue.get("pelican").render().encode("utf-16"))
+    path.write_bytes(dynval.model.catalogue.get("pelican").render().encode("utf-16"))
     with time_limit(60):
         report = dynval.validate(str(path), samples=10)
     assert report.passed and len(report.checks) >= 20
@@ -190,7 +190,7 @@ def test_text_that_is_not_in_its_encoding_is_one_line(data, message, tmp_path):
 def test_entities_hidden_in_utf16_are_refused_before_parsing():
     text = '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aa">]><robot name="&a;"><link name="a"/></robot>'
     with pytest.raises(DynvalError, match="entity declarations are refused"):
-        dynval.model.parse_xml(text.encode("utf-16"))
+        dynval.formats.urdf.parse_xml(text.encode("utf-16"))
 
 
 # --------------------------------------------------------------------------- item 10: arguments
@@ -261,6 +261,6 @@ def test_joint_vector_takes_numbers_of_any_numeric_type():
 
 
 def test_standard_gravity_lives_in_the_foundation_and_the_catalogue_re_exports_it(tmp_path):
-    assert dynval.catalogue.STANDARD_GRAVITY is dynval.constants.STANDARD_GRAVITY == 9.81
+    assert dynval.model.catalogue.STANDARD_GRAVITY is dynval.constants.STANDARD_GRAVITY == 9.81
     (tmp_path / "arm.urdf").write_text(urdf())
     assert dynval.load(tmp_path / "arm.urdf").gravity.tolist() == [0.0, 0.0, -9.81]

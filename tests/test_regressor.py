@@ -1,13 +1,13 @@
 """The regressor twice (issue 13): tau - B qd - K q - armature qdd = Y pi on both engines, the two Y and the
-two readings of the URDF's pi agree; dynval.inertial's conversions; the base parameters."""
+two readings of the URDF's pi agree; dynval.model.inertial's conversions; the base parameters."""
 
 import numpy as np
 import pytest
 
 import dynval
-from dynval import inertial
-from dynval.base_parameters import base_parameters, closed_form
-from dynval.validate import rigid_body_torque, sample_states
+from dynval.checks.validate import rigid_body_torque, sample_states
+from dynval.identify.base_parameters import base_parameters, closed_form
+from dynval.model import inertial
 
 ARMS = ["ur5", "panda", "baxter", "kinova"]  # fixed-base example-robot-data arms (panda: mimic fingers)
 
@@ -92,7 +92,7 @@ def test_base_parameter_counts(name, count):
     np.testing.assert_allclose(Y[..., list(b.kept)] @ b.values, tau, rtol=0, atol=1e-11 * np.abs(tau).max())
     import sympy as sp
 
-    from dynval import symbolic
+    from dynval.engines import symbolic
 
     closed = closed_form(b, name)
     if robot.nv > 4:
@@ -124,11 +124,11 @@ def test_regressors_agree_on_every_fixed_base_zoo_arm(zoo_robot):
 
 @pytest.mark.parametrize("name", ["pelican", "scara", SYMBOLIC_SLOW])
 def test_symbolic_regressor_is_pinocchios(name, rng):
-    """dynval.symbolic.regressor (exact, geometry in symbols) at the catalogue's numbers and random states is
+    """dynval.engines.symbolic.regressor (exact, geometry in symbols) at the catalogue's numbers and random states is
     Pinocchio's computeJointTorqueRegressor."""
     import sympy as sp
 
-    from dynval import symbolic
+    from dynval.engines import symbolic
 
     Y, _, ring = symbolic.regressor(name)
     _, values = symbolic.inertial_parameters(name)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval.engine import QUANTITIES
-from dynval.validate import sample_states, validate
+from dynval.checks.validate import sample_states, validate
+from dynval.engines.interface import QUANTITIES
 
 
 def test_named_poses_are_the_last_samples(robot):

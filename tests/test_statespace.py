@@ -1,5 +1,5 @@
-"""State space (lecture section 2.0.2): f(x, u), linearize (dynval.statespace), step response
-(dynval.step_response) and simulation (dynval.simulation). References are closed forms written
+"""State space (lecture section 2.0.2): f(x, u), linearize (dynval.sim.statespace), step response
+(dynval.sim.step_response) and simulation (dynval.sim.simulation). References are closed forms written
 out here. The `dynval step` / `dynval simulate` commands are tested in test_cli_step.py."""
 
 import math
@@ -9,11 +9,11 @@ import pytest
 from scipy.optimize import brentq
 
 import dynval
-from dynval import statespace as ss
 from dynval import tolerances as tol
 from dynval.errors import DynvalError, InputError, ParameterError
-from dynval.simulation import simulate
-from dynval.step_response import default_horizon, step_info, step_response
+from dynval.sim import statespace as ss
+from dynval.sim.simulation import simulate
+from dynval.sim.step_response import default_horizon, step_info, step_response
 
 ENGINES = list(ss.ENGINES)
 
@@ -410,7 +410,7 @@ def test_failed_integration_is_a_one_line_error():
 def test_simulation_figure_plots_the_energy_drift(pelican_regular, tmp_path):
     """The energy panel shows E - E(0) (J) per engine beside the balance W_in - W_diss, not absolute energies
     such as 26.5677453775 J whose drift is invisible."""
-    from dynval import plots
+    from dynval.app import plots
 
     fig = plots.plot_simulation(pelican_regular, dynval.load("pelican"), tmp_path / "sim.png")
     assert (tmp_path / "sim.png").stat().st_size > 0

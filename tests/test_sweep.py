@@ -9,8 +9,8 @@ import sys
 import pytest
 
 import dynval
-from dynval.catalogue import example_robot_data as erd
-from dynval.sweep import SweepResult, sweep
+from dynval.checks.sweep import SweepResult, sweep
+from dynval.model.catalogue import example_robot_data as erd
 
 TARGETS = ["pelican", "no_such_robot", "solo12", "panda"]
 

@@ -16,11 +16,11 @@ import pytest
 
 import dynval
 from dynval import sweep as sweep_function
-from dynval.cli import main
+from dynval.app.cli import main
 from dynval.errors import ParameterError
 from references import time_limit
 
-sw = sys.modules["dynval.sweep"]  # the module (dynval.sweep is the function)
+sw = sys.modules["dynval.checks.sweep"]  # the module (dynval.sweep is the function)
 SRC = os.path.dirname(os.path.dirname(dynval.__file__))
 
 
@@ -139,7 +139,7 @@ def test_jobs_with_executor_is_refused(capsys):
 ORPHAN = """\
 import os, sys, threading, time
 sys.path.insert(0, {src!r})
-from dynval.sweep import default_executor
+from dynval.checks.sweep import default_executor
 
 
 def start():

@@ -12,12 +12,12 @@ import time
 import pytest
 
 import dynval
-from dynval import progress as progress_module
-from dynval.cli import main
-from dynval.progress import Running
-from dynval.sweep.schedule import Size, expected_seconds, longest_first, size_of
+from dynval.app import progress as progress_module
+from dynval.app.cli import main
+from dynval.app.progress import Running
+from dynval.checks.sweep.schedule import Size, expected_seconds, longest_first, size_of
 
-sw = sys.modules["dynval.sweep"]  # the module (dynval.sweep is the function)
+sw = sys.modules["dynval.checks.sweep"]  # the module (dynval.sweep is the function)
 
 
 def test_longest_first_orders_by_cost_and_keeps_ties_in_order():
@@ -202,7 +202,7 @@ def test_the_cli_names_the_robots_still_running(fast, monkeypatch, capsys):
         return result
 
     monkeypatch.setattr(sw, "check_one", ordered)
-    monkeypatch.setattr("dynval.commands._executor", lambda args: (cf.ThreadPoolExecutor(2), None))
+    monkeypatch.setattr("dynval.app.commands._executor", lambda args: (cf.ThreadPoolExecutor(2), None))
     assert main(["check", "lecture_example1", "pendulum", "--jobs", "2", "--samples", "5", "-q"]) == 0
     err = capsys.readouterr().err
     assert "[1/2] lecture_example1: pass (" in err and "); running: pendulum (" in err

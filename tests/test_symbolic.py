@@ -17,10 +17,11 @@ import pytest
 import sympy as sp
 
 import dynval
-from dynval import catalogue, symbolic
-from dynval.engine import QUANTITIES, Dynamics
+from dynval.checks.validate import validate
+from dynval.engines import symbolic
+from dynval.engines.interface import QUANTITIES, Dynamics
 from dynval.errors import DynvalError, ParameterError, UnknownRobotError, UnsupportedModelError, URDFError
-from dynval.validate import validate
+from dynval.model import catalogue
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 #: anthropomorphic3's derivation is the suite's longest (12 s of CPU, its regressor 4 s more): run with the slow tests
@@ -211,7 +212,7 @@ def test_example_robot_data_double_pendulum():
     assert report.passed, str(report)
 
 
-# ------------------------------------------------------------------ the engine interface (dynval.engine.Dynamics)
+# ------------------------------------------------------- the engine interface (dynval.engines.interface.Dynamics)
 
 
 def test_symbolic_engine_implements_the_interface():
@@ -417,9 +418,9 @@ def test_import_dynval_does_not_import_sympy():
 
 
 def test_catalogue_builds_are_backend_agnostic():
-    from dynval.catalogue import xmath
-    from dynval.catalogue.dh import DHRow, dh_to_spec
-    from dynval.catalogue.urdf_writer import fmt
+    from dynval.model.catalogue import xmath
+    from dynval.model.catalogue.dh import DHRow, dh_to_spec
+    from dynval.model.catalogue.urdf_writer import fmt
 
     assert xmath.cos(0.3) == math.cos(0.3) and xmath.sin(0.3) == math.sin(0.3)
     a, phi = sp.symbols("a phi")

@@ -11,16 +11,16 @@ import numpy as np
 import pytest
 
 import dynval
-import dynval.inputs
-import dynval.lint
-import dynval.sampling
+import dynval.checks.lint
+import dynval.checks.sampling
+import dynval.foundation.inputs
+from dynval.checks.model_check import validate_model
+from dynval.checks.report import Check, Report, to_markdown, to_text
+from dynval.checks.validate import sample_chunks, sample_states, validate
 from dynval.errors import DynvalError
-from dynval.model_check import validate_model
-from dynval.report import Check, Report, to_markdown, to_text
-from dynval.validate import sample_chunks, sample_states, validate
 from references import base_links, joint, link, urdf
 
-dv = importlib.import_module("dynval.validate")  # dynval.validate is the function
+dv = importlib.import_module("dynval.checks.validate")  # dynval.validate is the function
 
 
 def _write(tmp_path, name, text):
@@ -33,7 +33,7 @@ def _write(tmp_path, name, text):
 PEAK = """
 import sys, tracemalloc
 import importlib, dynval
-dv = importlib.import_module("dynval.validate")
+dv = importlib.import_module("dynval.checks.validate")
 dv.SAMPLE_CHUNK = 200
 robot = dynval.load("pelican")
 dv.validate(robot, samples=5)  # warm up: compiles, caches
@@ -80,7 +80,7 @@ class WrongAt:
     def __getattr__(self, attribute):
         return getattr(self.engine, attribute)
 
-    def terms(self, q, qd, qdd, tau, quantities=tuple(dynval.engine.QUANTITIES)):
+    def terms(self, q, qd, qdd, tau, quantities=tuple(dynval.engines.interface.QUANTITIES)):
         out = self.engine.terms(q, qd, qdd, tau, quantities=quantities)
         if "g" in out:
             at = np.all(np.asarray(q) == self.q, axis=1)
@@ -162,8 +162,8 @@ def test_limits_wider_than_a_float_are_sampled_within_a_bound(tmp_path):
         joint("j2", "revolute", "l1", "l2", xyz="0.2 0 0")]))
     robot = dynval.load(path)
     s = sample_states(robot, 50, seed=0)
-    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dynval.sampling.SAMPLE_COORDINATE_LIMIT
-    assert np.abs(s.q[:, 0]).max() > 0.1 * dynval.sampling.SAMPLE_COORDINATE_LIMIT
+    assert np.all(np.isfinite(s.q)) and np.abs(s.q[:, 0]).max() <= dynval.checks.sampling.SAMPLE_COORDINATE_LIMIT
+    assert np.abs(s.q[:, 0]).max() > 0.1 * dynval.checks.sampling.SAMPLE_COORDINATE_LIMIT
     assert np.all(np.isfinite(s.qd)) and np.all(np.isfinite(s.tau))
     (note,) = dv.sampling_notes(robot)
     assert "'j1'" in note and "1e+308" in note
@@ -173,7 +173,8 @@ def test_limits_wider_than_a_float_are_sampled_within_a_bound(tmp_path):
 def test_a_massless_last_link_is_checked_with_qdd_skipped(tmp_path, monkeypatch):
     """M is singular at every sample (l2 massless): M, g, tau, T, V and the properties are checked, qdd is a
     skipped row (not a pass) and the report says why. (lint's massless-subtree is made non-blocking elsewhere.)"""
-    monkeypatch.setattr(dynval.lint, "BLOCKING", dynval.lint.BLOCKING - {"massless-subtree", "singular-mass-matrix"})
+    monkeypatch.setattr(dynval.checks.lint, "BLOCKING",
+                        dynval.checks.lint.BLOCKING - {"massless-subtree", "singular-mass-matrix"})
     report = validate(_write(tmp_path, "massless", urdf(links=base_links('<link name="l2"/>'))), samples=20)
     qdd = report.check("qdd")
     assert qdd.skipped and "singular" in qdd.skipped and report.skipped == [qdd]
@@ -225,7 +226,7 @@ def test_counts_are_singular_for_one():
 
 def test_report_to_json_is_the_module_renderer_of_that_report():
     report = validate("pendulum", samples=3)
-    assert report.to_json() == dynval.report.to_json([report])
+    assert report.to_json() == dynval.checks.report.to_json([report])
     assert json.loads(report.to_json())["robots"][0]["robot"] == "pendulum"
 
 
@@ -260,7 +261,7 @@ def test_draws_for_samples_up_to_a_chunk_are_the_unchunked_sampler_s():
     robot = dynval.load("puma560")
     samples, n = 40, robot.nv
     rng = np.random.default_rng(9)
-    r = dynval.sampling.sample_ranges(robot)
+    r = dynval.checks.sampling.sample_ranges(robot)
     N = samples + len(robot.poses)
     q = rng.uniform(r.lo, r.hi, size=(N, n))
     q[samples:] = [robot.poses[k] for k in robot.poses]

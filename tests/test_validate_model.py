@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval import symbolic, tolerances
+from dynval import tolerances
+from dynval.checks.report import Report
+from dynval.checks.validate import validate
+from dynval.engines import symbolic
 from dynval.errors import DynvalError, ParameterError
-from dynval.report import Report
-from dynval.validate import validate
 from references import kelly_pelican
 
 P = dynval.load("pelican").params
@@ -156,7 +157,7 @@ def test_a_failure_carries_its_worst_sample_state():
     them alone, without dynval's internals."""
     import json
 
-    from dynval import report as rep
+    from dynval.checks import report as rep
 
     report = validate_model_pelican(M=M, C=C_c21_wrong_velocity, g=g)
     row = report.check("C qd")

@@ -1,4 +1,5 @@
-"""yourdfpy without trimesh until trimesh is used (dynval.yourdfpy_import): the same model, a real trimesh after.
+"""yourdfpy without trimesh until trimesh is used (dynval.formats.yourdfpy_import): the same model, a real
+trimesh after.
 
 Each case runs in a fresh process (what is imported is the point), on a catalogue URDF.
 """
@@ -25,7 +26,7 @@ def _run(code: str, tmp_path) -> list[str]:
 
 def test_reading_a_urdf_imports_neither_trimesh_nor_scipy(tmp_path):
     path = dynval.load("panda").urdf_path
-    got = _run(MODEL + "import sys\nfrom dynval.model import load_model\n"
+    got = _run(MODEL + "import sys\nfrom dynval.formats.urdf import load_model\n"
                f"m = load_model({str(path)!r})\n"
                "print(digest(m), 'trimesh.base' in sys.modules, 'scipy' in sys.modules, 'networkx' in sys.modules)\n"
                # then trimesh as a user imports it: the real package, also behind yourdfpy's name for it
@@ -34,6 +35,6 @@ def test_reading_a_urdf_imports_neither_trimesh_nor_scipy(tmp_path):
                "      yourdfpy.urdf.trimesh.Scene is trimesh.Scene)\n"
                f"robot = yourdfpy.URDF.load({str(path)!r}, build_scene_graph=True, load_meshes=False)\n"
                "print(type(robot.scene).__name__, len(robot.scene.graph.nodes) > 1)\n", tmp_path)
-    plain = _run(MODEL + "import trimesh\nfrom dynval.model import load_model\n"  # trimesh first: no stand-in
+    plain = _run(MODEL + "import trimesh\nfrom dynval.formats.urdf import load_model\n"  # trimesh first: no stand-in
                  f"print(digest(load_model({str(path)!r})))\n", tmp_path)
     assert got == [plain[0], "False", "False", "False", "trimesh.base", "True", "module", "True", "Scene", "True"]

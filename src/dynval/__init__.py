@@ -10,22 +10,22 @@ same URDF through yourdfpy.
 1.0
 """
 
-from .base_parameters import base_parameters
-from .diagnose import diagnose  # dynval.diagnose is the function, as dynval.validate
+from .checks.model_check import validate_model
+from .checks.sweep import sweep  # dynval.sweep is the function, as dynval.validate
+from .checks.validate import validate  # dynval.validate is the function; the module is dynval.checks.validate
 from .errors import DynvalError
-from .model_check import validate_model
+from .identify.base_parameters import base_parameters
+from .identify.diagnose import diagnose  # dynval.diagnose is the function, as dynval.validate
 from .robot import Robot, load
-from .sweep import sweep  # dynval.sweep is the function, as dynval.validate
-from .validate import validate  # dynval.validate is the function; the module stays importable
 
 __all__ = ["DynvalError", "Robot", "base_parameters", "diagnose", "load", "sweep", "symbolic", "validate",
            "validate_model"]
 __version__ = "0.1.0"
 
 # Imported on first use, so that ``import dynval`` stays cheap (SymPy is only loaded
-# by ``dynval.symbolic``): name -> (module, attribute or None for the module itself).
+# by ``dynval.symbolic``, that is dynval.engines.symbolic): name -> (module, attribute or None for the module itself).
 _LAZY = {
-    "symbolic": (".symbolic", None),
+    "symbolic": (".engines.symbolic", None),
 }
 
 

@@ -15,14 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import catalogue
-from .catalogue import example_robot_data as erd
-from .catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
+from .checks.lint import require_physical
 from .constants import STANDARD_GRAVITY
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
-from .inputs import finite_float
-from .lint import require_physical
-from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, load_model, utf8_reencoding
+from .formats.mjcf_mujoco import is_mjcf, read_mjcf
+from .formats.urdf import load_model, utf8_reencoding
+from .foundation.inputs import finite_float
+from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, catalogue
+from .model.catalogue import example_robot_data as erd
+from .model.catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
 
 
 class Robot:
@@ -32,8 +33,9 @@ class Robot:
     ----------
     name : str
     urdf_path : pathlib.Path
+        The robot's file (a URDF, or an MJCF file when ``format`` is "mjcf").
     model : dynval.model.Model
-        dynval's independent model (yourdfpy).
+        dynval's independent model (yourdfpy for URDF, MuJoCo's compiler for MJCF).
     gravity : ndarray (3,)
         Gravitational acceleration in the world (root) frame, m/s^2.
     stiffness : ndarray (n,)
@@ -51,8 +53,11 @@ class Robot:
     """
 
     def __init__(self, name, urdf_path, model: Model, gravity=(0.0, 0.0, -STANDARD_GRAVITY),
-                 stiffness=None, input_gain=None, poses=None, params=None, source="", floating_base=False, notes=()):
+                 stiffness=None, input_gain=None, poses=None, params=None, source="", floating_base=False, notes=(),
+                 format="urdf"):
         self.name = name
+        #: the file's format, "urdf" or "mjcf": which reader built ``model`` and which parser Pinocchio uses
+        self.format = format
         self.floating_base = bool(floating_base)
         self.notes = list(notes)
         self.urdf_path = Path(urdf_path)
@@ -104,15 +109,15 @@ class Robot:
 
     @cached_property
     def pinocchio(self):
-        """The Pinocchio adapter (:class:`dynval.pinocchio_backend.PinocchioDynamics`)."""
-        from .pinocchio_backend import PinocchioDynamics
+        """The Pinocchio adapter (:class:`dynval.engines.pinocchio.PinocchioDynamics`)."""
+        from .engines.pinocchio import PinocchioDynamics
 
         return PinocchioDynamics(self)
 
     @cached_property
     def lagrangian(self):
-        """The hand-written Euler-Lagrange engine (:class:`dynval.lagrange.LagrangianDynamics`)."""
-        from .lagrange import LagrangianDynamics
+        """The hand-written Euler-Lagrange engine (:class:`dynval.engines.lagrange.LagrangianDynamics`)."""
+        from .engines.lagrange import LagrangianDynamics
 
         return LagrangianDynamics(self.model, self.gravity, self.stiffness, floating=self.floating_base)
 
@@ -179,6 +184,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
         label, source = None, str(path)
     else:
         raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
+    if is_mjcf(path):
+        return load_mjcf(path, source, floating_base)
     model = load_model(path)
     label = label or file_label(path, model.name)
     usual = default_floating_base(path) or model.floating_joint is not None
@@ -197,6 +204,27 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
     robot = Robot(label, path, model, source=source, floating_base=floating, notes=notes)
     require_physical(robot)
     if robot.mimic_joints:
-        robot.notes.append("mimic joints (no coordinate of their own): "
-                           + ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items()))
+        robot.notes.append(mimic_note(robot))
     return robot
+
+
+def load_mjcf(path: Path, source: str, floating_base: bool | None = None) -> Robot:
+    """A :class:`Robot` of an MJCF file (:func:`dynval.formats.mjcf_mujoco.read_mjcf`: MuJoCo's compiler): its
+    gravity, springs and free joint from the file; what a rigid-body check does not hold in its notes."""
+    mjcf = read_mjcf(path)
+    if floating_base is not None and bool(floating_base) != mjcf.floating_base:
+        has = "has a free joint" if mjcf.floating_base else "has no free joint"
+        raise UnsupportedModelError(f"{path.name}: floating_base={floating_base}, but its root body {has}: an MJCF "
+                                    "file's base is what the file says (add or remove <freejoint/>)")
+    robot = Robot(file_label(path, mjcf.model.name), path, mjcf.model, gravity=mjcf.gravity, source=source,
+                  floating_base=mjcf.floating_base, notes=list(mjcf.notes), format="mjcf")
+    robot.stiffness = robot.joint_vector(mjcf.stiffness, "springs")
+    if robot.mimic_joints:
+        robot.notes.append(mimic_note(robot))
+    return robot
+
+
+def mimic_note(robot: Robot) -> str:
+    """The report's note on the joints that follow another."""
+    joints = ", ".join(f"{k} = {v}" for k, v in robot.mimic_joints.items())
+    return f"mimic joints (no coordinate of their own): {joints}"

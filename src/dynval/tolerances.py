@@ -37,7 +37,7 @@ FAMILY = {
     "T": "energy", "V": "energy",
 }
 
-# ---------------------------------------------------------------- lint (dynval.lint)
+# ---------------------------------------------------------------- lint (dynval.checks.lint)
 #: a principal moment below -(PSD_RTOL * largest + PSD_ATOL) kg m^2 makes an inertia indefinite
 PSD_RTOL, PSD_ATOL = 1e-9, 1e-12
 #: principal-moment tolerance of the triangle inequality, relative to the largest moment
@@ -52,7 +52,7 @@ INERTIA_NOISE_RTOL, INERTIA_NOISE_ATOL = 1e-9, 1e-20
 SINGULAR_RTOL = 1e-14
 
 # ---------------------------------------------------------------- state space and simulation
-#: solve_ivp tolerances of dynval.simulation.simulate and dynval.step_response.step_response (DOP853);
+#: solve_ivp tolerances of dynval.sim.simulation.simulate and dynval.sim.step_response.step_response (DOP853);
 #: state units are rad, m, rad/s, m/s (and J for the dissipated-energy state)
 SIM_RTOL = 1e-10
 SIM_ATOL = 1e-12
@@ -106,6 +106,11 @@ ROTATION_SNAP = 1e-12
 #: a configuration's base quaternion (q[3:7], x y z w) may differ from unit norm by this much; beyond, both
 #: engines refuse it (dynval never normalises silently)
 QUATERNION_ATOL = 1e-9
+
+# ---------------------------------------------------------------- body poses (the frames row, dynval.checks.frames)
+#: the shortest reach the frames row scales its tolerance by, m: a robot whose bodies all sit within 1 mm of the
+#: world origin is still compared at 1e-9 x 1 mm, not at 1e-9 x 0
+FRAMES_MIN_REACH = 1e-3
 
 # ---------------------------------------------------------------- base parameters (dynval.base_parameters)
 #: a regressor column counts as independent of the kept ones when its distance from their span, relative to

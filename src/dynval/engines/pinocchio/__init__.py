@@ -1,0 +1,466 @@
+"""The Pinocchio adapter: the only dynval module that imports ``pinocchio``.
+
+It builds Pinocchio's model from the robot's URDF file (never from dynval's own
+model), maps joints to dynval's order by name, converts dynval's one-angle-per-joint
+coordinates to Pinocchio's (cos, sin) pair for continuous joints, and sets what
+Pinocchio's URDF parser does not read: armature (``model.armature``), joint damping
+(added outside RNEA/ABA) and gravity. Armature and damping are read from the URDF
+file by this module's own few lines of XML (:func:`read_joint_extras`), not taken
+from dynval's model, so that the validator cross-checks those readers too. Springs
+and gravity are catalogue data (no URDF element), taken from the Robot.
+
+A floating base is Pinocchio's ``JointModelFreeFlyer`` (q = position, quaternion x y z w; v = the
+base twist in the base frame), or the URDF's own floating joint. Mimic joints are built as such
+(``mimic=True``); where pin 4.1 refuses mimic joints (ABA, energies, derivatives) or its
+``computeCoriolisMatrix`` breaks C v = nle - g, the adapter evaluates the same URDF built without
+mimic and projects it by x = G q + b from its own reading of the ``<mimic>`` elements. Where pin 4.1
+cannot build the mimic model at all (a chain of mimic joints; talos_full's "The parent joint of the mimic
+joint is not in the kinematic tree") or is given a multiplier of 0, every method is that projection
+(``projected``): G^T M G, G^T g, G^T h, G^T rnea, the energies, and qdd from M qdd = u - h.
+
+All methods take one configuration (n,) or a batch (N, n) and return the matching
+shape; the batch is a loop over Pinocchio calls (C++ per sample).
+
+Symbols: dynval's qd, qdd are Pinocchio's v, a; dynval's mass_matrix is crba (with
+armature), nonlinear_effects is h = C qd + g.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from functools import lru_cache, partial
+
+import numpy as np
+import pinocchio as pin
+
+from ... import tolerances as tol
+from ...errors import InputError, UnsupportedModelError, URDFError
+from ...foundation.inputs import batch_state, unbatch
+from ...foundation.native import captured_stderr, crashes
+from ...model import BASE_VELOCITY_NAMES
+from ..interface import QUANTITIES, terms_by_methods
+from .extras import onto_sources, pin_takes_mimic, read_joint_extras, read_mjcf_couplings, resolve_mimic, xml_root
+
+
+def _parser_messages(said: list[str]) -> tuple[str, ...]:
+    """urdfdom's messages as one line each: "Error: <what>" (its "at line N in link.cpp" dropped)."""
+    lines = [line.strip() for text in said for line in text.splitlines()]
+    return tuple(" ".join(line.split()) for line in lines if line and not line.startswith("at line "))
+
+
+class PinocchioDynamics:
+    """Pinocchio's answers for a :class:`dynval.Robot`, in dynval's coordinates.
+
+    Implements :class:`dynval.engines.interface.Dynamics`; the reference engine of :func:`dynval.validate`.
+    """
+
+    name = "pinocchio"
+
+    def __init__(self, robot, joints: tuple | None = None, mimic: bool = True):
+        """``joints`` names dynval's coordinates (default ``robot.joint_names``; "all": every joint of
+        Pinocchio's model, in its order); ``mimic`` builds mimic joints as such (pin's ``mimic=True``) where
+        pin 4.1 can (:func:`pin_takes_mimic`), else reduces the model built without them (``projected``)."""
+        self.floating = bool(getattr(robot, "floating_base", False))
+        self._robot_model = robot.model  # joint names and order only: never its numbers
+        #: the file is MJCF: Pinocchio's MJCF parser reads it (armature, damping and gravity with it)
+        self.mjcf = getattr(robot, "format", "urdf") == "mjcf"
+        try:
+            armature, damping, follows = ({}, {}, read_mjcf_couplings(robot.urdf_path)) if self.mjcf else \
+                read_joint_extras(robot.urdf_path)
+        except (ET.ParseError, ValueError, TypeError) as e:
+            raise URDFError(f"{robot.urdf_path}: cannot read armature, damping or mimic joints: {e}") from None
+        follows = follows if mimic else {}
+        #: True when every method is the model built without mimic, reduced by x = G q + b (:meth:`_project`):
+        #: a mimic tree pin 4.1's ``mimic=True`` refuses or gets wrong (:func:`pin_takes_mimic`), and every MJCF
+        #: joint coupling (Pinocchio's MJCF parser builds none)
+        self.projected = bool(follows) and (self.mjcf or not pin_takes_mimic(follows))
+        if not self.projected:
+            try:
+                self.model, self.parser_messages = self._build(robot, mimic=bool(follows))
+            except URDFError:
+                if not follows:
+                    raise
+                self.projected = True  # e.g. talos_full: "The parent joint of the mimic joint is not in the tree"
+        names = joints if joints == "all" else tuple(robot.joint_names if joints is None else joints)
+        self.unmimicked = None
+        if follows:
+            onto_sources(follows, armature, damping)
+            # pin 4.1 refuses mimic joints in ABA, the energies and the derivatives, and its computeCoriolisMatrix
+            # disagrees with its own nonLinearEffects there (C v != nle - g): those come from the same URDF built
+            # without mimic (every joint a coordinate), projected onto the independent ones (see _project)
+            self.unmimicked = PinocchioDynamics(robot, "all", mimic=False)
+        if self.projected:
+            self.model, self.data = self.unmimicked.model, self.unmimicked.data
+            #: what Pinocchio's C++ URDF parser printed while building the model (see below)
+            self.parser_messages = self.unmimicked.parser_messages
+            self.nv = self.n = len(names)
+            self.nq = self.nv + (1 if self.floating else 0)
+            self.joint_names = names
+        else:
+            self._coordinates(robot, names)
+        names = self.joint_names
+        #: what a report should say of how Pinocchio read the file (an MJCF file's gravity: its parser's reading)
+        self.notes = (f"Pinocchio's MJCF parser read gravity {tuple(float(x) for x in self.model.gravity.linear)}",
+                      ) if self.mjcf else ()
+        if self.mjcf:  # Pinocchio's own reading of <joint armature= damping=> (default classes resolved)
+            own = self.unmimicked if self.projected else self
+            armature, damping = (dict(zip(own.joint_names, own.model_values(v))) for v in ("armature", "damping"))
+            onto_sources(follows, armature, damping)
+        if follows:
+            self.G, self.offset = self._mimic_map(follows)
+        #: armature in dynval's coordinates, kg m^2 or kg (a mimic joint's moved onto its source, as above)
+        self.armature = np.array([armature.get(n, 0.0) for n in names])
+        if not self.projected:
+            self.model.armature = self._to_v(self.armature)
+        self.damping = np.array([damping.get(n, 0.0) for n in names])
+        springs = robot.springs  # catalogue data by joint name (no URDF element)
+        self.stiffness = np.array([springs.get(n, 0.0) for n in names])
+
+    def _build(self, robot, mimic: bool):
+        """(Pinocchio's model of the robot's URDF, what its C++ parser printed): a free-flyer first when the
+        robot floats and the URDF has no floating joint of its own; mimic joints as such with ``mimic``."""
+        try:
+            # a free-flyer comes first: q[:7] = (position, quaternion x y z w), v[:6] = the base twist in the base frame
+            if self.mjcf:  # a free joint of the file's is Pinocchio's free-flyer; no mimic joints (see projected)
+                def build():
+                    return pin.buildModelFromMJCF(str(robot.urdf_path))
+            else:
+                own = xml_root(robot.urdf_path).find("joint[@type='floating']") is not None
+                root = (pin.JointModelFreeFlyer(),) if self.floating and not own else ()  # a URDF's own: free-flyer
+
+                def build():
+                    return pin.buildModelFromUrdf(str(robot.urdf_path), *root, mimic=mimic)
+
+            crash = crashes(build)
+            if crash:
+                raise UnsupportedModelError(f"Pinocchio's {'MJCF' if self.mjcf else 'URDF'} reader crashes on "
+                                            f"{robot.urdf_path} ({crash}, in a "
+                                            "child process dynval started to try it): not checked")
+            with captured_stderr() as said:
+                model = build()
+        except (RuntimeError, ValueError) as e:
+            raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
+        #: what Pinocchio's C++ URDF parser printed while building the model (urdfdom's "Error: ..." for an
+        #: element it skipped, e.g. a visual's mesh scale of four numbers), one line each; validate notes them
+        return model, _parser_messages(said)
+
+    def _coordinates(self, robot, names: tuple) -> None:
+        """dynval's coordinates ``names`` in Pinocchio's model: indices, continuous joints, gravity."""
+        self.data = self.model.createData()
+        base = 6 if self.floating else 0
+        if names == "all":  # after the universe (and the free-flyer); an MJCF body's joints in dynval's order
+            names = BASE_VELOCITY_NAMES[:base] + (robot.model.joint_names if self.mjcf else
+                                                  tuple(self.model.names)[1 + (1 if self.floating else 0):])
+        if self.model.nv != len(names):
+            raise UnsupportedModelError(
+                f"Pinocchio built nv = {self.model.nv} for {robot.name!r}, dynval's model has {len(names)} coordinates")
+        where = self._joint_indices(robot.model.joint_names)
+        idx_q, idx_v, continuous = [], [], []
+        for name in names[base:]:
+            if name not in where:
+                raise UnsupportedModelError(f"joint {name!r} is not in Pinocchio's model of {robot.name!r}")
+            iq, iv, two = where[name]
+            idx_q.append(iq)
+            idx_v.append(iv)
+            continuous.append(two)
+        self.idx_q = np.array(idx_q, dtype=int)
+        self.idx_v = np.array(list(range(base)) + idx_v, dtype=int)  # dynval's velocity order -> Pinocchio's
+        self._reorder = not np.array_equal(self.idx_v, np.arange(self.model.nv))  # often the same order
+        # dynval's order from Pinocchio's: a result's flat entries to take, per kind of result (see _call)
+        self._order = {"v": self.idx_v, "vv": (self.idx_v[:, None] * self.model.nv + self.idx_v[None, :]).ravel()}
+        self.continuous = np.array(continuous, dtype=bool)
+        self.nv = self.n = len(names)
+        self.nq = self.nv + (1 if self.floating else 0)
+        self.joint_names = names
+        if not self.mjcf:  # URDF has no gravity; an MJCF's <option gravity> is Pinocchio's own reading
+            self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
+
+    def _joint_indices(self, order: tuple) -> dict:
+        """{joint name: (idx_q, idx_v, continuous)} of Pinocchio's model. Its MJCF parser makes the joints of one
+        MJCF body one composite joint, ``Composite_<first>``; its parts are the joints that follow the first in
+        dynval's ``order`` (the file's), one coordinate each."""
+        out = {}
+        for name, j in zip(self.model.names, self.model.joints):
+            if j.shortname() == "JointModelComposite" and name.startswith("Composite_"):
+                first = name[len("Composite_"):]
+                if first not in order or j.nq != j.nv:
+                    raise UnsupportedModelError(f"Pinocchio's composite joint {name!r} has no counterpart in "
+                                                "dynval's model")
+                k = order.index(first)
+                out.update({part: (j.idx_q + i, j.idx_v + i, False) for i, part in enumerate(order[k:k + j.nv])})
+            else:
+                out[name] = (j.idx_q, j.idx_v, j.nq == 2 and j.nv == 1)
+        return out
+
+    def model_values(self, what: str) -> np.ndarray:
+        """Pinocchio's per-coordinate ``model.armature`` or ``model.damping`` (an MJCF file's, as its parser read
+        them) in dynval's coordinates, (nv,)."""
+        return np.asarray(getattr(self.model, what), dtype=float)[self.idx_v]
+
+    def _mimic_map(self, follows: dict) -> tuple[np.ndarray, np.ndarray]:
+        """(G, b): the unmimicked model's coordinates from these, x = G q + b, from this module's own reading
+        of the <mimic> elements (Featherstone 2008, sec. 10 explicit constraints)."""
+        full = self.unmimicked.joint_names
+        column = {name: k for k, name in enumerate(self.joint_names)}
+        G, b = np.zeros((len(full), self.nv)), np.zeros(len(full))
+        resolved = resolve_mimic(follows)
+        for row, name in enumerate(full):
+            if name not in column and (name not in resolved or resolved[name][0] not in column):
+                raise UnsupportedModelError(f"joint {name!r} of Pinocchio's model is neither one of dynval's "
+                                            f"coordinates nor a mimic joint of one")
+            if name in column:
+                G[row, column[name]] = 1.0
+            else:
+                source, gain, offset = resolved[name]
+                G[row, column[source]], b[row] = gain, offset
+        return G, b
+
+    # ------------------------------------------------------------ coordinates
+    def _to_v(self, x: np.ndarray) -> np.ndarray:
+        """Velocities (..., nv) in dynval's order as Pinocchio's (..., model.nv)."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros(x.shape[:-1] + (self.model.nv,))
+        out[..., self.idx_v] = x
+        return out
+
+    def _to_q(self, q: np.ndarray) -> np.ndarray:
+        """Configurations (..., nq) in dynval's coordinates as Pinocchio's (..., model.nq): (cos, sin) for a
+        continuous joint; a floating base's quaternion must have unit norm (QUATERNION_ATOL)."""
+        q = np.asarray(q, dtype=float)
+        out = np.zeros(q.shape[:-1] + (self.model.nq,))
+        if self.floating:
+            norm = np.linalg.norm(q[..., 3:7], axis=-1)
+            bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
+            if np.any(bad):
+                raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
+                                 f"{np.ravel(norm)[np.argmax(np.ravel(bad))]:.12g} (normalise it)")
+            out[..., :7], q = q[..., :7], q[..., 7:]
+        rev = ~self.continuous
+        out[..., self.idx_q[rev]] = q[..., rev]
+        out[..., self.idx_q[self.continuous]] = np.cos(q[..., self.continuous])
+        out[..., self.idx_q[self.continuous] + 1] = np.sin(q[..., self.continuous])
+        return out
+
+    def _joint_coordinates(self, q: np.ndarray) -> np.ndarray:
+        """q (..., nq) as (..., nv) with zeros for a floating base's six (the springs' argument, K q)."""
+        return q if not self.floating else np.concatenate([np.zeros(q.shape[:-1] + (6,)), q[..., 7:]], axis=-1)
+
+    def _call(self, fn, kind: str, **arrays):
+        """``fn(model, data, *arrays of one state)`` (a Pinocchio function, or one of this module's that calls
+        several) on every state of the batch.
+
+        The batch is converted to Pinocchio's coordinates once (``q`` by :meth:`_to_q`, every other array by
+        :meth:`_to_v`), the bare calls run in one ``map`` over the rows, and the stacked result is put in
+        dynval's order once: ``kind`` "vv" a matrix, "v" a vector, "s" a scalar. (n,) or (N, n) in, the
+        matching shape out.
+        """
+        rows, single = batch_state(self.nq, self.nv, **arrays)
+        args = [self._to_q(r) if name == "q" else self._to_v(r) for name, r in zip(arrays, rows)]
+        call = partial(fn, self.model, self.data)
+        N = len(rows[0])
+        shape = {"vv": (self.nv, self.nv), "v": (self.nv,), "s": ()}[kind]
+        out = np.empty((N,) + shape)
+        order = self._order.get(kind) if self._reorder else None
+        if order is None:
+            for k, state in enumerate(zip(*args)):
+                out[k] = call(*state)
+        else:  # into dynval's order as each result arrives: one gather per state, no second pass
+            flat = out.reshape(N, -1)
+            for k, state in enumerate(zip(*args)):
+                np.take(call(*state).ravel(), order, out=flat[k])
+        return unbatch(out, single)
+
+    def integrate(self, q, v):
+        """q (+) v by pin.integrate for a floating base (q . exp(v)), q + v for the joints, (nq,) or (N, nq)."""
+        (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
+        if not self.floating:
+            return unbatch(q + v, single)
+        out = np.concatenate([q[:, :7], q[:, 7:] + v[:, 6:]], axis=1)
+        if self.projected:  # the same free-flyer in the unmimicked model
+            x = np.concatenate([q[:, :7], q[:, 7:] @ self.G[6:, 6:].T + self.offset[6:]], axis=1)
+            out[:, :7] = self.unmimicked.integrate(x, v @ self.G.T)[:, :7]
+            return unbatch(out, single)
+        for k, (qp, vp) in enumerate(zip(self._to_q(q), self._to_v(v))):
+            out[k, :7] = pin.integrate(self.model, qp, vp)[:7]
+        return unbatch(out, single)
+
+    def passive_forces(self, q, qd):
+        """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
+        (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
+        return unbatch(qd * self.damping + self._joint_coordinates(q) * self.stiffness, single)
+
+    # ------------------------------------------------------------ dynamics
+    def mass_matrix(self, q):
+        """M(q) by CRBA, armature included, (n, n) or (N, n, n); ``projected``: G^T M G (:meth:`_project`)."""
+        if self.projected:
+            return self._project("mass_matrix", q)
+        return self._call(pin.crba, "vv", q=q)
+
+    def rigid_inverse_dynamics(self, q, qd, qdd):
+        """rnea(q, qd, qdd) (armature included, no damping or springs), (n,) or (N, n), N m or N."""
+        if self.projected:
+            return self._project("rigid_inverse_dynamics", q, qd, qdd)
+        return self._call(pin.rnea, "v", q=q, qd=qd, qdd=qdd)
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """tau = rnea(q, qd, qdd) + B qd + K q."""
+        return self.rigid_inverse_dynamics(q, qd, qdd) + self.passive_forces(q, qd)
+
+    def nonlinear_effects(self, q, qd):
+        """h(q, qd) = C qd + g by Pinocchio's nonLinearEffects; ``projected``: G^T h (:meth:`_project`)."""
+        if self.projected:
+            return self._project("nonlinear_effects", q, qd)
+        return self._call(pin.nonLinearEffects, "v", q=q, qd=qd)
+
+    def gravity(self, q):
+        """g(q) by computeGeneralizedGravity; ``projected``: G^T g (:meth:`_project`)."""
+        if self.projected:
+            return self._project("gravity", q)
+        return self._call(pin.computeGeneralizedGravity, "v", q=q)
+
+    def gravity_jacobian(self, q):
+        """dg/dq, (n, n) or (N, n, n), by computeGeneralizedGravityDerivatives (analytic)."""
+        if self.unmimicked is not None:
+            return self._project("gravity_jacobian", q)
+        return self._call(pin.computeGeneralizedGravityDerivatives, "vv", q=q)
+
+    def _project(self, method: str, q, *rates, rows_only: bool = False):
+        """``method`` of the unmimicked model at x = G q + b and the rates (qd, qdd, ...) times G, projected
+        back: G^T X G for a matrix (G^T X with ``rows_only``: a regressor's rows), G^T x for a generalised force
+        (virtual work), the value itself for an energy (the energies are the same function of the state)."""
+        names = ("qd", "qdd")[:len(rates)]
+        (q, *rates), single = batch_state(self.nq, self.nv, q=q, **dict(zip(names, rates)))
+        nb = 6 if self.floating else 0  # a free-flyer's 7 / 6 coordinates are the same in both models
+        x = np.concatenate([q[:, :nb + nb // 6], q[:, nb + nb // 6:] @ self.G[nb:, nb:].T + self.offset[nb:]], axis=1)
+        args = (x,) + tuple(v @ self.G.T for v in rates)
+        value = getattr(self.unmimicked, method)(*args)
+        if np.ndim(value) == 3:
+            value = self.G.T @ value if rows_only else self.G.T @ value @ self.G
+        elif np.ndim(value) == 2:
+            value = value @ self.G
+        return unbatch(value, single)
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """Pinocchio's BODY frames (a URDF's links, an MJCF's bodies), the order of :meth:`link_poses`."""
+        model = self.unmimicked.model if self.projected else self.model
+        return tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY)
+
+    def link_poses(self, q):
+        """World pose ``oMf`` of each of :attr:`link_names`, (L, 4, 4) or (N, L, 4, 4), m
+        (``pin.framesForwardKinematics``)."""
+        if self.projected:
+            return self._project("link_poses", q)
+        (q,), single = batch_state(self.nq, self.nv, q=q)
+        frames = [k for k, f in enumerate(self.model.frames) if f.type == pin.FrameType.BODY]
+        out = np.empty((len(q), len(frames), 4, 4))
+        for n, x in enumerate(self._to_q(q)):
+            pin.framesForwardKinematics(self.model, self.data, x)
+            for k, f in enumerate(frames):
+                out[n, k] = self.data.oMf[f].homogeneous
+        return unbatch(out, single)
+
+    def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
+        """:meth:`dynval.engines.interface.Dynamics.terms`, one Pinocchio call per method and sample."""
+        return terms_by_methods(self, q, qd, qdd, tau, quantities)
+
+    def coriolis_matrix(self, q, qd):
+        """Pinocchio's C(q, qd) (computeCoriolisMatrix), with Mdot = C + C^T; with mimic joints, G^T C G of the
+        unmimicked model (pin 4.1's C of a mimic model breaks C qd = nle - g; :meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("coriolis_matrix", q, qd)
+        return self._call(pin.computeCoriolisMatrix, "vv", q=q, qd=qd)
+
+    def forward_dynamics(self, q, qd, tau):
+        """qdd = aba(q, qd, tau - B qd - K q); with mimic joints (which pin 4.1's ABA refuses) M qdd = u - h from
+        crba and nonLinearEffects."""
+        (q, qd, tau), single = batch_state(self.nq, self.nv, q=q, qd=qd, tau=tau)
+        if self.projected:
+            u = tau - self.passive_forces(q, qd) - self.nonlinear_effects(q, qd)
+            return unbatch(solve_mass_matrix(self.mass_matrix(q), u), single)
+        fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
+        return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
+
+    def kinetic_energy(self, q, qd):
+        """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic
+        joints (which it refuses), of the unmimicked model at the same state (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("kinetic_energy", q, qd)
+        return self._call(pin.computeKineticEnergy, "s", q=q, qd=qd)
+
+    def potential_energy(self, q):
+        """V(q) = -sum m g^T c in J (computePotentialEnergy; springs not included); with mimic joints (which it
+        refuses), of the unmimicked model (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("potential_energy", q)
+        return self._call(pin.computePotentialEnergy, "s", q=q)
+
+    def mass_matrix_derivative(self, q, qd):
+        """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
+        column j is (d tau/dq at a = e_j  -  d tau/dq at a = 0) qd. With mimic joints (which pin 4.1's
+        derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
+        if self.unmimicked is not None:
+            return self._project("mass_matrix_derivative", q, qd)
+        return self._call(rnea_mass_matrix_rate, "vv", q=q, qd=qd)
+
+
+    # ------------------------------------------------------------ linear in the inertial parameters
+    def _body_joints(self, model) -> list[int]:
+        """Pinocchio's joint ids of dynval's regressor bodies: a floating base's first, then every URDF joint in
+        the order of dynval's model (the one Pinocchio holds the body that joint moves, fixed links merged)."""
+        base = [1] if self.floating else []
+        missing = [j.name for j in self._robot_model.joints if not model.existJointName(j.name)]
+        if missing:
+            raise UnsupportedModelError(f"Pinocchio holds joint {missing[0]!r} in a composite joint (an MJCF body "
+                                        "with several joints): its bodies are not dynval's, one by one")
+        return base + [model.getJointId(j.name) for j in self._robot_model.joints]
+
+    def inertial_parameters(self):
+        """pi (10 n_bodies,) as Pinocchio read the URDF: ``Inertia.toDynamicParameters`` of each body, dynval's
+        order of bodies (:mod:`dynval.model.inertial`)."""
+        model = self.model if self.unmimicked is None else self.unmimicked.model
+        return np.concatenate([model.inertias[j].toDynamicParameters() for j in self._body_joints(model)] or
+                              [np.zeros(0)])
+
+    def regressor(self, q, qd, qdd):
+        """Y (nv, 10 n_bodies) or (N, nv, 10 n_bodies) by ``computeJointTorqueRegressor`` (rows in dynval's
+        order, columns by body as :meth:`inertial_parameters`): rnea - armature qdd = Y pi."""
+        if self.unmimicked is not None:  # pin 4.1's regressor has no mimic joints: the full tree, projected
+            return self._project("regressor", q, qd, qdd, rows_only=True)
+        (q, qd, qdd), single = batch_state(self.nq, self.nv, q=q, qd=qd, qdd=qdd)
+        cols = np.concatenate([np.arange(10 * (j - 1), 10 * j) for j in self._body_joints(self.model)]
+                              or [np.zeros(0, dtype=int)])
+        out = np.empty((len(q), self.nv, len(cols)))
+        for k, state in enumerate(zip(self._to_q(q), self._to_v(qd), self._to_v(qdd))):
+            Y = pin.computeJointTorqueRegressor(self.model, self.data, *state).reshape(self.model.nv, -1)
+            out[k] = Y[self.idx_v][:, cols]
+        return unbatch(out, single)
+
+
+def solve_mass_matrix(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of M x = b, M (..., n, n), b (..., n); a singular M is an UnsupportedModelError (qdd is undefined)."""
+    try:
+        return np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise UnsupportedModelError("mass matrix is singular (massless subtree?): forward dynamics undefined") from None
+
+
+def crba_forward_dynamics(model, data, q, v, u):
+    """qdd of one state from M qdd = u - h, crba and nonLinearEffects (for a model ABA refuses)."""
+    return solve_mass_matrix(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
+
+
+def rnea_mass_matrix_rate(model, data, q, v):
+    """Mdot of one state: column j of dM/dq_l is d(rnea)/dq at a = e_j minus at a = 0, contracted with v."""
+    zero, unit = _zero_and_unit(model.nv)
+    base = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
+    return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v for e in unit]).T
+
+
+@lru_cache(maxsize=32)
+def _zero_and_unit(nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """The zero vector and the unit vectors of R^nv, made once per size (read-only)."""
+    zero, unit = np.zeros(nv), np.eye(nv)
+    zero.setflags(write=False)
+    unit.setflags(write=False)
+    return zero, unit
