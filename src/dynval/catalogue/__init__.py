@@ -15,7 +15,7 @@ import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-from ..constants import STANDARD_GRAVITY  # noqa: F401 (re-exported: dynval.catalogue.STANDARD_GRAVITY)
+from ..constants import STANDARD_GRAVITY  # also re-exported: dynval.catalogue.STANDARD_GRAVITY
 from ..errors import ParameterError, UnknownRobotError
 from ..inputs import finite_float, shown
 from . import urdf_writer
@@ -68,6 +68,15 @@ class RobotDefinition:
     def render(self, overrides: Mapping[str, object] | None = None) -> str:
         """URDF text for these parameters."""
         return urdf_writer.render(self.build(self.resolve(overrides)))
+
+    def render_mjcf(self, overrides: Mapping[str, object] | None = None) -> str:
+        """MJCF text for these parameters (:func:`dynval.catalogue.mjcf_writer.render`), with the catalogue data
+        URDF cannot hold written in: gravity (0, 0, -g) and the joint springs."""
+        from . import mjcf_writer
+
+        p = self.resolve(overrides)
+        return mjcf_writer.render(self.build(p), gravity=(0.0, 0.0, -p.get("g", STANDARD_GRAVITY)),
+                                  stiffness=self.springs(p))
 
 
 def definitions() -> dict[str, RobotDefinition]:
