@@ -18,6 +18,7 @@ from .commands import (
     cmd_equations,
     cmd_lint,
     cmd_list,
+    cmd_mjcf,
     cmd_params,
     cmd_show,
     cmd_simulate,
@@ -31,6 +32,16 @@ from .inputs import shown
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's usage errors: one line, exit 2
         self.exit(2, f"dynval: error: {message} (see '{self.prog} --help')\n")
+
+
+def _render_parser(sub, name: str, func, what: str, description: str) -> None:
+    """The subparser of ``dynval urdf`` / ``dynval mjcf`` (:func:`dynval.commands.render_command`)."""
+    s = sub.add_parser(name, help=f"render a catalogue robot to {what}", description=description)
+    s.add_argument("name", nargs="?")
+    s.add_argument("--all", action="store_true", help="render every catalogue robot (defaults) into -o DIR")
+    _set_option(s)
+    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout (a directory with --all)")
+    s.set_defaults(func=func)
 
 
 def _set_option(s, help: str = "override a catalogue parameter (repeatable)") -> None:
@@ -124,14 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
     _base_options(s)
     s.set_defaults(func=cmd_show)
 
-    s = sub.add_parser("urdf", help="render a catalogue robot to URDF",
-                       description="Render a catalogue robot to URDF text "
-                                   "(the files under urdf/ are 'dynval urdf --all -o urdf').")
-    s.add_argument("name", nargs="?")
-    s.add_argument("--all", action="store_true", help="render every catalogue robot (defaults) into -o DIR")
-    _set_option(s)
-    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout (a directory with --all)")
-    s.set_defaults(func=cmd_urdf)
+    _render_parser(sub, "urdf", cmd_urdf, "URDF", "Render a catalogue robot to URDF text "
+                   "(the files under urdf/ are 'dynval urdf --all -o urdf').")
+    _render_parser(sub, "mjcf", cmd_mjcf, "MJCF (MuJoCo XML)", "Render a catalogue robot to MJCF text, the same "
+                   "robot as 'dynval urdf' gives (bodies, exact inertials, joints, armature, damping, springs).")
 
     s = sub.add_parser("lint", help="physical consistency of a URDF's inertial data",
                        description="Lint URDFs: inertial data (mass, inertia, triangle inequality, CoM, plausibility), "

@@ -14,7 +14,7 @@ from pathlib import Path
 from . import catalogue, plots
 from . import tolerances as tol
 from .catalogue import example_robot_data as erd
-from .errors import DynvalError, ParameterError, one_line
+from .errors import DynvalError, ParameterError, UnknownRobotError, one_line
 from .inputs import printable, shown
 from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress, Running
@@ -106,6 +106,18 @@ def cmd_show(args) -> int:
 
 
 def cmd_urdf(args) -> int:
+    return render_command(args, "urdf")
+
+
+def cmd_mjcf(args) -> int:
+    return render_command(args, "mjcf")
+
+
+def render_command(args, fmt: str) -> int:
+    """``dynval urdf`` and ``dynval mjcf``: a catalogue robot's text in ``fmt`` ("urdf" or "mjcf": file suffix
+    .urdf or .xml), or every catalogue robot's into ``-o DIR`` with ``--all``. URDF also prints a zoo model's file
+    (or a URDF path) as dynval reads it; MJCF is rendered from catalogue definitions only."""
+    render, suffix = {"urdf": ("render", ".urdf"), "mjcf": ("render_mjcf", ".xml")}[fmt]
     if args.all:
         if not args.output or args.name or args.set:
             raise ParameterError("--all renders every catalogue robot with its defaults into the directory "
@@ -118,13 +130,18 @@ def cmd_urdf(args) -> int:
         except OSError as e:
             raise ParameterError(f"-o {args.output}: cannot create it: {e.strerror}") from None
         for name, d in catalogue.definitions().items():
-            write(out / f"{name}.urdf", d.render())
+            write(out / f"{name}{suffix}", getattr(d, render)())
         return 0
     if not args.name:
         raise ParameterError("name a catalogue robot, or pass --all -o DIR")
     check_outputs(args)
     if args.name in catalogue.definitions():
-        text = catalogue.get(args.name).render(_parse_sets(args.set))
+        text = getattr(catalogue.get(args.name), render)(_parse_sets(args.set))
+    elif fmt == "mjcf":  # rendered from catalogue definitions only
+        if args.name in erd.ZOO:
+            raise ParameterError(f"{args.name!r} is an example-robot-data model: dynval mjcf renders catalogue "
+                                 "robots only (see 'dynval list')")
+        raise UnknownRobotError(catalogue.unknown_name_message(args.name, catalogue.definitions()))
     else:  # a zoo model (or a file): the URDF as dynval reads it, parameters are catalogue-only
         text = Path(_load(args, args.name).urdf_path).read_text()
     if args.output:
