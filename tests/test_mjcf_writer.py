@@ -231,6 +231,47 @@ def test_a_planar_joint_and_two_roots_are_refused_in_one_line():
         mjcf_writer.render(replace(spec, joints=()))
 
 
+def _floating(root):
+    """``root`` -> floating joint (origin identity) -> trunk -> hinge -> leg."""
+    trunk = uw.Inertial(5.0, (0.02, -0.01, 0.03), (0.05, 0.002, -0.001, 0.07, 0.003, 0.08), (0.1, 0.2, -0.3))
+    leg = uw.Inertial(1.0, (0, 0, -0.15), uw.box_inertia(1.0, 0.05, 0.05, 0.3))
+    return uw.RobotSpec("flyer", (uw.Link(root), uw.Link("trunk", trunk), uw.Link("leg", leg)),
+                        (uw.Joint("root_joint", "floating", root, "trunk"),
+                         uw.Joint("hip", "revolute", "trunk", "leg", xyz=(0.1, 0.05, -0.05), axis=(0, 1, 0),
+                                  lower=-2, upper=2)))
+
+
+@pytest.mark.parametrize("root", ["world", "odom"])
+def test_a_floating_joint_is_a_top_level_free_joint_and_agrees_with_pinocchio(root, tmp_path, rng):
+    """MuJoCo's free-joint velocity (linear in world axes, angular in body axes) is T v_pin, T = diag(R, 1, 1):
+    M_pin = T^T M_mj T and g_pin = T^T g_mj, with qpos (x y z, w x y z) against Pinocchio's (x y z, x y z w)."""
+    spec = _floating(root)
+    text = mjcf_writer.render(spec)
+    assert '<freejoint name="root_joint"/>' in text and ('<body name="world"' not in text)
+    model = compile_mjcf(text)
+    assert model.body("trunk").parentid[0] == 0 and (model.nq, model.nv) == (8, 7)
+    path = tmp_path / "flyer.urdf"
+    path.write_text(uw.render(spec))
+    robot = dynval.load(path)
+    assert robot.floating_base and robot.nq == 8
+    data = mujoco.MjData(model)
+    for _ in range(4):
+        quat = rng.normal(size=4)
+        quat /= np.linalg.norm(quat)  # w x y z
+        pos, hip = rng.uniform(-1, 1, 3), rng.uniform(-1.5, 1.5)
+        data.qpos[:] = (*pos, *quat, hip)
+        mujoco.mj_forward(model, data)
+        M = np.zeros((7, 7))
+        mujoco.mj_fullM(model, data, M)
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, quat)
+        T = np.eye(7)
+        T[:3, :3] = R.reshape(3, 3)
+        q = np.array([*pos, *quat[1:], quat[0], hip])
+        assert_agrees(T.T @ M @ T, robot.pinocchio.mass_matrix(q), "floating M")
+        assert_agrees(T.T @ data.qfrc_bias, robot.pinocchio.gravity(q), "floating g")
+
+
 # ------------------------------------------------------------------ the CLI
 def test_cli_mjcf_prints_the_document(capsys):
     assert main(["mjcf", "pelican"]) == 0

@@ -23,7 +23,12 @@ exists in both formats and two engines can read the same robot from two files. T
 - a mimic joint (``q_mimic = multiplier q_source + offset``) is ``<equality><joint joint1="mimic"
   joint2="source" polycoef="offset multiplier 0 0 0"/>``: MuJoCo's constraint is y - y0 = a0 + a1 (x - x0)
   with y joint1, x joint2 and y0 = x0 = 0 (the joints' reference positions here);
-- gravity is ``<option gravity=>`` (the catalogue's ``g``, along -z).
+- gravity is ``<option gravity=>`` (the catalogue's ``g``, along -z);
+- a root link named ``world`` is MuJoCo's world body (no body may take that name): its children are top-level
+  bodies, and its own inertial, which cannot move, is not written; a floating joint's child is a top-level body
+  (MuJoCo takes a free joint nowhere else), its ``pos``/``quat`` the joint origin in the root link's frame, which
+  is the world's. MuJoCo's free-joint qpos is the body's world pose (``pos``/``quat`` give only its qpos0), where
+  Pinocchio composes origin * q: the same coordinates when the floating joint's origin is the identity.
 
 Massless bodies. MuJoCo 4.1's compiler refuses a *moving* body (one with a joint) whose mass or any
 principal moment of inertia is under mjMINVAL = 1e-15, unless one of its joint-less child bodies has
@@ -220,7 +225,17 @@ def render(spec: RobotSpec, gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness: Ma
             body(c.child, depth + 1)
         lines.append(f"{pad}</body>")
 
-    body(roots[0], 2)
+    root = roots[0]
+    top = [c for c in children[root] if c.type == "floating"]  # MuJoCo takes a free joint in a top-level body only
+    children[root] = [c for c in children[root] if c.type != "floating"]
+    if root == "world":  # the world itself (MuJoCo's body 0, a name no other body may take): its children are top-level
+        top, children[root] = children[root] + top, []
+        if links[root].inertial is not None:
+            lines.append("    <!-- the inertial of link 'world' is the world's: it moves nothing, not written -->")
+    else:
+        body(root, 2)
+    for c in top:  # the root link is welded to the world at its origin: its frame is the world's
+        body(c.child, 2)
     lines.append("  </worldbody>")
     if mimic:
         lines.append("  <equality>")
