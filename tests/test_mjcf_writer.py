@@ -11,6 +11,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import dynval
@@ -90,6 +91,25 @@ def test_every_catalogue_robot_compiles_in_mujoco_or_is_refused_for_its_lint_err
 @pytest.mark.parametrize("name", [n for n in CATALOGUE if n not in REFUSED])
 def test_catalogue_mjcf_in_mujoco_agrees_with_pinocchio_on_the_urdf(name, rng):
     assert_matches_pinocchio(compile_mjcf(catalogue.get(name).render_mjcf()), dynval.load(name), rng)
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_pinocchio_mjcf_parser_reads_the_catalogue_mjcf_as_pinocchio_reads_the_urdf(name, tmp_path, rng):
+    """Pinocchio 4.1's buildModelFromMJCF (armature read) against its URDF reading through dynval's adapter; puma560
+    too, which MuJoCo refuses. Gravity: Pinocchio's default (0, 0, -9.81), the catalogue's g."""
+    path = tmp_path / f"{name}.xml"
+    path.write_text(catalogue.get(name).render_mjcf())
+    model = pin.buildModelFromMJCF(str(path))
+    data, robot = model.createData(), dynval.load(name)
+    np.testing.assert_array_equal(model.gravity.linear, robot.gravity)
+    order = [model.joints[model.getJointId(n)].idx_q for n in robot.joint_names]
+    assert sorted(order) == list(range(model.nq)) == list(range(robot.nq))
+    for _ in range(5):
+        q = rng.uniform(-1.5, 1.5, robot.nq)
+        x = np.zeros(model.nq)
+        x[order] = q
+        assert_agrees(pin.crba(model, data, x)[np.ix_(order, order)], robot.pinocchio.mass_matrix(q), f"{name} M")
+        assert_agrees(pin.computeGeneralizedGravity(model, data, x)[order], robot.pinocchio.gravity(q), f"{name} g")
 
 
 def test_parameters_and_gravity_reach_the_mjcf(rng):

@@ -34,7 +34,9 @@ Massless bodies. MuJoCo 4.1's compiler refuses a *moving* body (one with a joint
 principal moment of inertia is under mjMINVAL = 1e-15, unless one of its joint-less child bodies has
 mass and all three moments at least mjMINVAL ("mass and inertia of moving bodies must be larger than
 mjMINVAL"); a joint-less body may be massless. So a massless link welded by a fixed joint is kept as
-a body (it compiles, and its frame stays named). A moving body that fails the rule (the catalogue's
+a body (it compiles, and its frame stays named), with an explicit ``<inertial mass="0" diaginertia="0 0 0">``:
+Pinocchio 4.1's MJCF parser refuses a body with neither an inertial nor a geom ("Cannot get inertia from geom
+and no inertia was found"). A moving body that fails the rule (the catalogue's
 pendulum rod and lecture_example1's arm carry their point masses on welded children, puma560's link1
 has inertia and no mass) is written with :data:`MIN_MASS` added to its mass, at its CoM (at its origin
 when it has no ``<inertial>``), and :data:`MIN_MOMENT` added to each principal moment, with a comment
@@ -217,8 +219,7 @@ def render(spec: RobotSpec, gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness: Ma
             lines.append(f"{pad}  <!-- {escape(name)}: MuJoCo refuses a moving body this light; "
                          f"{fmt(MIN_MASS)} kg and {fmt(MIN_MOMENT)} kg m^2 added (dynval.catalogue.mjcf_writer) -->")
             inertial = _floored(inertial)
-        if inertial is not None:
-            lines.append(f"{pad}  {_inertial(inertial)}")
+        lines.append(f"{pad}  {_inertial(inertial or Inertial(0.0))}")
         if moving:
             lines.append(f"{pad}  {_joint(j, armature.get(j.name, 0.0), stiffness.get(j.name, 0.0))}")
         for c in children[name]:
