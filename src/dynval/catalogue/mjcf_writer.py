@@ -41,9 +41,15 @@ pendulum rod and lecture_example1's arm carry their point masses on welded child
 has inertia and no mass) is written with :data:`MIN_MASS` added to its mass, at its CoM (at its origin
 when it has no ``<inertial>``), and :data:`MIN_MOMENT` added to each principal moment, with a comment
 naming the body: M, g and the total mass then differ from the URDF's by at most about
-1e-12 (1 + r^2) (r the distance in m to a joint axis upstream), never by more than 1e-10 relative on
-the catalogue (tests/test_mjcf_writer.py). ``<compiler boundmass boundinertia>`` is not used: it
-would change every body under the bound, silently.
+1e-12 (1 + r^2) (r the distance in m to a joint axis upstream; measured 4.2e-12 relative on lecture_example1's
+M, tests/test_mjcf_writer.py). ``<compiler boundmass boundinertia>`` is not used: it would change every body
+under the bound, silently.
+
+What MJCF cannot hold. A tensor that breaks the triangle inequality (principal moments A + B < C; dynval lint's
+``triangle-inequality`` error), such as puma560's link 3 (Corke's 0.066, 0.086, 0.0125 kg m^2), is written as
+it is, and MuJoCo refuses the file ("inertia must satisfy A + B >= C"); no arrangement of bodies carries it (a
+sum of physical tensors is physical), and ``balanceinertia`` would replace it by its mean. Pinocchio's MJCF
+parser reads it.
 """
 
 from __future__ import annotations
