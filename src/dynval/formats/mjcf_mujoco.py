@@ -9,7 +9,7 @@ Mapping (MuJoCo's documentation, "Kinematic tree" and "Joint"): a body's frame i
 (w, x, y, z) in its parent's; each of its joints turns or slides it about ``jnt_axis`` through ``jnt_pos``, both
 in the body frame, applied in order. A body with joints ``j1 .. jk`` becomes a chain: joint ``j1`` at
 ``T_body T(p1)``, joint ``ji`` at ``T(p_i - p_(i-1))`` after the previous one, each moving a massless link
-``body@ji``, and the body itself ``T(-pk)`` after the last (fixed, so :func:`~dynval.model.assemble.assemble`
+``body@ji``, and the body itself ``T(-pk)`` after the last (fixed, so :func:`~dynval.formats.urdf.assemble.assemble`
 merges it). A body without joints is welded to its parent (a fixed joint ``body:weld``). ``hinge`` is a
 revolute joint (continuous when unlimited), ``slide`` a prismatic one, ``free`` on a child of the world a
 floating base; ``ball`` joints and a free joint deeper in the tree are refused. A joint equality with a linear
