@@ -76,6 +76,9 @@ class Dynamics(Protocol):
         Joint damping B (diagonal), N m s/rad or N s/m, as this engine read it.
     stiffness : ndarray (nv,)
         Joint spring stiffness K (diagonal), N m/rad or N/m, rest position q = 0.
+    quantities : tuple of str, optional
+        The keys of :data:`QUANTITIES` this engine computes, when not all (MuJoCo has no C or Mdot); read it
+        with :func:`provided`. The methods of an absent quantity raise UnsupportedModelError.
     """
 
     name: str
@@ -129,6 +132,17 @@ class Dynamics(Protocol):
         ``q`` (N, nq); ``qd``, ``qdd``, ``tau`` (N, nv). ``tau`` feeds forward dynamics ("qdd"),
         ``qdd`` feeds inverse dynamics ("tau").
         """
+
+
+def provided(engine) -> tuple:
+    """The keys of :data:`QUANTITIES` that ``engine`` computes: its ``quantities`` attribute, else all of them.
+
+    >>> class Partial:
+    ...     quantities = ("M", "g")
+    >>> provided(Partial()), len(provided(object())) == len(QUANTITIES)
+    (('M', 'g'), True)
+    """
+    return tuple(getattr(engine, "quantities", QUANTITIES))
 
 
 def check_quantities(quantities) -> tuple:

@@ -1,0 +1,165 @@
+"""MuJoCo as a third engine (dynval.mujoco_backend): its answers against Pinocchio's on the same file, the free
+joint's change of coordinates on its own, closed forms on an MJCF file, and the files MuJoCo cannot compile."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import dynval
+from dynval import tolerances as tol
+from dynval.catalogue import definitions
+from dynval.engine import QUANTITIES, Dynamics, provided
+from dynval.errors import DynvalError, UnsupportedModelError, URDFError
+from dynval.mujoco_backend import MujocoDynamics
+from dynval.validate import comparisons, sample_states, scales_of, singular
+
+#: the catalogue robots MuJoCo compiles: puma560's link3 breaks the triangle inequality, which MuJoCo refuses
+#: (test_a_file_mujoco_cannot_compile_is_one_line)
+CATALOGUE = [name for name in definitions() if name != "puma560"]
+#: zoo robots: two arms, one with a mimic finger (panda); floating bases (solo12; talos_full, whose mimic joints
+#: pin 4.1 cannot build, so the Pinocchio adapter reduces them as the MuJoCo adapter does)
+ZOO = ["ur5", "panda", "solo12", "talos_full"]
+
+
+def against_pinocchio(robot, samples: int = 12, seed: int = 3) -> list:
+    """The rows of MuJoCo's terms against Pinocchio's on seeded samples, as dynval.validate compares them
+    (qdd only where Pinocchio's M is not singular, widened for cond(M))."""
+    s = sample_states(robot, samples, seed=seed)
+    mj, pin = MujocoDynamics(robot), robot.pinocchio
+    static = [x for x in provided(mj) if x != "qdd"]
+    P = pin.terms(s.q, s.qd, s.qdd, s.tau, static)
+    L = mj.terms(s.q, s.qd, s.qdd, s.tau, static)
+    ok = ~singular(P["M"])
+    P["qdd"] = pin.forward_dynamics(s.q[ok], s.qd[ok], s.tau[ok]).reshape(-1, robot.nv)
+    L["qdd"] = mj.forward_dynamics(s.q[ok], s.qd[ok], s.tau[ok]).reshape(-1, robot.nv)
+    return comparisons(L, P, robot.joint_names, scales_of(P, s), tol.RTOL, tol.ATOL_FACTOR, solvable=ok)
+
+
+@pytest.mark.parametrize("name", CATALOGUE + ZOO)
+def test_mujoco_agrees_with_pinocchio(name):
+    robot = dynval.load(name)
+    rows = against_pinocchio(robot)
+    assert {r.quantity for r in rows} == {"M", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q"}
+    bad = [f"{r.quantity}: {r.max_abs_err:.3g}" for r in rows if not r.passed]
+    assert not bad, bad
+
+
+def test_a_floating_base_added_to_a_fixed_arm():
+    """ur5 with floating_base: MuJoCo's free joint added by the adapter (MjSpec) against Pinocchio's free-flyer."""
+    robot = dynval.load("ur5", floating_base=True)
+    assert robot.nq == 13
+    rows = against_pinocchio(robot, samples=8)
+    assert all(r.passed for r in rows), [(r.quantity, r.max_abs_err) for r in rows if not r.passed]
+
+
+def test_mujoco_reads_damping_and_reduces_the_mimic_finger():
+    """panda: MuJoCo's URDF importer reads <dynamics damping> and makes the finger's <mimic> a joint equality;
+    the adapter has one coordinate for both fingers, their damping summed (0.3 + 1^2 0.3), as Pinocchio's."""
+    robot = dynval.load("panda")
+    mj = MujocoDynamics(robot)
+    assert mj.nv == 8 and mj.model.nv == 9
+    assert mj.damping.tolist() == pytest.approx([0.003] * 7 + [0.6], rel=1e-12)
+    np.testing.assert_allclose(mj.damping, robot.pinocchio.damping, rtol=tol.RTOL, atol=0.0)
+
+
+def free_box(tmp_path, m=2.0, inertia=(0.1, 0.2, 0.3)):
+    path = tmp_path / "box.urdf"
+    ixx, iyy, izz = inertia
+    path.write_text(f'<robot name="box"><link name="box"><inertial><mass value="{m}"/><inertia ixx="{ixx}" '
+                    f'iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>')
+    return dynval.load(path, floating_base=True)
+
+
+def test_free_joint_conversion_on_a_single_box(tmp_path):
+    """A free box, centre of mass at its origin, in Pinocchio's coordinates (q = position, quaternion x y z w;
+    qd = the body twist): M = diag(m, m, m, I) whatever the pose, g = -m R^T g0 (dV/dq of V = -m g0^T p along
+    the body axes), h - g = (m w x v, w x I w) (Newton-Euler in body axes), qdd = M^-1 (tau - h), T = 1/2 qd^T M qd."""
+    m, I = 2.0, np.diag([0.1, 0.2, 0.3])
+    mj = MujocoDynamics(free_box(tmp_path, m, np.diag(I)))
+    rng = np.random.default_rng(7)
+    quat = rng.normal(size=4)
+    q = np.concatenate([rng.normal(size=3), quat / np.linalg.norm(quat)])
+    v, w = rng.normal(size=3), rng.normal(size=3)
+    qd, tau = np.concatenate([v, w]), rng.normal(size=6)
+    x, y, z, s = q[3:]
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - s * z), 2 * (x * z + s * y)],
+                  [2 * (x * y + s * z), 1 - 2 * (x * x + z * z), 2 * (y * z - s * x)],
+                  [2 * (x * z - s * y), 2 * (y * z + s * x), 1 - 2 * (x * x + y * y)]])
+    M = np.diag([m, m, m, *np.diag(I)])
+    g = np.concatenate([-m * R.T @ np.array([0.0, 0.0, -dynval.constants.STANDARD_GRAVITY]), np.zeros(3)])
+    h = g + np.concatenate([m * np.cross(w, v), np.cross(w, I @ w)])
+    kw = dict(rtol=tol.RTOL, atol=tol.ATOL_FACTOR * 10.0)
+    np.testing.assert_allclose(mj.mass_matrix(q), M, **kw)
+    np.testing.assert_allclose(mj.gravity(q), g, **kw)
+    np.testing.assert_allclose(mj.nonlinear_effects(q, qd), h, **kw)
+    np.testing.assert_allclose(mj.forward_dynamics(q, qd, tau), np.linalg.solve(M, tau - h), **kw)
+    np.testing.assert_allclose(mj.inverse_dynamics(q, qd, np.linalg.solve(M, tau - h)), tau, **kw)
+    np.testing.assert_allclose(mj.kinetic_energy(q, qd), 0.5 * qd @ M @ qd, **kw)
+    np.testing.assert_allclose(mj.potential_energy(q), m * dynval.constants.STANDARD_GRAVITY * q[2], **kw)
+
+
+def test_integrate_is_the_pose_exponential(tmp_path):
+    """A free box: q (+) v is pose exp(v) (Pinocchio's pin.integrate), not MuJoCo's p + R v_lin: moving along x
+    while turning half a turn about z ends 2/pi sideways (se3_exp's closed form), the quaternion a half turn."""
+    mj = MujocoDynamics(free_box(tmp_path))
+    q = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    out = mj.integrate(q, np.array([1.0, 0.0, 0.0, 0.0, 0.0, np.pi]))
+    np.testing.assert_allclose(out, [0.0, 2 / np.pi, 0.0, 0.0, 0.0, 1.0, 0.0], rtol=0.0, atol=1e-12)
+
+
+def test_quantities_absent_from_mujoco_are_named():
+    robot = dynval.load("pelican")
+    mj = MujocoDynamics(robot)
+    assert isinstance(mj, Dynamics)
+    assert set(QUANTITIES) - set(provided(mj)) == {"C", "Mdot"}
+    assert provided(robot.pinocchio) == tuple(QUANTITIES)
+    with pytest.raises(UnsupportedModelError, match="MuJoCo has no route for C"):
+        mj.terms(np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)), ("M", "C"))
+    with pytest.raises(UnsupportedModelError, match="Mdot"):
+        mj.mass_matrix_derivative(np.zeros(2), np.zeros(2))
+
+
+def test_a_point_mass_is_bounded_and_said():
+    """The pendulum's bob is a point mass, which MuJoCo refuses on a moving body: compiled again with the
+    bounds, M = m l^2 = 1 kg m^2 within MIN_INERTIA, and the engine's notes say so."""
+    mj = MujocoDynamics(dynval.load("pendulum"))
+    assert len(mj.notes) == 1 and "mjMINVAL" in mj.notes[0] and "'rod'" in mj.notes[0]
+    assert abs(mj.mass_matrix([0.3])[0, 0] - 1.0) <= 10 * 1e-14
+
+
+def stand_in(path, joints=("j",), floating=False):
+    """What MujocoDynamics reads of a Robot: its file, joint names, gravity, springs, floating base."""
+    return SimpleNamespace(name=path.stem, urdf_path=path, joint_names=tuple(joints), floating_base=floating,
+                           gravity=np.array([0.0, 0.0, -9.81]), springs={})
+
+
+def test_an_mjcf_pendulum_is_its_closed_form(tmp_path):
+    """An MJCF file (MuJoCo's own format, read as written): a hinge about y with a body of mass m at l below it,
+    inertia Iyy about its centre and armature a: M = Iyy + m l^2 + a, g = m g0 l sin q, V = -m g0 l cos q,
+    damping as the file's."""
+    path = tmp_path / "pendulum.xml"
+    path.write_text('<mujoco><worldbody><body name="link"><joint name="j" type="hinge" axis="0 1 0" armature="0.05"'
+                    ' damping="0.2"/><inertial pos="0 0 -0.7" mass="1.5" diaginertia="0.01 0.02 0.03"/></body>'
+                    '</worldbody></mujoco>')
+    mj = MujocoDynamics(stand_in(path))
+    q = 0.4
+    m, l, g0 = 1.5, 0.7, 9.81
+    kw = dict(rtol=tol.RTOL, atol=1e-15)
+    np.testing.assert_allclose(mj.mass_matrix([q]), [[0.02 + m * l * l + 0.05]], **kw)
+    np.testing.assert_allclose(mj.gravity([q]), [m * g0 * l * np.sin(q)], **kw)
+    np.testing.assert_allclose(mj.potential_energy([q]), -m * g0 * l * np.cos(q), **kw)
+    assert mj.damping.tolist() == [0.2]
+    np.testing.assert_allclose(mj.passive_forces([q], [2.0]), [0.4], **kw)
+
+
+def test_a_file_mujoco_cannot_compile_is_one_line(tmp_path):
+    path = tmp_path / "bad.xml"
+    path.write_text('<mujoco><worldbody><body name="b"><joint name="j"/><bogus/></body></worldbody></mujoco>')
+    with pytest.raises(URDFError) as e:
+        MujocoDynamics(stand_in(path))
+    text = str(e.value)
+    assert "\n" not in text and str(path) in text and "bogus" in text and isinstance(e.value, DynvalError)
+    with pytest.raises(URDFError, match=r"MuJoCo cannot compile .*puma560.*A \+ B >= C.*'link3'") as e:
+        MujocoDynamics(dynval.load("puma560"))
+    assert "\n" not in str(e.value)
