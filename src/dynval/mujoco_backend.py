@@ -164,6 +164,9 @@ class MujocoDynamics:
         if self._plain and full:
             dof[base:] = self._dadr[np.argmax(self.G, axis=0)]
         self._dof = dof
+        self._P = np.zeros((m.nv, self.nv))  # MuJoCo's velocities from dynval's, but for the free joint's R
+        self._P[np.arange(base), np.arange(base)] = 1.0
+        self._P[self._dadr, base:] = self.G
         #: MuJoCo's dof_damping on dynval's coordinates, G^T diag(B) G (diagonal: one source per joint)
         damping = self.G.T @ (m.dof_damping[self._dadr][:, None] * self.G)
         if np.any(m.dof_damping[:base]):
@@ -262,25 +265,27 @@ class MujocoDynamics:
         return out
 
     def _matrix(self, M, R):
-        """MuJoCo's M (N, nv, nv) as dynval's, T^T M T."""
+        """MuJoCo's M (N, nv, nv) as dynval's, T^T M T = diag(R, 1)^T (P^T M P) diag(R, 1) with P the constant
+        part (identity on the free joint, G on the joints): two matrix products over the whole batch."""
         if self._plain and not self.floating:
             return M[:, self._dof][:, :, self._dof]
-        T = np.zeros((len(M), self.model.nv, self.nv))
-        base = 0
+        N, n, P = len(M), self.model.nv, self._P
+        Y = (M.reshape(N * n, n) @ P).reshape(N, n, self.nv)
+        out = (np.swapaxes(Y, 1, 2).reshape(N * self.nv, n) @ P).reshape(N, self.nv, self.nv)  # (P^T M P)^T
         if self.floating:
-            T[:, :3, :3], T[:, 3:6, 3:6], base = R, np.eye(3), 6
-        T[:, self._dadr, base:] = self.G
-        return np.swapaxes(T, 1, 2) @ M @ T
+            out[:, :3] = np.einsum("nji,njk->nik", R, out[:, :3])
+            out[:, :, :3] = out[:, :, :3] @ R
+        return out
 
-    def _loop(self, calls, shape, qpos, qvel=None, qacc=None, applied=None):
-        """Each state of the batch set in MuJoCo's data (qpos, and qvel, qacc, qfrc_applied if given), the
-        MuJoCo ``calls`` made; the last one writes into its ``out`` argument, (N,) + shape."""
+    def _loop(self, call, shape, qpos, qvel=None, qacc=None, applied=None):
+        """(N,) + shape: each state of the batch set in MuJoCo's data (qpos, and qvel, qacc, qfrc_applied if given)
+        and ``call(model, data, row)`` made, which writes its result into ``row`` (a scalar: returns it)."""
         m, d = self.model, self.data
-        out = np.empty((len(qpos),) + shape)
-        *steps, last = calls
+        N = len(qpos)
+        out = np.empty((N,) + shape)
         if qvel is None:
             d.qvel[:] = 0.0
-        for k in range(len(qpos)):
+        for k in range(N):
             d.qpos[:] = qpos[k]
             if qvel is not None:
                 d.qvel[:] = qvel[k]
@@ -288,9 +293,10 @@ class MujocoDynamics:
                 d.qacc[:] = qacc[k]
             if applied is not None:
                 d.qfrc_applied[:] = applied[k]
-            for step in steps:
-                step(m, d)
-            out[k] = last(m, d)
+            if shape:
+                call(m, d, out[k])
+            else:
+                out[k] = call(m, d, None)
         return out
 
     # ------------------------------------------------------------ dynamics
@@ -299,16 +305,16 @@ class MujocoDynamics:
         constraint off), qacc = T qdd + rate; in dynval's coordinates, (N, nv)."""
         qpos, qvel, qacc, R = self._state(q, qd, qdd)
         arm = self.model.dof_armature
-        if qacc is None:
-            def last(m, d):
-                mujoco.mj_rne(m, d, 0, row := np.empty(m.nv))
-                return row
-        else:
-            def last(m, d):
-                mujoco.mj_rne(m, d, 1, row := np.empty(m.nv))
-                return row + arm * d.qacc
-        f = self._loop((mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_comVel, last), (self.model.nv,),
-                       qpos, qvel, qacc)
+        flag = 0 if qacc is None else 1
+
+        def rne(m, d, row):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_comVel(m, d)
+            mujoco.mj_rne(m, d, flag, row)
+            if flag:
+                row += arm * d.qacc
+        f = self._loop(rne, (self.model.nv,), qpos, qvel, qacc)
         return self._force(f, R)
 
     def mass_matrix(self, q):
@@ -317,10 +323,12 @@ class MujocoDynamics:
         qpos, _, _, R = self._state(q)
         nv = self.model.nv
 
-        def full(m, d):
-            mujoco.mj_fullM(m, d, M := np.empty((nv, nv)))
-            return M
-        M = self._loop((mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_crb, full), (nv, nv), qpos)
+        def full(m, d, row):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_crb(m, d)
+            mujoco.mj_fullM(m, d, row)
+        M = self._loop(full, (nv, nv), qpos)
         return unbatch(self._matrix(M, R), single)
 
     def gravity(self, q):
@@ -355,7 +363,10 @@ class MujocoDynamics:
                 raise UnsupportedModelError("mass matrix is singular (massless subtree?): forward dynamics "
                                             "undefined") from None
         qpos, qvel, rate, R = self._state(q, qd)
-        a = self._loop((mujoco.mj_forward, lambda m, d: d.qacc), (self.model.nv,), qpos, qvel,
+        def forward(m, d, row):
+            mujoco.mj_forward(m, d)
+            row[:] = d.qacc
+        a = self._loop(forward, (self.model.nv,), qpos, qvel,
                        applied=self._velocity(u, R))
         self.data.qfrc_applied[:] = 0.0
         return unbatch(self._force(a if rate is None else a - rate, R), single)
@@ -365,11 +376,13 @@ class MujocoDynamics:
         (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
         qpos, qvel, _, _ = self._state(q, qd)
 
-        def energy(m, d):
+        def energy(m, d, _):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_crb(m, d)
             mujoco.mj_energyVel(m, d)
             return d.energy[1]
-        return unbatch(self._loop((mujoco.mj_kinematics, mujoco.mj_comPos, mujoco.mj_crb, energy), (), qpos,
-                                  qvel), single)
+        return unbatch(self._loop(energy, (), qpos, qvel), single)
 
     def potential_energy(self, q):
         """V(q) = -sum m g^T c over the moving bodies by mj_energyPos (MuJoCo's springs disabled: gravity only;
@@ -377,10 +390,11 @@ class MujocoDynamics:
         (q,), single = batch_state(self.nq, self.nv, q=q)
         static = self._static_V
 
-        def energy(m, d):
+        def energy(m, d, _):
+            mujoco.mj_kinematics(m, d)
             mujoco.mj_energyPos(m, d)
             return d.energy[0] - static
-        return unbatch(self._loop((mujoco.mj_kinematics, energy), (), self._state(q)[0]), single)
+        return unbatch(self._loop(energy, (), self._state(q)[0]), single)
 
     def passive_forces(self, q, qd):
         """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
