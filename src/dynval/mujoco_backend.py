@@ -245,35 +245,34 @@ class MujocoDynamics:
 
     def _velocity(self, v, R):
         """dynval's velocities (N, nv) (or accelerations without the rate term, or forces: T^-T = T) as MuJoCo's."""
-        out = np.zeros((len(v), self.model.nv))
+        if self._plain:
+            out = np.empty((len(v), self.model.nv))
+            out[:, self._dof] = v
+        else:
+            out = v @ self._P.T
         if self.floating:
             out[:, :3] = np.einsum("nij,nj->ni", R, v[:, :3])
-            out[:, 3:6], v = v[:, 3:6], v[:, 6:]
-        out[:, self._dadr] = v @ self.G.T
         return out
 
     def _force(self, f, R):
         """MuJoCo's generalised forces (N, nv) (or accelerations) as dynval's, f = T^T f_mj (T^-1 for a rate)."""
-        if self._plain and not self.floating:
-            return f[:, self._dof]
-        out = np.empty((len(f), self.nv))
-        base = 0
+        out = f[:, self._dof] if self._plain else f @ self._P
         if self.floating:
             out[:, :3] = np.einsum("nji,nj->ni", R, f[:, :3])
-            out[:, 3:6], base = f[:, 3:6], 6
-        out[:, base:] = f[:, self._dadr] @ self.G
         return out
 
     def _matrix(self, M, R):
         """MuJoCo's M (N, nv, nv) as dynval's, T^T M T = diag(R, 1)^T (P^T M P) diag(R, 1) with P the constant
-        part (identity on the free joint, G on the joints): two matrix products over the whole batch."""
-        if self._plain and not self.floating:
-            return M[:, self._dof][:, :, self._dof]
-        N, n, P = len(M), self.model.nv, self._P
-        Y = (M.reshape(N * n, n) @ P).reshape(N, n, self.nv)
-        out = (np.swapaxes(Y, 1, 2).reshape(N * self.nv, n) @ P).reshape(N, self.nv, self.nv)  # (P^T M P)^T
+        part (identity on the free joint, G on the joints): a gather (one MuJoCo dof per coordinate) or two
+        matrix products over the whole batch (mimic joints), then R on the free joint's three rows and columns."""
+        if self._plain:
+            out = M[:, self._dof][:, :, self._dof]
+        else:
+            N, n = len(M), self.model.nv
+            Y = (M.reshape(N * n, n) @ self._P).reshape(N, n, self.nv)
+            out = (np.swapaxes(Y, 1, 2).reshape(N * self.nv, n) @ self._P).reshape(N, self.nv, self.nv)
         if self.floating:
-            out[:, :3] = np.einsum("nji,njk->nik", R, out[:, :3])
+            out[:, :3] = np.swapaxes(R, 1, 2) @ out[:, :3]
             out[:, :, :3] = out[:, :, :3] @ R
         return out
 
