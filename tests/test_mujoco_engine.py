@@ -151,6 +151,10 @@ def test_an_mjcf_pendulum_is_its_closed_form(tmp_path):
     np.testing.assert_allclose(mj.potential_energy([q]), -m * g0 * l * np.cos(q), **kw)
     assert mj.damping.tolist() == [0.2]
     np.testing.assert_allclose(mj.passive_forces([q], [2.0]), [0.4], **kw)
+    M = 0.02 + m * l * l + 0.05
+    np.testing.assert_allclose(mj.inverse_dynamics([q], [2.0], [-1.0]), [-M + m * g0 * l * np.sin(q) + 0.4], **kw)
+    np.testing.assert_allclose(mj.forward_dynamics([q], [2.0], [0.4]), [-m * g0 * l * np.sin(q) / M], **kw)
+    np.testing.assert_allclose(mj.kinetic_energy([q], [2.0]), 0.5 * M * 4.0, **kw)
 
 
 def test_a_file_mujoco_cannot_compile_is_one_line(tmp_path):
@@ -163,3 +167,61 @@ def test_a_file_mujoco_cannot_compile_is_one_line(tmp_path):
     with pytest.raises(URDFError, match=r"MuJoCo cannot compile .*puma560.*A \+ B >= C.*'link3'") as e:
         MujocoDynamics(dynval.load("puma560"))
     assert "\n" not in str(e.value)
+
+
+def coupled_sliders(tmp_path, polycoef="0.1 2 0 0 0"):
+    """Two bodies on vertical slides, b coupled to a by a joint equality (MJCF's mimic joint)."""
+    path = tmp_path / "sliders.xml"
+    path.write_text(
+        '<mujoco><option density="1.2"/><worldbody>'
+        '<body name="A"><joint name="a" type="slide" axis="0 0 1" damping="0.3" armature="0.01"/>'
+        '<inertial pos="0 0 0" mass="1.5" diaginertia="1 1 1"/></body>'
+        '<body name="B" pos="0 0 1" gravcomp="0.5"><joint name="b" type="slide" axis="0 0 1" damping="0.2"/>'
+        '<inertial pos="0 0 0" mass="0.5" diaginertia="1 1 1"/></body></worldbody>'
+        f'<equality><joint joint1="b" joint2="a" polycoef="{polycoef}"/></equality></mujoco>')
+    return stand_in(path, joints=("a",))
+
+
+def test_an_mjcf_joint_equality_is_a_mimic_joint(tmp_path):
+    """b = 0.1 + 2 a (MJCF's joint equality) reduces to one coordinate: M = m_a + 4 m_b + armature, g = (m_a +
+    2 m_b) g0, V = g0 (m_a a + m_b (1 + 0.1 + 2 a)), damping 0.3 + 4 * 0.2; gravcomp and the medium are named."""
+    mj = MujocoDynamics(coupled_sliders(tmp_path))
+    ma, mb, g0, a = 1.5, 0.5, 9.81, 0.25
+    kw = dict(rtol=tol.RTOL, atol=1e-15)
+    assert (mj.nv, mj.model.nv) == (1, 2)
+    np.testing.assert_allclose(mj.mass_matrix([a]), [[ma + 4 * mb + 0.01]], **kw)
+    np.testing.assert_allclose(mj.gravity([a]), [(ma + 2 * mb) * g0], **kw)
+    np.testing.assert_allclose(mj.potential_energy([a]), g0 * (ma * a + mb * (1.1 + 2 * a)), **kw)
+    np.testing.assert_allclose(mj.forward_dynamics([a], [0.0], [0.0]), [-(ma + 2 * mb) * g0 / (ma + 4 * mb + 0.01)],
+                               **kw)
+    np.testing.assert_allclose(mj.damping, [0.3 + 4 * 0.2], **kw)
+    assert any("gravcomp" in n and "B" in n for n in mj.notes) and any("viscosity" in n for n in mj.notes)
+
+
+def test_a_nonlinear_joint_equality_is_refused(tmp_path):
+    with pytest.raises(UnsupportedModelError, match="joint equality on 'b' is not a linear coupling"):
+        MujocoDynamics(coupled_sliders(tmp_path, "0 1 0.5 0 0"))
+
+
+def test_urdf_armature_from_a_transmission(tmp_path):
+    """MuJoCo's URDF importer ignores <transmission>: the adapter reads drake:rotor_inertia x gear_ratio^2 itself,
+    M = Iyy + m l^2 + J G^2 (closed form) and Pinocchio's (its own reading of the same file), with damping."""
+    path = tmp_path / "geared.urdf"
+    path.write_text(
+        '<robot name="geared" xmlns:drake="http://drake.mit.edu"><link name="base"/>'
+        '<link name="arm"><inertial><origin xyz="0 0 -0.7"/><mass value="1.5"/>'
+        '<inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        '<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="10" velocity="10"/><dynamics damping="0.2"/></joint>'
+        '<transmission name="t"><joint name="j"/><actuator name="motor"><drake:rotor_inertia value="2e-4"/>'
+        '<drake:gear_ratio value="50"/></actuator></transmission></robot>')
+    robot = dynval.load(path)
+    mj = MujocoDynamics(robot)
+    q, qd, qdd = np.array([0.4]), np.array([1.5]), np.array([-2.0])
+    M = 0.02 + 1.5 * 0.49 + 2e-4 * 50**2
+    kw = dict(rtol=tol.RTOL, atol=1e-15)
+    np.testing.assert_allclose(mj.mass_matrix(q), [[M]], **kw)
+    np.testing.assert_allclose(mj.inverse_dynamics(q, qd, qdd),
+                               M * qdd + 1.5 * 9.81 * 0.7 * np.sin(q) + 0.2 * qd, **kw)
+    np.testing.assert_allclose(mj.kinetic_energy(q, qd), 0.5 * M * qd[0] ** 2, **kw)
+    np.testing.assert_allclose(mj.inverse_dynamics(q, qd, qdd), robot.pinocchio.inverse_dynamics(q, qd, qdd), **kw)

@@ -110,6 +110,14 @@ def compile_model(robot) -> tuple[mujoco.MjModel, tuple]:
                 raise UnsupportedModelError(f"{path}: a floating base needs one root body; MuJoCo's world has "
                                             f"{len(roots)}")
             roots[0].add_freejoint(name="dynval_floating_base")
+        held = [b.name for b in spec.bodies if b.gravcomp]
+        if held:  # MuJoCo's gravity compensation is a passive force outside rigid-body dynamics
+            for body in spec.bodies:
+                body.gravcomp = 0.0
+            notes.append(f"gravity compensation (gravcomp) of {', '.join(held)} not applied: rigid dynamics only")
+        if spec.option.density or spec.option.viscosity:
+            spec.option.density = spec.option.viscosity = 0.0
+            notes.append("the medium's density and viscosity (fluid forces) not applied: rigid dynamics only")
         spec.option.gravity = np.asarray(robot.gravity, dtype=float)
         spec.option.disableflags |= DISABLED
         try:
