@@ -225,3 +225,12 @@ def test_urdf_armature_from_a_transmission(tmp_path):
                                M * qdd + 1.5 * 9.81 * 0.7 * np.sin(q) + 0.2 * qd, **kw)
     np.testing.assert_allclose(mj.kinetic_energy(q, qd), 0.5 * M * qd[0] ** 2, **kw)
     np.testing.assert_allclose(mj.inverse_dynamics(q, qd, qdd), robot.pinocchio.inverse_dynamics(q, qd, qdd), **kw)
+
+
+def test_mujoco_warnings_are_notes(tmp_path, monkeypatch):
+    """double_pendulum's joints have equal limits: MuJoCo warns; the warning is a note, not a MUJOCO_LOG.TXT."""
+    monkeypatch.chdir(tmp_path)
+    mj = MujocoDynamics(dynval.load("double_pendulum"))
+    assert mj.notes == ("MuJoCo's compiler said: joint 'joint1' has equal lower and upper limits, limit ignored",
+                        "MuJoCo's compiler said: joint 'joint2' has equal lower and upper limits, limit ignored")
+    assert list(tmp_path.iterdir()) == []

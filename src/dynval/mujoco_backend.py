@@ -87,8 +87,21 @@ def _message(e: Exception) -> str:
 def compile_model(robot) -> tuple[mujoco.MjModel, tuple]:
     """(MuJoCo's model of ``robot``'s file, notes): an MJCF as written, a URDF with the options above and its
     armature; a free joint on the root body when the robot floats and the file has none; the robot's gravity;
-    rigid dynamics (:data:`DISABLED`). A file MuJoCo cannot compile is a one-line URDFError naming it."""
-    path = Path(robot.urdf_path)
+    rigid dynamics (:data:`DISABLED`). A file MuJoCo cannot compile is a one-line URDFError naming it. MuJoCo's
+    warnings (e.g. "joint 'joint1' has equal lower and upper limits, limit ignored") become notes, one line each,
+    instead of its stderr and a MUJOCO_LOG.TXT in the working directory."""
+    said = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: said.append(" ".join(text.split())))
+    try:
+        model, notes = _compile(robot, Path(robot.urdf_path))
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    return model, tuple(f"MuJoCo's compiler said: {text}" for text in said) + notes
+
+
+def _compile(robot, path: Path) -> tuple[mujoco.MjModel, tuple]:
+    """:func:`compile_model` but for MuJoCo's warnings."""
     notes = []
     try:
         mjcf = is_mjcf(path)
