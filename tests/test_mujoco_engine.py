@@ -234,3 +234,20 @@ def test_mujoco_warnings_are_notes(tmp_path, monkeypatch):
     assert mj.notes == ("MuJoCo's compiler said: joint 'joint1' has equal lower and upper limits, limit ignored",
                         "MuJoCo's compiler said: joint 'joint2' has equal lower and upper limits, limit ignored")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_urdf_floating_joint_is_the_free_joint(tmp_path):
+    """A URDF's own <joint type="floating"> (world to box, an arm below it, the box's centre of mass off its
+    origin): MuJoCo's importer makes it the free joint, no second one is added; against Pinocchio's free-flyer."""
+    path = tmp_path / "own.urdf"
+    inertia = '<inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/>'
+    path.write_text(
+        '<robot name="own"><link name="world"/><joint name="float" type="floating"><parent link="world"/>'
+        f'<child link="box"/></joint><link name="box"><inertial><origin xyz="0.1 0 0"/><mass value="2.0"/>{inertia}'
+        '</inertial></link><joint name="j" type="revolute"><parent link="box"/><child link="arm"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint><link name="arm"><inertial>'
+        f'<origin xyz="0 0 -0.5"/><mass value="1.0"/>{inertia}</inertial></link></robot>')
+    robot = dynval.load(path)
+    assert robot.floating_base and MujocoDynamics(robot).model.njnt == 2
+    rows = against_pinocchio(robot, samples=8)
+    assert all(r.passed for r in rows), [(r.quantity, r.max_abs_err) for r in rows if not r.passed]
