@@ -198,6 +198,19 @@ def test_an_mjcf_joint_equality_is_a_mimic_joint(tmp_path):
     assert any("gravcomp" in n and "B" in n for n in mj.notes) and any("viscosity" in n for n in mj.notes)
 
 
+def test_what_mujoco_does_not_check_is_named(tmp_path):
+    """A closed loop (a connect equality), a tendon, an actuator and a geom: off in the rigid dynamics, in the notes."""
+    path = tmp_path / "loop.xml"
+    path.write_text(
+        '<mujoco><worldbody><body name="A"><joint name="a" axis="0 1 0"/><geom size="0.1" mass="1"/>'
+        '<site name="s"/></body></worldbody><equality><connect body1="A" anchor="0 0 1"/></equality>'
+        '<tendon><fixed name="t"><joint joint="a" coef="1"/></fixed></tendon>'
+        '<actuator><motor joint="a"/></actuator></mujoco>')
+    mj = MujocoDynamics(stand_in(path, joints=("a",)))
+    assert mj.notes[-1] == ("not checked (outside rigid-body dynamics, off in MuJoCo's engine): 1 equality "
+                            "constraint(s) (closed loops), 1 tendon(s), 1 actuator(s), 1 geom(s) (contacts)")
+
+
 def test_a_nonlinear_joint_equality_is_refused(tmp_path):
     with pytest.raises(UnsupportedModelError, match="joint equality on 'b' is not a linear coupling"):
         MujocoDynamics(coupled_sliders(tmp_path, "0 1 0.5 0 0"))

@@ -195,6 +195,11 @@ class MujocoDynamics:
         self.damping = np.concatenate([np.zeros(base), np.diag(damping)])
         springs = robot.springs  # catalogue data by joint name (no URDF element)
         self.stiffness = np.array([springs.get(n, 0.0) for n in names])
+        outside = [f"{n} {what}" for n, what in (
+            (sum(int(t) != mujoco.mjtEq.mjEQ_JOINT for t in m.eq_type), "equality constraint(s) (closed loops)"),
+            (m.ntendon, "tendon(s)"), (m.nu, "actuator(s)"), (m.ngeom, "geom(s) (contacts)")) if n]
+        if outside:  # disabled (DISABLED) or never applied: named, not dropped in silence
+            self.notes += (f"not checked (outside rigid-body dynamics, off in MuJoCo's engine): {', '.join(outside)}",)
         # the bodies welded to the world never move: their -m g^T c is a constant of MuJoCo's potential that
         # Pinocchio's (and dynval's) V leaves out (it sums the bodies that joints move)
         mujoco.mj_kinematics(m, self.data)
