@@ -185,9 +185,15 @@ class MujocoDynamics:
         if self._plain and full:
             dof[base:] = self._dadr[np.argmax(self.G, axis=0)]
         self._dof = dof
-        self._P = np.zeros((m.nv, self.nv))  # MuJoCo's velocities from dynval's, but for the free joint's R
-        self._P[np.arange(base), np.arange(base)] = 1.0
-        self._P[self._dadr, base:] = self.G
+        P = np.zeros((m.nv, self.nv))  # MuJoCo's velocities from dynval's, but for the free joint's R
+        P[np.arange(base), np.arange(base)] = 1.0
+        P[self._dadr, base:] = self.G
+        # P has one entry per row: MuJoCo's dof i is gain[i] times dynval's coordinate col[i]; products with P are
+        # gathers and sums over the dofs of one coordinate (contiguous in ``order``), no BLAS call per batch
+        self._col = np.argmax(P != 0, axis=1)
+        self._gain = P[np.arange(m.nv), self._col]
+        self._order = np.argsort(self._col, kind="stable")
+        self._starts = np.searchsorted(self._col[self._order], np.arange(self.nv))
         #: MuJoCo's dof_damping on dynval's coordinates, G^T diag(B) G (diagonal: one source per joint)
         damping = self.G.T @ (m.dof_damping[self._dadr][:, None] * self.G)
         if np.any(m.dof_damping[:base]):
@@ -275,28 +281,29 @@ class MujocoDynamics:
             out = np.empty((len(v), self.model.nv))
             out[:, self._dof] = v
         else:
-            out = v @ self._P.T
+            out = v[:, self._col] * self._gain
         if self.floating:
             out[:, :3] = np.einsum("nij,nj->ni", R, v[:, :3])
         return out
 
     def _force(self, f, R):
         """MuJoCo's generalised forces (N, nv) (or accelerations) as dynval's, f = T^T f_mj (T^-1 for a rate)."""
-        out = f[:, self._dof] if self._plain else f @ self._P
+        out = f[:, self._dof] if self._plain else \
+            np.add.reduceat(f[:, self._order] * self._gain[self._order], self._starts, axis=1)
         if self.floating:
             out[:, :3] = np.einsum("nji,nj->ni", R, f[:, :3])
         return out
 
     def _matrix(self, M, R):
         """MuJoCo's M (N, nv, nv) as dynval's, T^T M T = diag(R, 1)^T (P^T M P) diag(R, 1) with P the constant
-        part (identity on the free joint, G on the joints): a gather (one MuJoCo dof per coordinate) or two
-        matrix products over the whole batch (mimic joints), then R on the free joint's three rows and columns."""
+        part (identity on the free joint, G on the joints): a gather (one MuJoCo dof per coordinate) or, with mimic
+        joints, the gain-weighted sums over each coordinate's dofs; then R on the free joint's rows and columns."""
         if self._plain:
             out = M[:, self._dof][:, :, self._dof]
         else:
-            N, n = len(M), self.model.nv
-            Y = (M.reshape(N * n, n) @ self._P).reshape(N, n, self.nv)
-            out = (np.swapaxes(Y, 1, 2).reshape(N * self.nv, n) @ self._P).reshape(N, self.nv, self.nv)
+            order, w = self._order, self._gain[self._order]
+            W = M[:, order][:, :, order] * (w[:, None] * w[None, :])
+            out = np.add.reduceat(np.add.reduceat(W, self._starts, axis=1), self._starts, axis=2)
         if self.floating:
             out[:, :3] = np.swapaxes(R, 1, 2) @ out[:, :3]
             out[:, :, :3] = out[:, :, :3] @ R
