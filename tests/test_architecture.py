@@ -278,7 +278,8 @@ TEST_SHARED = {"references", "conftest"}
 #: the engine classes whose private state no test reads (their public methods and attributes are the interface)
 ENGINE_CLASSES = {SRC / "engines" / "lagrange" / "__init__.py": "LagrangianDynamics",
                   SRC / "engines" / "pinocchio" / "__init__.py": "PinocchioDynamics",
-                  SRC / "engines" / "symbolic" / "engine.py": "SymbolicDynamics"}
+                  SRC / "engines" / "symbolic" / "engine.py": "SymbolicDynamics",
+                  SRC / "engines" / "mujoco.py": "MujocoDynamics"}
 
 
 def _private_members(path: Path, cls: str) -> set[str]:

@@ -115,6 +115,14 @@ class Robot:
         return PinocchioDynamics(self)
 
     @cached_property
+    def mujoco(self):
+        """The MuJoCo adapter (:class:`dynval.engines.mujoco.MujocoDynamics`): a third engine, MuJoCo's reading of
+        the file and its algorithms."""
+        from .engines.mujoco import MujocoDynamics
+
+        return MujocoDynamics(self)
+
+    @cached_property
     def lagrangian(self):
         """The hand-written Euler-Lagrange engine (:class:`dynval.engines.lagrange.LagrangianDynamics`)."""
         from .engines.lagrange import LagrangianDynamics
