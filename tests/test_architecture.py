@@ -45,11 +45,12 @@ LAYERS = (
                  "engines.drake", "engines.symbolic"}),
     ("lint", {"checks.lint"}),
     ("robot", {"robot"}),
-    ("analyses", {"checks", "checks.report", "checks.rows", "checks.frames", "checks.sampling", "checks.validate",
-                  "checks.model_check",
-                  "checks.sweep", "checks.compare", "sim", "sim.statespace", "sim.simulation", "sim.step_response",
+    ("analyses", {"checks", "checks.report", "checks.rows", "checks.frames", "checks.regressor_rows",
+                  "checks.sampling", "checks.validate", "checks.model_check", "checks.sweep", "checks.compare",
+                  "sim", "sim.statespace", "sim.simulation", "sim.step_response",
                   "identify", "identify.base_parameters", "identify.diagnose"}),
-    ("front", {"app", "app.plots", "app.progress", "app.outputs", "app.commands", "app.cache_command", "app.cli",
+    ("front", {"app", "app.plots", "app.progress", "app.outputs", "app.commands", "app.render_command",
+               "app.cache_command", "app.cli",
                "app.pytest_plugin", "__init__", "__main__"}),
 )
 LAYER = {component: k for k, (_, members) in enumerate(LAYERS) for component in members}

@@ -129,9 +129,11 @@ def test_a_point_mass_is_bounded_and_said():
 
 
 def stand_in(path, joints=("j",), floating=False):
-    """What MujocoDynamics reads of a Robot: its file, joint names, gravity, springs, floating base."""
+    """What MujocoDynamics reads of a Robot: its file and format (by the suffix), joint names, gravity, springs,
+    floating base."""
     return SimpleNamespace(name=path.stem, urdf_path=path, joint_names=tuple(joints), floating_base=floating,
-                           gravity=np.array([0.0, 0.0, -9.81]), springs={})
+                           gravity=np.array([0.0, 0.0, -9.81]), springs={},
+                           format="mjcf" if path.suffix == ".xml" else "urdf")
 
 
 def test_an_mjcf_pendulum_is_its_closed_form(tmp_path):

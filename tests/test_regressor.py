@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import dynval
-from dynval.checks.validate import rigid_body_torque, sample_states
+from dynval.checks.regressor_rows import rigid_body_torque
+from dynval.checks.validate import sample_states
 from dynval.identify.base_parameters import base_parameters, closed_form
 from dynval.model import inertial
 

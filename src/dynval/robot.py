@@ -25,6 +25,9 @@ from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, catalog
 from .model.catalogue import example_robot_data as erd
 from .model.catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
 
+#: the engines a robot builds on first use, by name (``dynval check --engines``)
+ENGINES = ("pinocchio", "lagrangian", "mujoco")
+
 
 class Robot:
     """A loaded robot.
@@ -128,6 +131,19 @@ class Robot:
         from .engines.lagrange import LagrangianDynamics
 
         return LagrangianDynamics(self.model, self.gravity, self.stiffness, floating=self.floating_base)
+
+    @property
+    def default_engines(self) -> tuple[str, ...]:
+        """The engines a check compares by default: Pinocchio and the Lagrangian engine, and MuJoCo for an MJCF
+        file (its own format)."""
+        return ENGINES[:2] + (("mujoco",) if self.format == "mjcf" else ())
+
+    def engine(self, name: str):
+        """The engine called ``name`` (one of :data:`ENGINES`), built on first use; a one-line ParameterError
+        for another name."""
+        if name not in ENGINES:
+            raise ParameterError(f"engines: unknown engine {name!r}; expected some of {', '.join(ENGINES)}")
+        return getattr(self, name)
 
     def joint_vector(self, values: dict, what: str = "pose") -> np.ndarray:
         """An (n,) array from {joint name: value} (rad or m); joints not named are 0. A one-line ParameterError

@@ -20,13 +20,12 @@ from .commands import (
     cmd_equations,
     cmd_lint,
     cmd_list,
-    cmd_mjcf,
     cmd_params,
     cmd_show,
     cmd_simulate,
     cmd_step,
-    cmd_urdf,
 )
+from .render_command import cmd_mjcf, cmd_urdf
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,12 +44,12 @@ def _render_parser(sub, name: str, func, what: str, description: str) -> None:
 
 
 def _set_option(s, help: str = "override a catalogue parameter (repeatable)") -> None:
-    """Add ``--set K=V`` (repeatable; read by :func:`_parse_sets`) to the subparser ``s``."""
+    """Add ``--set K=V`` (repeatable; read by :func:`parse_sets`) to the subparser ``s``."""
     s.add_argument("--set", action="append", metavar="K=V", help=help)
 
 
 def _base_options(s) -> None:
-    """Add --floating-base / --fixed-base (read by :func:`_load`) to the subparser ``s``."""
+    """Add --floating-base / --fixed-base (read by :func:`load_target`) to the subparser ``s``."""
     g = s.add_mutually_exclusive_group()
     g.add_argument("--floating-base", dest="floating_base", action="store_const", const=True,
                    help="put a free-flyer under the root link (default: example-robot-data's choice, else fixed)")
@@ -163,6 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="check every URDF example-robot-data ships, each in its own worker")
     s.add_argument("--jobs", type=int, metavar="N", help="workers of the process pool (default: one per CPU)")
     s.add_argument("--executor", metavar="dask://HOST:PORT", help="run the workers on a dask.distributed cluster")
+    s.add_argument("--engines", metavar="A,B[,C]", help="the engines to compare, every pair of them, the first the "
+                   "reference: pinocchio, lagrangian, mujoco (default pinocchio,lagrangian, and mujoco for an "
+                   "MJCF file)")
     _report_options(s)
     s.set_defaults(func=cmd_check)
 

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from .. import tolerances as tol
-from ..errors import DynvalError, ParameterError, UnknownRobotError, one_line
+from ..errors import DynvalError, ParameterError, one_line
 from ..foundation.inputs import printable, shown
 from ..model import catalogue
 from ..model.catalogue import example_robot_data as erd
@@ -21,7 +21,7 @@ from .outputs import check_output, check_outputs, exit_code, named, write
 from .progress import Progress, Running
 
 
-def _parse_sets(pairs) -> dict:
+def parse_sets(pairs) -> dict:
     params = {}
     for item in pairs or []:
         key, sep, value = item.partition("=")
@@ -31,11 +31,11 @@ def _parse_sets(pairs) -> dict:
     return params
 
 
-def _load(args, target, **extra):
+def load_target(args, target, **extra):
     """dynval.load with the command's --set and --floating-base / --fixed-base."""
     from ..robot import load
 
-    return load(target, floating_base=getattr(args, "floating_base", None), **_parse_sets(getattr(args, "set", None)),
+    return load(target, floating_base=getattr(args, "floating_base", None), **parse_sets(getattr(args, "set", None)),
                 **extra)
 
 
@@ -79,7 +79,7 @@ def cmd_list(args) -> int:
 def cmd_show(args) -> int:
     """A catalogue robot (summary, source, parameters, named poses with their values), or a zoo model or URDF
     file (source, DOF, base, joint types, body masses)."""
-    robot = _load(args, args.name)
+    robot = load_target(args, args.name)
     lines = []  # each escaped when written (names are data)
     say = lines.append
     d = catalogue.definitions().get(args.name)
@@ -103,52 +103,6 @@ def cmd_show(args) -> int:
         for pose, q in robot.poses.items():
             say(f"  {pose:<12} " + ", ".join(f"{j} = {v:.6g}" for j, v in zip(robot.joint_names, q)))
     sys.stdout.write("".join(printable(line) + "\n" for line in lines))
-    return 0
-
-
-def cmd_urdf(args) -> int:
-    return render_command(args, "urdf")
-
-
-def cmd_mjcf(args) -> int:
-    return render_command(args, "mjcf")
-
-
-def render_command(args, fmt: str) -> int:
-    """``dynval urdf`` and ``dynval mjcf``: a catalogue robot's text in ``fmt`` ("urdf" or "mjcf": file suffix
-    .urdf or .xml), or every catalogue robot's into ``-o DIR`` with ``--all``. URDF also prints a zoo model's file
-    (or a URDF path) as dynval reads it; MJCF is rendered from catalogue definitions only."""
-    render, suffix = {"urdf": ("render", ".urdf"), "mjcf": ("render_mjcf", ".xml")}[fmt]
-    if args.all:
-        if not args.output or args.name or args.set:
-            raise ParameterError("--all renders every catalogue robot with its defaults into the directory "
-                                 "given by -o DIR")
-        out = Path(args.output)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except (FileExistsError, NotADirectoryError):
-            raise ParameterError(f"-o {args.output}: not a directory") from None
-        except OSError as e:
-            raise ParameterError(f"-o {args.output}: cannot create it: {e.strerror}") from None
-        for name, d in catalogue.definitions().items():
-            write(out / f"{name}{suffix}", getattr(d, render)())
-        return 0
-    if not args.name:
-        raise ParameterError("name a catalogue robot, or pass --all -o DIR")
-    check_outputs(args)
-    if args.name in catalogue.definitions():
-        text = getattr(catalogue.get(args.name), render)(_parse_sets(args.set))
-    elif fmt == "mjcf":  # rendered from catalogue definitions only
-        if args.name in erd.ZOO:
-            raise ParameterError(f"{args.name!r} is an example-robot-data model: dynval mjcf renders catalogue "
-                                 "robots only (see 'dynval list')")
-        raise UnknownRobotError(catalogue.unknown_name_message(args.name, catalogue.definitions()))
-    else:  # a zoo model (or a file): the URDF as dynval reads it, parameters are catalogue-only
-        text = Path(_load(args, args.name).urdf_path).read_text()
-    if args.output:
-        write(args.output, text)
-    else:
-        sys.stdout.write(text)
     return 0
 
 
@@ -200,7 +154,7 @@ def cmd_check(args) -> int:
         targets += [n for n in erd.ZOO if n not in targets]
     if not targets:
         raise ParameterError("name at least one robot or URDF, or pass --all or --zoo")
-    params = _parse_sets(args.set)
+    params = parse_sets(args.set)
     if params and len(targets) != 1:
         raise ParameterError("--set applies to a single catalogue robot")
     check_outputs(args)
@@ -212,7 +166,8 @@ def cmd_check(args) -> int:
     for i, target in enumerate(targets):  # one target that cannot be loaded or checked does not stop the others
         try:
             with progress.during(i, len(targets), f"checking {target} ({i + 1}/{len(targets)})"):
-                reports.append(validate(_load(args, target), samples=args.samples, seed=args.seed))
+                reports.append(validate(load_target(args, target), samples=args.samples, seed=args.seed,
+                                        engines=args.engines and tuple(args.engines.split(","))))
         except DynvalError as e:
             if len(targets) == 1:
                 raise DynvalError(named(target, e)) from None
@@ -317,7 +272,7 @@ def _experiment(args, *vectors):
     t_end = None if args.t_end is None else check_horizon(args.t_end, "--t-end")
     check_output(args.plot, "--plot", plot=True)
     check_output(args.csv, "--csv")
-    robot = _load(args, args.name)
+    robot = load_target(args, args.name)
     return robot, t_end, [_floats(getattr(args, o.lstrip("-").replace("-", "_")), o, robot) for o in vectors]
 
 
@@ -389,7 +344,7 @@ def cmd_equations(args) -> int:
     from ..engines import symbolic
     from ..robot import load
 
-    values = _parse_sets(args.set)
+    values = parse_sets(args.set)
     check_outputs(args)
     if args.name in catalogue.definitions():
         catalogue.get(args.name).resolve(values)  # unknown names or non-numbers: one-line ParameterError
@@ -456,7 +411,7 @@ def cmd_check_model(args) -> int:
     from ..checks.model_check import validate_model
 
     check_outputs(args)
-    robot = _load(args, args.robot)
+    robot = load_target(args, args.robot)
     functions = _load_model_functions(args.model)
     report = validate_model(robot, samples=args.samples, seed=args.seed, **functions)
     _lint_notes(report)
@@ -487,9 +442,9 @@ def cmd_params(args) -> int:
     from ..identify.base_parameters import base_parameters, closed_form, to_text
 
     check_outputs(args)
-    robot = _load(args, args.robot)
+    robot = load_target(args, args.robot)
     b = base_parameters(robot, samples=args.samples, seed=args.seed)  # refuses bad --samples, --seed
-    closed = None if _parse_sets(args.set) or robot.floating_base else closed_form(b, args.robot)
+    closed = None if parse_sets(args.set) or robot.floating_base else closed_form(b, args.robot)
     print(to_text(b, closed))
     if args.json:
         rows = [{"combination": b.combination(i), "value": float(b.values[i]),

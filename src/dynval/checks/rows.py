@@ -54,3 +54,9 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
     rel = err / np.where(denom > 0, denom, 1.0)
     return Check(quantity, engine, float(err.max()), float(rel.max()), rtol, atol,
                  bool(np.all(err <= bound)), worst, entry, note, ratios=ratio, order=float(ratio[worst]))
+
+
+def typical_size(values) -> float:
+    """Median over samples of max|value| (a robot's typical size of a quantity)."""
+    v = np.abs(np.asarray(values, dtype=float))
+    return float(np.median(v.reshape(len(v), -1).max(axis=1))) if v.size else 0.0

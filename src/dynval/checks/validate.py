@@ -28,9 +28,9 @@ import math
 import numpy as np
 
 from .. import tolerances as tol
-from ..engines.interface import QUANTITIES, Dynamics
+from ..engines.interface import QUANTITIES, Dynamics, provided
 from ..engines.lagrange import planned_states
-from ..errors import DynvalError, UnsupportedModelError
+from ..errors import DynvalError, ParameterError
 from ..foundation.inputs import (
     OVERFLOW_INPUT,
     check_run_arguments,
@@ -42,8 +42,9 @@ from ..foundation.inputs import (
 from ..robot import Robot, load
 from .frames import frames_row
 from .lint import require_checkable
+from .regressor_rows import regressor_rows
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
-from .rows import compare
+from .rows import compare, typical_size
 from .sampling import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
 
 # ------------------------------------------------------------------ sampling
@@ -124,12 +125,6 @@ def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
     return np.maximum(1.0, tol.COND_SAFETY * np.finfo(float).eps * cond / max(rtol, np.finfo(float).tiny))
 
 
-def _scale(values) -> float:
-    """Median over samples of max|value| (a robot's typical size of a quantity)."""
-    v = np.abs(np.asarray(values, dtype=float))
-    return float(np.median(v.reshape(len(v), -1).max(axis=1))) if v.size else 0.0
-
-
 def engine_terms(engine: Dynamics, s: States) -> dict:
     """Everything the validator needs from one engine, on the same inputs (:meth:`Dynamics.terms`)."""
     return engine.terms(s.q, s.qd, s.qdd, s.tau)
@@ -156,7 +151,10 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     if M is not None:
         out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
         out.append(positive_definite(name, M))
-    if C is not None and Mdot is not None:
+    missing = [q for q in ("C", "Mdot") if q not in provided(engine)] if engine is not None else []
+    if missing:
+        out.append(skipped("Mdot - 2C skew", name, f"the {name} engine has no route for {missing[0]}", rtol))
+    elif C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
         out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
@@ -164,7 +162,10 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     if "T" in terms and M is not None:
         out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
                            names, scales["energy"], **kw))
-    if all(k in terms for k in ("h", "C qd", "g")):
+    derived = getattr(engine, "derived", {})
+    if "C qd" in derived:
+        out.append(skipped("h = C qd + g", name, f"the {name} engine's C qd is {derived['C qd']}", rtol))
+    elif all(k in terms for k in ("h", "C qd", "g")):
         out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
     if "g" in terms and "V" in terms:
         out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
@@ -229,8 +230,9 @@ def sampling_notes(robot) -> list[str]:
 def scales_of(P: dict, s: States) -> dict:
     """The robot's typical size of each quantity family, from the reference's values."""
     return {
-        "inertia": _scale(P["M"]), "force": _scale(P["tau"]), "acceleration": _scale(P.get("qdd", ())),
-        "energy": _scale(P["T"]) + _scale(P["V"]), "inertia rate": _scale(P["M"]) * _scale(s.qd),
+        "inertia": typical_size(P["M"]), "force": typical_size(P["tau"]),
+        "acceleration": typical_size(P.get("qdd", ())), "energy": typical_size(P["T"]) + typical_size(P["V"]),
+        "inertia rate": typical_size(P["M"]) * typical_size(s.qd),
     }
 
 
@@ -244,16 +246,21 @@ def qdd_note(widest: float, skipped: int) -> str:
 
 
 def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both",
-                solvable=None) -> list[Check]:
+                solvable=None, absent: dict | None = None) -> list[Check]:
     """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
     engine is ``label``. ``solvable`` (N,) bool: the samples where M is not singular, the only ones whose "qdd"
-    the two dicts hold (default: every sample)."""
+    the two dicts hold (default: every sample). ``absent`` {quantity: why}: the quantities an engine has no route
+    for, each a skipped row that says why (:func:`absent_quantities`)."""
+    absent = absent or {}
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     solvable = np.ones(len(reference["M"]), dtype=bool) if solvable is None else solvable
     inflate = np.ones(len(solvable))
     inflate[solvable] = conditioning_inflation(reference["M"][solvable], rtol)
     for quantity in COMPARED:
+        if quantity in absent:
+            out.append(skipped(quantity, label, absent[quantity], rtol))
+            continue
         if quantity not in candidate:
             continue
         extra = {}
@@ -278,53 +285,6 @@ def coriolis_row(C, C_ref, skew_checks, cqd_check, names, scales, rtol, atol_fac
         else "and Mdot = C + C^T or C qd fails, see below"))
 
 
-#: the regressor rows of :func:`regressor_rows` run on this many of the sampled states (Y is (N, nv, 10 bodies):
-#: 10 MB per engine for talos at 100 states)
-REGRESSOR_SAMPLES = 100
-
-
-def parameter_labels(model, floating: bool) -> list[str]:
-    """One label per inertial parameter, ``"<name> <link>"`` (:data:`dynval.model.inertial.NAMES`; the body's first
-    link), in the regressor's column order: a floating base's root body first, then one body per joint."""
-    from ..model.inertial import NAMES
-
-    links = ([model.root] if floating else []) + [b.links[0] if b.links else b.name for b in model.bodies]
-    return [f"{p} {link}" for link in links for p in NAMES]
-
-
-def rigid_body_torque(engine, s: States) -> np.ndarray:
-    """tau - B qd - K q - armature qdd of ``engine`` on ``s`` (N, nv): what Y pi gives."""
-    return engine.inverse_dynamics(s.q, s.qd, s.qdd) - engine.passive_forces(s.q, s.qd) - engine.armature * s.qdd
-
-
-def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_factor) -> list[Check]:
-    """The regressor Y (tau_rigid = Y pi, Atkeson, An & Hollerbach 1986) and the URDF's inertial parameters pi
-    of both engines compared, and Y pi = tau on each engine, on the first :data:`REGRESSOR_SAMPLES` states.
-    Empty when an engine has no regressor (a user's engine, the symbolic one)."""
-    engines = (candidate, reference)
-    if not all(hasattr(e, "regressor") and hasattr(e, "inertial_parameters") for e in engines):
-        return []
-    k = min(REGRESSOR_SAMPLES, len(s.q))
-    sub = dataclasses.replace(s, **{f: getattr(s, f)[:k] for f in ("q", "qd", "qdd", "tau")}, labels=s.labels[:k])
-    try:
-        Y = [e.regressor(sub.q, sub.qd, sub.qdd) for e in engines]
-        pi = [np.asarray(e.inertial_parameters()) for e in engines]
-    except UnsupportedModelError as e:  # the engines' bodies do not match one to one
-        return [Check("Y", "both", 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=f"regressor not compared: {e}")]
-    labels = parameter_labels(robot.model, robot.floating_base)
-    cells = [f"{j}: {p}" for j in robot.joint_names for p in labels]
-    kw = dict(rtol=rtol, atol_factor=atol_factor)
-    note = f"on {k} of the samples"
-    rows = [dataclasses.replace(compare("pi (URDF)", "both", pi[0][None], pi[1][None], labels, _scale(pi[1][None]),
-                                        **kw), worst_sample=-1, note="m, m c, I about the body origin, per body"),
-            compare("Y", "both", Y[0].reshape(k, -1), Y[1].reshape(k, -1), cells, _scale(Y[1].reshape(k, -1)),
-                    **kw, note=note)]
-    for e, Ye, pe in zip(engines, Y, pi):
-        rows.append(compare("Y pi = tau", e.name, np.einsum("nij,j->ni", Ye, pe), rigid_body_torque(e, sub),
-                            robot.joint_names, scales["force"], **kw, note=note + "; tau - B qd - K q - armature qdd"))
-    return rows
-
-
 def with_worst_states(checks: list[Check], s: States) -> list[Check]:
     """Each row with its worst sample's state (q, qd, qdd, tau of the sampled states ``s``, as lists), label, and
     index in the whole run (``s.index``: the rows' ``worst_sample`` index ``s`` on entry)."""
@@ -337,7 +297,7 @@ def with_worst_states(checks: list[Check], s: States) -> list[Check]:
 
 def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float = tol.RTOL,
              atol_factor: float = tol.ATOL_FACTOR, reference: Dynamics | None = None,
-             candidate: Dynamics | None = None) -> Report:
+             candidate: Dynamics | None = None, engines=None) -> Report:
     """Cross-check a candidate engine against a reference engine on seeded samples.
 
     Parameters
@@ -356,12 +316,18 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
         The engine under test; default ``robot.lagrangian`` (the hand-written Euler-Lagrange
         engine). Any :class:`dynval.engines.interface.Dynamics`: a faulty copy (fault injection), the
         symbolic engine of :mod:`dynval.symbolic`, ...
+    engines : sequence of str or Dynamics, optional
+        The engines to compare, every pair of them (names as :data:`dynval.robot.ENGINES`, or engines), the first
+        the reference and the second the candidate, in place of ``reference`` and ``candidate``; default
+        ``robot.default_engines`` (MuJoCo too for an MJCF file) when neither of those is given. The rows of the
+        first two are labelled "both", those of another pair "B vs A"; each engine's properties once.
 
     Returns
     -------
     Report
         ``report.passed`` is True when every comparison and property check passed;
-        ``report.lint`` lists the robot's non-blocking lint errors.
+        ``report.lint`` lists the robot's non-blocking lint errors. A quantity an engine has no route for
+        (MuJoCo's C) is a skipped row that says so.
 
     Examples
     --------
@@ -370,41 +336,84 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     (True, True, 28)
     """
     robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed, candidate=candidate, reference=reference)
-    reference = robot.pinocchio if reference is None else reference
-    candidate = robot.lagrangian if candidate is None else candidate
+    every = engine_list(robot, engines, reference, candidate)
+    reference, candidate = every[:2]
+    pairs = [(a, b, "both" if (i, j) == (0, 1) else f"{b.name} vs {a.name}")
+             for i, a in enumerate(every) for j, b in enumerate(every) if i < j]
     names = robot.joint_names
-    rows, first, widest, flat, reach = None, None, 1.0, 0, None
-    plan = planned_states((reference, candidate), samples + len(robot.poses))  # compile or not
+    rows, first, widest, flat, reach = None, None, 1.0, 0, {}
+    plan = planned_states(every, samples + len(robot.poses))  # compile or not
     with plan, np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
             require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
-            P, L, solvable = chunk_terms(robot, reference, candidate, s)
+            terms, solvable = chunk_terms(robot, every, s)
+            P = terms[0]
             if first is None:
                 first, scales = s, scales_of(P, s)
-            checks = comparisons(L, P, names, scales, rtol, atol_factor, solvable=solvable)
-            qdd = next(c for c in checks if c.quantity == "qdd")
-            widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+            props = [p for k, e in enumerate(every) for p in properties(e.name, e, terms[k], s, names, scales, rtol,
+                                                                        atol_factor)]
+            checks = []
+            for a, b, label in pairs:
+                A, B = terms[every.index(a)], terms[every.index(b)]
+                pair = comparisons(B, A, names, scales, rtol, atol_factor, label=label, solvable=solvable,
+                                   absent=absent_quantities(a, b))
+                if label == "both":
+                    qdd = next(c for c in pair if c.quantity == "qdd")
+                    widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+                skews = [p for p in props if p.quantity == "Mdot - 2C skew" and p.engine in (a.name, b.name)]
+                cqd = next((c for c in pair if c.quantity == "C qd"), None)
+                pair.append(coriolis_row(B["C"], A["C"], skews, cqd, names, scales, rtol, atol_factor, label=label)
+                            if "C" in A and "C" in B else skipped("C", label, absent_quantities(a, b)["C"], rtol))
+                row, reach[label] = frames_row(a, b, s.q, rtol, atol_factor, reach.get(label), label=label)
+                checks += pair + [row]
             flat += int((~solvable).sum())
-            props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
-            props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
-            skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
-            cqd = next((c for c in checks if c.quantity == "C qd"), None)
-            checks.append(coriolis_row(L["C"], P["C"], skews, cqd, names, scales, rtol, atol_factor))
-            row, reach = frames_row(reference, candidate, s.q, rtol, atol_factor, reach)
-            checks.append(row)
             if s is first:
                 props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
             rows = merge_rows(rows, with_worst_states(checks + props, s))
-    rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped else c
-            for c in rows]
+    rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped
+            and c.engine == "both" else c for c in rows]
     parser = [f"Pinocchio's URDF parser said (while building its model): {m}"
-              for m in getattr(reference, "parser_messages", ())] + list(getattr(reference, "notes", ()))
+              for m in getattr(reference, "parser_messages", ())]
+    engine_notes = [note for e in every for note in getattr(e, "notes", ())]
     singular_note = [f"{SINGULAR_NOTE} at {flat} of {samples + len(robot.poses)} samples (smallest eigenvalue "
                      f"<= {tol.SINGULAR_RTOL:g} x largest: a massless subtree): forward dynamics (qdd) is not "
                      "compared there; M, g, tau, T, V and the properties are"] if flat else []
     return Report(robot.name, names, samples, seed, list(first.labels), rows, lint_lines(lint),
-                  list(robot.notes) + sampling_notes(robot) + parser + singular_note, robot.nq, robot.nv,
-                  robot.floating_base, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
+                  list(robot.notes) + sampling_notes(robot) + parser + engine_notes + singular_note, robot.nq,
+                  robot.nv, robot.floating_base, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
+
+
+def engine_list(robot, engines, reference, candidate) -> tuple:
+    """The engines :func:`validate` compares (see its ``engines``); a one-line ParameterError for fewer than two,
+    a repeated one, or ``engines`` beside ``reference`` or ``candidate``."""
+    if engines is None:
+        if reference is None and candidate is None:
+            return tuple(robot.engine(name) for name in robot.default_engines)
+        return (robot.pinocchio if reference is None else reference,
+                robot.lagrangian if candidate is None else candidate)
+    if reference is not None or candidate is not None:
+        raise ParameterError("engines: give the engines to compare, or a reference and a candidate, not both")
+    every = tuple(robot.engine(e) if isinstance(e, str) else e for e in engines)
+    labels = [e.name for e in every]
+    if len(every) < 2 or len(set(labels)) != len(labels):
+        raise ParameterError(f"engines: name two or more different engines, got {', '.join(labels) or 'none'}")
+    return every
+
+
+def absent_quantities(*engines) -> dict[str, str]:
+    """{quantity: why it is not compared} for the quantities one of ``engines`` has no route for
+    (:func:`~dynval.engines.interface.provided`)."""
+    out = {}
+    for e in engines:
+        for quantity in QUANTITIES:
+            if quantity not in provided(e) and quantity not in out:
+                out[quantity] = f"the {e.name} engine has no route for {quantity}"
+    return out
+
+
+def skipped(quantity: str, label: str, why: str, rtol: float) -> Check:
+    """A row that compares nothing, ``why`` saying so (neither a pass nor a failure)."""
+    return Check(quantity, label, 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=why)
 
 
 def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
@@ -416,11 +425,15 @@ def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
 NO_FORWARD_DYNAMICS = tuple(q for q in QUANTITIES if q != "qdd")
 
 
-def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray]:
-    """Both engines' terms on the chunk ``s``, and (N,) bool the samples where the reference's M is not singular:
-    "qdd" holds only those rows. An input that overflows (the engines' inputs or the reference's terms inf or
-    NaN) raises :func:`overflow_error`; a candidate that raises, a one-line DynvalError naming it."""
+def chunk_terms(robot, engines: tuple, s: States) -> tuple[list[dict], np.ndarray]:
+    """Every engine's terms on the chunk ``s`` (the first engine is the reference), each what it provides, and (N,)
+    bool the samples where the reference's M is not singular: "qdd" holds only those rows. An input that overflows
+    (the engines' inputs or the reference's terms inf or NaN) raises :func:`overflow_error`; another engine that
+    raises, a one-line DynvalError naming it."""
+    reference = engines[0]
+
     def terms(engine, states, quantities):
+        quantities = tuple(q for q in quantities if q in provided(engine))
         try:
             return engine.terms(states.q, states.qd, states.qdd, states.tau, quantities=quantities)
         except DynvalError as e:
@@ -428,15 +441,19 @@ def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.
                 raise overflow_error(robot, f"the {engine.name} engine's {str(e).split()[0]}") from None
             if engine is reference:
                 raise
-            raise DynvalError(f"{robot.name}: {candidate.name} engine failed: {e}") from None
+            raise DynvalError(f"{robot.name}: {engine.name} engine failed: {e}") from None
 
     P = terms(reference, s, NO_FORWARD_DYNAMICS)
     require_finite(robot, P, f"{reference.name}'s")
     solvable = ~singular(P["M"])
     sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
     P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
-    if solvable.all():
-        return P, terms(candidate, s, QUANTITIES), solvable
-    L = terms(candidate, s, NO_FORWARD_DYNAMICS)
-    L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
-    return P, L, solvable
+    out = [P]
+    for engine in engines[1:]:
+        if solvable.all():
+            out.append(terms(engine, s, QUANTITIES))
+            continue
+        L = terms(engine, s, NO_FORWARD_DYNAMICS)
+        L["qdd"] = terms(engine, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
+        out.append(L)
+    return out, solvable

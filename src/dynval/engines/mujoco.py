@@ -56,12 +56,6 @@ DISABLED = (mujoco.mjtDisableBit.mjDSBL_CONSTRAINT | mujoco.mjtDisableBit.mjDSBL
 FREE, BALL = mujoco.mjtJoint.mjJNT_FREE, mujoco.mjtJoint.mjJNT_BALL
 
 
-def is_mjcf(path) -> bool:
-    """Whether the file is MJCF (root element ``<mujoco>``) rather than URDF (``<robot>``)."""
-    root = ET.fromstring(normalise_xml(Path(path).read_bytes())[0])
-    return root.tag == "mujoco"
-
-
 def read_armature(path) -> dict:
     """{joint name: armature} from a URDF's ``<transmission>`` elements: Drake's ``rotor_inertia * gear_ratio**2``
     (``drake:gear_ratio``, else ``mechanicalReduction``, else 1), kg m^2 or kg, summed over a joint's actuators."""
@@ -104,7 +98,7 @@ def _compile(robot, path: Path) -> tuple[mujoco.MjModel, tuple]:
     """:func:`compile_model` but for MuJoCo's warnings."""
     notes = []
     try:
-        mjcf = is_mjcf(path)
+        mjcf = getattr(robot, "format", "urdf") == "mjcf"
         spec = mujoco.MjSpec.from_file(str(path)) if mjcf else \
             mujoco.MjSpec.from_string(normalise_xml(path.read_bytes())[0].decode())
         if not mjcf:
@@ -157,6 +151,9 @@ class MujocoDynamics:
     #: the quantities of :data:`~dynval.engines.interface.QUANTITIES` this engine computes
     #: (:func:`dynval.engines.interface.provided`)
     quantities = PROVIDED
+    #: the quantities this engine forms from others (C qd = h - g): a property that restates their definition
+    #: (h = C qd + g) holds by construction and is not a check of it
+    derived = {"C qd": "h - g"}
 
     def __init__(self, robot):
         self.model, self.notes = compile_model(robot)
@@ -331,6 +328,28 @@ class MujocoDynamics:
             else:
                 out[k] = call(m, d, None)
         return out
+
+    # ------------------------------------------------------------ kinematics
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """MuJoCo's bodies but the world (a URDF's links, ``fusestatic`` off; an MJCF's bodies), the order of
+        :meth:`link_poses`."""
+        return tuple(self.model.body(b).name for b in range(1, self.model.nbody))
+
+    def link_poses(self, q):
+        """World pose of each of :attr:`link_names` (``xpos``, ``xmat`` after ``mj_kinematics``), (L, 4, 4) or
+        (N, L, 4, 4), m."""
+        (q,), single = batch_state(self.nq, self.nv, q=q)
+        qpos = self._state(q)[0]
+        L = self.model.nbody - 1
+
+        def poses(m, d, row):
+            mujoco.mj_kinematics(m, d)
+            row[:, :3, :3] = d.xmat[1:].reshape(L, 3, 3)
+            row[:, :3, 3] = d.xpos[1:]
+            row[:, 3] = (0.0, 0.0, 0.0, 1.0)
+
+        return unbatch(self._loop(poses, (L, 4, 4), qpos), single)
 
     # ------------------------------------------------------------ dynamics
     def _rne(self, q, qd=None, qdd=None):

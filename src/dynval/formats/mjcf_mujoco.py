@@ -66,6 +66,8 @@ def is_mjcf(path: str | os.PathLike) -> bool:
 def check_includes(path: Path, seen: frozenset = frozenset()) -> None:
     """Refuse (one line) an ``<include file=...>`` outside the folder of ``path``, a missing one or a cycle;
     every file is read with the hardened parser (no entities, no DTD, bounded size) before MuJoCo sees it."""
+    if not path.is_file() and not seen:
+        raise URDFError(f"no such MJCF file: {shown(path)}")
     root = parse_xml(path, root_tags=("mujoco", "mujocoinclude") if seen else ("mujoco",))
     folder = path.parent.resolve()
     for inc in root.iter("include"):

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import tolerances as tol
-from ..checks.validate import parameter_labels, sample_states, setup
+from ..checks.regressor_rows import parameter_labels
+from ..checks.validate import sample_states, setup
 from ..errors import ParameterError
 from ..model.inertial import NAMES
 
@@ -37,7 +38,7 @@ _WITHIN_BODY = ("Izz", "Iyy", "Ixx", "Ixz", "Iyz", "Ixy", "mz", "my", "mx", "m")
 class BaseParameters:
     """The base parameters of a robot.
 
-    ``labels`` (P,) the physical parameters ("<name> <link>", :func:`dynval.checks.validate.parameter_labels`);
+    ``labels`` (P,) the physical parameters ("<name> <link>", :func:`dynval.checks.regressor_rows.parameter_labels`);
     ``kept`` (r,) indices into them, one per base parameter; ``K`` (r, P) with beta = K pi (1 on the kept
     parameter itself, the regrouping coefficients on the dropped ones, in m or m^2); ``values`` (r,) beta of
     the URDF's pi; ``rtol`` the rank tolerance; ``samples`` the stacked states.
