@@ -40,6 +40,15 @@ ZOO_UNCHECKABLE = {
     "ur_ur3": "<robot> has no name attribute",  # urdfdom (Pinocchio) refuses it too
     "romeo_laas_small": "link 'body': inertia has a negative principal moment",  # -0.02 kg m^2 on the trunk
 }
+#: the example-robot-data models and catalogue robots MuJoCo's compiler refuses (measured with mujoco 4.1.0), by
+#: the words of its message: a principal-moment triple against the triangle inequality (A + B >= C), or a
+#: placeholder inertia on a dummy link that is not positive definite
+MUJOCO_REFUSES = {
+    **dict.fromkeys(["allegro_left_hand", "allegro_right_hand", "anymal_c", "pr2", "romeo_small", "puma560"],
+                    "inertia must satisfy A \\+ B >= C"),
+    **dict.fromkeys(["anymal", "anymal_kinova", "b1", "b1_z1", "go1", "hyq", "icub", "icub_reduced", "finger_edu",
+                     "tiago", "tiago_dual", "tiago_no_hand"], "inertia must have positive eigenvalues"),
+}
 #: every fixed-base example-robot-data model (the ``zoo_robot`` fixture's parameters)
 ZOO_FIXED = [name for name, e in erd.ZOO.items() if e.fixed_base and name not in ZOO_UNCHECKABLE]
 #: the engines every robot has, by attribute name of :class:`dynval.Robot` (the ``engine`` fixture's parameters)

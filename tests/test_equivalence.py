@@ -11,9 +11,9 @@ import pytest
 import dynval
 from dynval.checks.validate import validate
 from dynval.model.catalogue import example_robot_data as erd
-from references import CATALOGUE, ZOO_UNCHECKABLE
+from references import CATALOGUE, MUJOCO_REFUSES, ZOO_UNCHECKABLE
 
-COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C"]
+COMPARED = ["M", "Mdot", "C qd", "g", "h", "tau", "qdd", "T", "V", "B qd + K q", "C", "frames"]
 PROPERTIES = ["M symmetric", "M positive definite", "Mdot - 2C skew", "T = 1/2 qd^T M qd",
               "h = C qd + g", "g = dV/dq (finite diff.)"]
 COMPARED += ["pi (URDF)", "Y"]  # the inertial parameters as each engine read them, the regressors
@@ -47,6 +47,36 @@ def test_zoo(name):
             report_for(name, samples=50)
         return
     report = report_for(name, samples=50)
+    assert report.passed, str(report)
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_catalogue_as_mjcf_passes_with_three_engines(name, tmp_path):
+    """Each catalogue robot written as MJCF (``dynval mjcf``) and checked as a user's MJCF file is: Pinocchio's MJCF
+    parser, MuJoCo's compiler (the Lagrangian side) and MuJoCo's engine, every pair; or refused by MuJoCo's
+    compiler with its reason (puma560's published link 3 breaks the triangle inequality)."""
+    path = tmp_path / f"{name}.xml"
+    path.write_text(dynval.model.catalogue.get(name).render_mjcf())
+    if name in MUJOCO_REFUSES:
+        with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
+            validate(path, samples=50)
+        return
+    report = validate(path, samples=50)
+    assert report.passed, str(report)
+    assert {c.engine for c in report.checks} >= {"both", "mujoco vs pinocchio", "mujoco vs lagrangian"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in erd.ZOO if n not in ZOO_UNCHECKABLE])
+def test_zoo_with_mujoco(name):
+    """Every checkable URDF of example-robot-data with MuJoCo added (its URDF importer): every pair of the three
+    engines passes, or MuJoCo's compiler refuses the file with the reason tests/references.py names."""
+    engines = ("pinocchio", "lagrangian", "mujoco")
+    if name in MUJOCO_REFUSES:
+        with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
+            validate(name, samples=20, engines=engines)
+        return
+    report = validate(name, samples=20, engines=engines)
     assert report.passed, str(report)
 
 
