@@ -228,3 +228,28 @@ def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case,
     assert message in str(e.value) and "\n" not in str(e.value), (case, str(e.value))
     done = subprocess.run([sys.executable, "-m", "dynval", "check", str(path), "-q"], capture_output=True, text=True)
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr, (case, done.stderr)
+
+
+def test_a_body_with_two_joints_is_pinocchios_composite_joint_and_its_C_follows_the_installed_version(tmp_path):
+    """j2 and j3 in one MJCF body: Pinocchio's MJCF parser makes them one composite joint, which the adapter maps
+    back to dynval's two coordinates (M, g, h, tau pass). Pinocchio 4.1's computeCoriolisMatrix disagrees with its
+    own nonLinearEffects on a composite joint (C v + g != nle): its "h = C qd + g" property fails where the
+    installed Pinocchio has that gap, and passes where not; the Lagrangian engine's and MuJoCo's h agree."""
+    import pinocchio as pin
+
+    path = write(tmp_path, ARM.replace('quat="1 0 0 1" pos="0.1 0.2 0.3"', ""))
+    model = pin.buildModelFromMJCF(str(path))
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    gap = 0.0
+    for _ in range(5):
+        q, v = rng.uniform(-1, 1, model.nq), rng.uniform(-1, 1, model.nv)
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        gap = max(gap, float(np.abs(C @ v + pin.computeGeneralizedGravity(model, data, q)
+                                    - pin.nonLinearEffects(model, data, q, v)).max()))
+    assert "JointModelComposite" in {j.shortname() for j in model.joints}
+    report = dynval.validate(path, samples=30)
+    for quantity in ("M", "g", "h", "tau", "qdd", "frames"):
+        assert report.check(quantity).passed and report.check(quantity, "mujoco vs lagrangian").passed, quantity
+    assert report.check("h = C qd + g", "pinocchio").passed == (gap < 1e-9)
+    assert report.check("h = C qd + g", "lagrangian").passed

@@ -143,6 +143,11 @@ def _lint_notes(report) -> None:
               "change its verdict; see 'dynval lint')", file=sys.stderr)
 
 
+def engine_names(args) -> tuple | None:
+    """``--engines A,B,C`` as names (None: each robot's default engines)."""
+    return tuple(name.strip() for name in args.engines.split(",")) if args.engines else None
+
+
 def cmd_check(args) -> int:
     from ..checks import report as rep
     from ..checks.validate import validate
@@ -167,7 +172,7 @@ def cmd_check(args) -> int:
         try:
             with progress.during(i, len(targets), f"checking {target} ({i + 1}/{len(targets)})"):
                 reports.append(validate(load_target(args, target), samples=args.samples, seed=args.seed,
-                                        engines=args.engines and tuple(args.engines.split(","))))
+                                        engines=engine_names(args)))
         except DynvalError as e:
             if len(targets) == 1:
                 raise DynvalError(named(target, e)) from None
@@ -221,7 +226,7 @@ def _check_sweep(args, targets) -> int:
     try:
         with running:
             results = sweep(targets, executor, samples=args.samples, seed=args.seed,
-                            floating_base=args.floating_base, progress=progress,
+                            floating_base=args.floating_base, progress=progress, engines=engine_names(args),
                             started=lambda k, target: running.started(target, os.path.basename(target)))
     finally:
         if close is not None:

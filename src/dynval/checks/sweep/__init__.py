@@ -85,7 +85,8 @@ class SweepResult:
         return out
 
 
-def check_one(target: str, samples: int = 1000, seed: int = 0, floating_base: bool | None = None) -> SweepResult:
+def check_one(target: str, samples: int = 1000, seed: int = 0, floating_base: bool | None = None,
+              engines: tuple | None = None) -> SweepResult:
     """Load and validate one target (what each worker runs); a DynvalError becomes the result's reason."""
     from ...robot import load
     from ..lint import lint
@@ -96,7 +97,7 @@ def check_one(target: str, samples: int = 1000, seed: int = 0, floating_base: bo
     robot = None
     try:
         robot = load(target, floating_base=floating_base)
-        report = validate(robot, samples=samples, seed=seed)
+        report = validate(robot, samples=samples, seed=seed, engines=engines)
     except DynvalError as e:
         findings = ()
         try:
@@ -306,7 +307,7 @@ def in_flight(executor: cf.Executor) -> int | None:
 
 def sweep(targets: Sequence[str], executor: cf.Executor | None = None, *, samples: int = 1000, seed: int = 0,
           floating_base: bool | None = None, progress: Callable[[int, int, SweepResult], None] | None = None,
-          started: Callable[[int, str], None] | None = None) -> list[SweepResult]:
+          started: Callable[[int, str], None] | None = None, engines: tuple | None = None) -> list[SweepResult]:
     """Validate every target, each in its own worker, the longest expected first; one :class:`SweepResult` per
     target, in the targets' order.
 
@@ -320,8 +321,8 @@ def sweep(targets: Sequence[str], executor: cf.Executor | None = None, *, sample
         fewer when memory is short, said on stderr), shut down afterwards. Its workers do not re-run the
         calling script, so a plain script needs no ``if __name__ == "__main__":`` guard. An executor passed
         in stays open (e.g. ``dask.distributed.Client(...).get_executor()``, or :func:`dask_executor`).
-    samples, seed, floating_base
-        As for :func:`dynval.validate` and :func:`dynval.load`, the same for every target.
+    samples, seed, floating_base, engines
+        As for :func:`dynval.validate` and :func:`dynval.load`, the same for every target (``engines`` by name).
     progress : callable, optional
         Called as ``progress(done, total, result)`` when each target finishes (in completion order).
     started : callable, optional
@@ -370,7 +371,7 @@ def sweep(targets: Sequence[str], executor: cf.Executor | None = None, *, sample
         while order and len(futures) < width:
             k = order.pop(0)
             try:
-                futures[executor.submit(check_one, targets[k], samples, seed, floating_base)] = k
+                futures[executor.submit(check_one, targets[k], samples, seed, floating_base, engines)] = k
             except Exception as e:  # noqa: BLE001 - the pool refused this target: its reason, the rest goes on
                 record(k, failed(k, e))
                 continue

@@ -42,6 +42,15 @@ from ..interface import QUANTITIES, terms_by_methods
 from .extras import onto_sources, pin_takes_mimic, read_joint_extras, read_mjcf_couplings, resolve_mimic, xml_root
 
 
+def _cpp_message(e: Exception) -> str:
+    """The message of a Pinocchio C++ exception in one line: its "message:" part when it has one (the lines
+    before it name the C++ file, function and line), else its first line."""
+    lines = [line.strip() for line in str(e).splitlines() if line.strip()]
+    if "message:" in lines[:-1]:
+        return " ".join(lines[lines.index("message:") + 1:])
+    return lines[0] if lines else type(e).__name__
+
+
 def _parser_messages(said: list[str]) -> tuple[str, ...]:
     """urdfdom's messages as one line each: "Error: <what>" (its "at line N in link.cpp" dropped)."""
     lines = [line.strip() for text in said for line in text.splitlines()]
@@ -139,7 +148,7 @@ class PinocchioDynamics:
             with captured_stderr() as said:
                 model = build()
         except (RuntimeError, ValueError) as e:
-            raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {str(e).splitlines()[0]}") from None
+            raise URDFError(f"Pinocchio cannot build {robot.urdf_path}: {_cpp_message(e)}") from None
         #: what Pinocchio's C++ URDF parser printed while building the model (urdfdom's "Error: ..." for an
         #: element it skipped, e.g. a visual's mesh scale of four numbers), one line each; validate notes them
         return model, _parser_messages(said)
