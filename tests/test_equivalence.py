@@ -66,6 +66,19 @@ def test_catalogue_as_mjcf_passes_with_three_engines(name, tmp_path):
     assert {c.engine for c in report.checks} >= {"both", "mujoco vs pinocchio", "mujoco vs lagrangian"}
 
 
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_catalogue_urdf_passes_with_three_engines(name):
+    """Each catalogue robot's URDF with MuJoCo added (its URDF importer): every pair of the three engines passes,
+    or MuJoCo's compiler refuses the file with its reason."""
+    engines = ("pinocchio", "lagrangian", "mujoco")
+    if name in MUJOCO_REFUSES:
+        with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
+            validate(name, samples=50, engines=engines)
+        return
+    report = validate(name, samples=50, engines=engines)
+    assert report.passed, str(report)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in erd.ZOO if n not in ZOO_UNCHECKABLE])
 def test_zoo_with_mujoco(name):
