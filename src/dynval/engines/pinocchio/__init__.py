@@ -356,18 +356,19 @@ class PinocchioDynamics:
         return tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY)
 
     def link_poses(self, q):
-        """World pose ``oMf`` of each of :attr:`link_names`, (L, 4, 4) or (N, L, 4, 4), m
-        (``pin.framesForwardKinematics``)."""
+        """World pose ``oMf`` of each of :attr:`link_names`, (L, 4, 4) or (N, L, 4, 4), m: ``oMi`` of its parent
+        joint (``pin.forwardKinematics``) times the frame's placement in it (what ``updateFramePlacements`` does)."""
         if self.projected:
             return self._project("link_poses", q)
         (q,), single = batch_state(self.nq, self.nv, q=q)
-        frames = [k for k, f in enumerate(self.model.frames) if f.type == pin.FrameType.BODY]
-        out = np.empty((len(q), len(frames), 4, 4))
+        frames = [f for f in self.model.frames if f.type == pin.FrameType.BODY]
+        parent = np.array([f.parentJoint for f in frames], dtype=int)
+        placement = np.array([f.placement.homogeneous for f in frames])  # each frame in its joint's frame
+        joints = np.empty((len(q), self.model.njoints, 4, 4))  # oMi of every joint, per state
         for n, x in enumerate(self._to_q(q)):
-            pin.framesForwardKinematics(self.model, self.data, x)
-            for k, f in enumerate(frames):
-                out[n, k] = self.data.oMf[f].homogeneous
-        return unbatch(out, single)
+            pin.forwardKinematics(self.model, self.data, x)
+            joints[n] = [M.homogeneous for M in self.data.oMi]
+        return unbatch(joints[:, parent] @ placement, single)  # oMf = oMi[parent] iMf
 
     def terms(self, q, qd, qdd, tau, quantities=tuple(QUANTITIES)) -> dict:
         """:meth:`dynval.engines.interface.Dynamics.terms`, one Pinocchio call per method and sample."""
