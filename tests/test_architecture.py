@@ -50,6 +50,7 @@ LAYERS = (
                   "sim", "sim.statespace", "sim.simulation", "sim.step_response",
                   "identify", "identify.base_parameters", "identify.diagnose"}),
     ("front", {"app", "app.plots", "app.progress", "app.outputs", "app.commands", "app.render_command",
+               "app.compare_command",
                "app.cache_command", "app.cli",
                "app.pytest_plugin", "__init__", "__main__"}),
 )

@@ -112,6 +112,14 @@ QUATERNION_ATOL = 1e-9
 #: world origin is still compared at 1e-9 x 1 mm, not at 1e-9 x 0
 FRAMES_MIN_REACH = 1e-3
 
+# ---------------------------------------------------------------- two descriptions (dynval compare)
+#: a description is written with finite decimals: URDF and MJCF files of one robot commonly carry 4 to 6
+#: significant digits, so positions closer than 1 um, axes closer than 1e-4 degree and masses, inertias and
+#: dynamics within 1e-6 relative are the same; set them per call (``dynval compare --position ...``)
+COMPARE_POSITION = 1e-6
+COMPARE_ANGLE = 1e-4
+COMPARE_RTOL = 1e-6
+
 # ---------------------------------------------------------------- base parameters (dynval.base_parameters)
 #: a regressor column counts as independent of the kept ones when its distance from their span, relative to
 #: its own norm, exceeds BASE_RANK_RTOL (stacked over random states; rounding leaves ~1e-13)

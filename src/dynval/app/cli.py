@@ -25,6 +25,7 @@ from .commands import (
     cmd_simulate,
     cmd_step,
 )
+from .compare_command import cmd_compare
 from .render_command import cmd_mjcf, cmd_urdf
 
 
@@ -167,6 +168,27 @@ def build_parser() -> argparse.ArgumentParser:
                    "MJCF file)")
     _report_options(s)
     s.set_defaults(func=cmd_check)
+
+    s = sub.add_parser("compare", help="two descriptions of one robot: what differs and how much it matters",
+                       description="Compare two descriptions of one robot (URDF, MJCF, catalogue or zoo names): "
+                                   "topology, kinematics, inertia, joint data and M, g, tau over seeded states, each "
+                                   "difference with the share of the dynamics difference it explains. Exit 0 when "
+                                   "they agree, 1 when they differ, 2 on bad input.")
+    s.add_argument("a", metavar="A")
+    s.add_argument("b", metavar="B")
+    s.add_argument("--map", action="append", metavar="A_JOINT=B_JOINT", help="match these joints (repeatable)")
+    s.add_argument("--samples", type=int, default=200, help="seeded states of A for M, g, tau (default 200)")
+    s.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    s.add_argument("--position", type=float, default=tol.COMPARE_POSITION,
+                   help=f"positions closer than this are the same, m (default {tol.COMPARE_POSITION:g})")
+    s.add_argument("--angle", type=float, default=tol.COMPARE_ANGLE,
+                   help=f"axes closer than this are the same, degrees (default {tol.COMPARE_ANGLE:g})")
+    s.add_argument("--rtol", type=float, default=tol.COMPARE_RTOL,
+                   help=f"relative tolerance of masses, inertias, M, g, tau (default {tol.COMPARE_RTOL:g})")
+    s.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")
+    s.add_argument("--markdown", metavar="FILE", help="also write the comparison as Markdown")
+    _base_options(s)
+    s.set_defaults(func=cmd_compare)
 
     s = sub.add_parser("step", help="step response: linear model and nonlinear model, both engines",
                        description="Step response of a robot about q0 (lecture Algorithm 2.1, Fig 2.3): the linear "

@@ -1,0 +1,33 @@
+"""``dynval compare A B``: two descriptions of one robot side by side (:func:`dynval.checks.compare.compare`)."""
+
+from __future__ import annotations
+
+from ..errors import ParameterError
+from .outputs import check_outputs, write
+
+
+def joint_map(pairs) -> dict:
+    """``--map A_JOINT=B_JOINT`` (repeatable) as {A's joint: B's joint}; a one-line ParameterError otherwise."""
+    out = {}
+    for pair in pairs or ():
+        a, sep, b = pair.partition("=")
+        if not sep or not a or not b:
+            raise ParameterError(f"--map {pair}: expected A_JOINT=B_JOINT")
+        out[a] = b
+    return out
+
+
+def cmd_compare(args) -> int:
+    """Exit 0 when A and B agree within the tolerances, 1 when they differ (2, bad input, from the caller)."""
+    from ..checks.compare import compare
+
+    check_outputs(args)
+    result = compare(args.a, args.b, samples=args.samples, seed=args.seed, joint_map=joint_map(args.map),
+                     floating_base=args.floating_base, position=args.position, angle=args.angle, rtol=args.rtol,
+                     mass_rtol=args.rtol, inertia_rtol=args.rtol)
+    print(result.to_text())
+    if args.json:
+        write(args.json, result.to_json())
+    if args.markdown:
+        write(args.markdown, result.to_markdown())
+    return 0 if result.same else 1

@@ -1,0 +1,165 @@
+"""``dynval compare``: pairs the project writes itself. Each catalogue robot as URDF and as MJCF is the same robot;
+copies with one change each are different, and compare names that change first, and only that change."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from lxml import etree
+
+import dynval
+from dynval.checks.compare import compare, map_joints
+from dynval.errors import ParameterError
+from references import CATALOGUE, MUJOCO_REFUSES
+
+ROBOT = "anthropomorphic3"  # three revolute joints, rotated joint and inertial frames
+
+
+def urdf_tree(name=ROBOT):
+    return etree.fromstring(dynval.model.catalogue.get(name).render().encode())
+
+
+def write(tmp_path, root, name="b.urdf"):
+    path = tmp_path / name
+    path.write_bytes(etree.tostring(root, xml_declaration=True))
+    return path
+
+
+def original(tmp_path):
+    return write(tmp_path, urdf_tree(), "a.urdf")
+
+
+def xyz(element, attr="xyz"):
+    return np.array([float(v) for v in element.get(attr).split()])
+
+
+def set_xyz(element, v, attr="xyz"):
+    element.set(attr, " ".join(repr(float(x)) for x in v))
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_each_catalogue_robot_as_urdf_and_as_mjcf_is_the_same(name, tmp_path):
+    if name in MUJOCO_REFUSES:
+        pytest.skip(f"MuJoCo's compiler refuses {name}'s MJCF ({MUJOCO_REFUSES[name]}), so there is no pair")
+    mjcf = tmp_path / f"{name}.xml"
+    mjcf.write_text(dynval.model.catalogue.get(name).render_mjcf())
+    result = compare(name, mjcf, samples=50)
+    assert result.same, str(result)
+    assert all(r.max_rel < 1e-9 for r in result.dynamics)
+
+
+def test_a_link_five_percent_heavier_is_named_with_both_masses(tmp_path):
+    root = urdf_tree()
+    root.find("link[@name='link2']/inertial/mass").set("value", repr(6 * 1.05))
+    result = compare(original(tmp_path), write(tmp_path, root), samples=50)
+    assert not result.same and [f.where for f in result.findings] == ["body 'link2'"]
+    first = result.findings[0]
+    assert first.kind == "inertia" and "mass 6 vs 6.3 kg" in first.what
+    assert first.share["g"] > 0.999 and first.share["M"] > 0.999  # it explains the whole difference
+
+
+def test_a_com_moved_three_millimetres(tmp_path):
+    root = urdf_tree()
+    origin = root.find("link[@name='link3']/inertial/origin")
+    set_xyz(origin, xyz(origin) + [0.0, 0.003, 0.0])
+    result = compare(original(tmp_path), write(tmp_path, root), samples=50)
+    assert [(f.kind, f.where) for f in result.findings] == [("inertia", "body 'link3'")]
+    assert "CoM 3 mm apart" in result.findings[0].what and "mass" not in result.findings[0].what
+
+
+def test_a_flipped_axis_is_a_kinematic_difference(tmp_path):
+    root = urdf_tree()
+    axis = root.find("joint[@name='joint2']/axis")
+    set_xyz(axis, -xyz(axis))
+    result = compare(original(tmp_path), write(tmp_path, root), samples=50)
+    assert result.findings[0].kind == "kinematics" and result.findings[0].where == "joint 'joint2'"
+    assert "axis flipped" in result.findings[0].what
+    assert len(result.findings) == 1 and not result.same
+
+
+def test_a_joint_origin_moved_is_named_at_that_joint_only(tmp_path):
+    root = urdf_tree()
+    origin = root.find("joint[@name='joint3']/origin")
+    set_xyz(origin, xyz(origin) + [0.0, 0.0028, 0.0])  # across joint3's axis (z of its frame)
+    result = compare(original(tmp_path), write(tmp_path, root), samples=50)
+    assert result.findings[0].kind == "kinematics" and result.findings[0].where == "joint 'joint3'", str(result)
+    assert "2.8 mm" in result.findings[0].what
+    assert [f for f in result.findings if f.kind == "kinematics"] == [result.findings[0]]
+
+
+def test_a_base_turned_about_the_vertical_changes_no_dynamics_and_is_named(tmp_path):
+    """The whole arm turned 90 degrees about z on a new world link: M, g, tau agree (a turn about gravity's axis)
+    and the one finding is the base's placement."""
+    root = urdf_tree()
+    root.insert(0, etree.fromstring('<link name="world"/>'))
+    root.append(etree.fromstring('<joint name="mount" type="fixed"><parent link="world"/><child link="link0"/>'
+                                 '<origin xyz="0 0 0" rpy="0 0 1.5707963267948966"/></joint>'))
+    result = compare(original(tmp_path), write(tmp_path, root), samples=50)
+    assert [f.where for f in result.findings] == ["the base"], str(result)
+    assert "turned 90 degrees" in result.findings[0].what
+    assert all(r.same for r in result.dynamics) and not result.same
+
+
+def test_joints_renamed_with_a_prefix_are_matched(tmp_path):
+    text = dynval.model.catalogue.get(ROBOT).render().replace('"joint', '"arm_joint')
+    b = tmp_path / "b.urdf"
+    b.write_text(text)
+    result = compare(original(tmp_path), b, samples=30)
+    assert result.same and "prefix or suffix stripped" in result.mapping
+    assert result.joints[0] == ("joint1", "arm_joint1")
+
+
+def test_a_fixed_joint_splitting_a_link_is_the_same_robot(tmp_path):
+    """link3's inertial moved to a new link welded to it: the moving body is the same."""
+    root = urdf_tree()
+    link3 = root.find("link[@name='link3']")
+    inertial = link3.find("inertial")
+    link3.remove(inertial)
+    extra = etree.SubElement(root, "link", name="link3_mass")
+    extra.append(inertial)
+    root.append(etree.fromstring('<joint name="split" type="fixed"><parent link="link3"/><child link="link3_mass"/>'
+                                 '<origin xyz="0 0 0" rpy="0 0 0"/></joint>'))
+    result = compare(original(tmp_path), write(tmp_path, root), samples=30)
+    assert result.same, str(result)
+
+
+def test_armature_added_is_a_joint_finding_that_explains_M(tmp_path):
+    root = urdf_tree()
+    root.set("nsmap", "")
+    root.append(etree.fromstring(
+        '<transmission name="t2" xmlns:drake="http://drake.mit.edu"><type>transmission_interface/SimpleTransmission'
+        '</type><joint name="joint2"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>'
+        '<actuator name="m2"><drake:rotor_inertia value="0.001"/><drake:gear_ratio value="10"/></actuator>'
+        '</transmission>'))
+    result = compare(original(tmp_path), write(tmp_path, root), samples=30)
+    assert [(f.kind, f.where) for f in result.findings] == [("joint", "joint 'joint2'")], str(result)
+    assert "armature 0 vs 0.1" in result.findings[0].what and result.findings[0].share["M"] > 0.999
+
+
+def test_the_mapping_refuses_what_it_cannot_match():
+    with pytest.raises(ParameterError, match="A has 2 moving joints and B 3"):
+        map_joints(("a", "b"), ("a", "b", "c"))
+    with pytest.raises(ParameterError, match="cannot map the joints of A and B: 1 of 2 match by name; A only: b; "
+                                             "B only: x"):
+        map_joints(("a", "b"), ("a", "x"))
+    assert map_joints(("a", "b"), ("a", "x"), {"b": "x"})[0] == {"a": "a", "b": "x"}
+    with pytest.raises(ParameterError, match="--map b=y: no such joint in B"):
+        map_joints(("a", "b"), ("a", "x"), {"b": "y"})
+
+
+def test_the_command_exits_0_1_2(tmp_path):
+    a = original(tmp_path)
+    root = urdf_tree()
+    root.find("link[@name='link2']/inertial/mass").set("value", "6.3")
+    b = write(tmp_path, root)
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "dynval", "compare", *map(str, args), "--samples", "20"],
+                              capture_output=True, text=True)
+
+    same, different, bad = run(a, a), run(a, b), run(a, "pelican")
+    assert same.returncode == 0 and "SAME" in same.stdout
+    assert different.returncode == 1 and "body 'link2': mass 6 vs 6.3 kg" in different.stdout
+    assert bad.returncode == 2 and "A has 3 moving joints and B 2" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
