@@ -47,6 +47,7 @@ LAYERS = (
     ("robot", {"robot"}),
     ("analyses", {"checks", "checks.report", "checks.rows", "checks.frames", "checks.regressor_rows",
                   "checks.sampling", "checks.validate", "checks.model_check", "checks.sweep", "checks.compare",
+                  "checks.comparison",
                   "sim", "sim.statespace", "sim.simulation", "sim.step_response",
                   "identify", "identify.base_parameters", "identify.diagnose"}),
     ("front", {"app", "app.plots", "app.progress", "app.outputs", "app.commands", "app.render_command",

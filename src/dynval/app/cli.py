@@ -267,6 +267,9 @@ def main(argv=None) -> int:
     except DynvalError as e:
         print(f"dynval: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (| head): an OSError, so before the next clause
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as e:  # the file system refused a path the user gave (too long, a device, a full disk, ...)
         where = f": {shown(str(e.filename))}" if e.filename is not None else ""
         print(f"dynval: error: {e.strerror or type(e).__name__}{where}", file=sys.stderr)
@@ -280,9 +283,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("dynval: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
 
 
 if __name__ == "__main__":

@@ -27,7 +27,6 @@ still agree when they describe the same robot:
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
@@ -35,89 +34,12 @@ import numpy as np
 from .. import tolerances as tol
 from ..errors import ParameterError
 from ..robot import Robot, load
+from .comparison import DYNAMICS, Comparison, DynamicsRow, Finding
 from .validate import sample_states
 
-#: the quantities whose differences are measured and explained
-DYNAMICS = ("M", "g", "tau")
-
-
-@dataclasses.dataclass(frozen=True)
-class Finding:
-    """One difference between A and B. ``kind``: "topology", "kinematics", "inertia" or "joint" (armature,
-    damping, friction, limits); ``where`` names the body or joint (A's names); ``share``: per quantity of
-    :data:`DYNAMICS`, the fraction of the difference in it that replacing A's part by B's removes."""
-
-    kind: str
-    where: str
-    what: str
-    share: dict = dataclasses.field(default_factory=dict)
-
-
-@dataclasses.dataclass(frozen=True)
-class DynamicsRow:
-    quantity: str
-    max_rel: float
-    rtol: float
-    worst_sample: int
-    worst_entry: str
-
-    @property
-    def same(self) -> bool:
-        return self.max_rel <= self.rtol
-
-
-@dataclasses.dataclass(frozen=True)
-class Comparison:
-    """The result of :func:`compare`: ``same`` when no finding and no dynamics row differs."""
-
-    a: str
-    b: str
-    joints: tuple  # (A's name, B's name) per coordinate, A's order
-    mapping: str  # how the joints were matched
-    findings: tuple
-    dynamics: tuple
-    total_mass: tuple
-
-    @property
-    def same(self) -> bool:
-        return not self.findings and all(r.same for r in self.dynamics)
-
-    def to_dict(self) -> dict:
-        return {"a": self.a, "b": self.b, "same": self.same, "mapping": self.mapping,
-                "joints": [list(p) for p in self.joints], "total_mass_kg": list(self.total_mass),
-                "findings": [dataclasses.asdict(f) for f in self.findings],
-                "dynamics": [dict(dataclasses.asdict(r), same=r.same) for r in self.dynamics]}
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
-
-    def to_text(self) -> str:
-        lines = [f"{self.a} vs {self.b}: {'SAME' if self.same else 'DIFFERENT'}  "
-                 f"({len(self.joints)} joints matched {self.mapping}; total mass {self.total_mass[0]:.6g} vs "
-                 f"{self.total_mass[1]:.6g} kg)"]
-        for f in self.findings:
-            lines.append(f"  {f.kind:<10}  {f.where}: {f.what}{_shares(f.share)}")
-        for r in self.dynamics:
-            lines.append(f"  {r.quantity:<10}  largest relative difference {r.max_rel:.3g} (tolerance {r.rtol:g})"
-                         + (f", sample {r.worst_sample}, {r.worst_entry}" if not r.same else ""))
-        return "\n".join(lines)
-
-    def to_markdown(self) -> str:
-        rows = [f"## {self.a} vs {self.b}: {'same' if self.same else 'different'}", "",
-                "| kind | where | what |", "|---|---|---|"]
-        rows += [f"| {f.kind} | {f.where} | {f.what}{_shares(f.share)} |" for f in self.findings]
-        rows += ["", "| quantity | largest relative difference | tolerance |", "|---|---|---|"]
-        rows += [f"| {r.quantity} | {r.max_rel:.3g} | {r.rtol:g} |" for r in self.dynamics]
-        return "\n".join(rows) + "\n"
-
-    def __str__(self) -> str:
-        return self.to_text()
-
-
-def _shares(share: dict) -> str:
-    big = {q: s for q, s in share.items() if s >= 0.005}
-    return "" if not big else " (explains " + ", ".join(f"{100 * s:.0f} % of {q}" for q, s in big.items()) + \
-        " of the difference)"
+#: an axis within this many degrees of the other's reversed is that axis flipped (the sign of q reversed), perhaps
+#: turned a little too, rather than an axis turned by nearly 180 degrees
+FLIP_DEGREES = 1.0
 
 
 # ----------------------------------------------------------------------------------------------- mapping
@@ -146,8 +68,8 @@ def map_joints(a: tuple, b: tuple, user: dict | None = None) -> tuple[dict, str]
     if bad:
         raise ParameterError(f"--map {bad[0]}: no such joint in {'A' if bad[0].split('=')[0] not in a else 'B'}")
     if len(a) != len(b):
-        raise ParameterError(f"A has {len(a)} moving joints and B {len(b)}: not one robot (A: {', '.join(a)}; "
-                             f"B: {', '.join(b)})")
+        raise ParameterError(f"A has {len(a)} moving joints and B {len(b)}: not one robot (A: {_few(a)}; "
+                             f"B: {_few(b)})")
     rest_a = [n for n in a if n not in user]
     rest_b = [n for n in b if n not in user.values()]
     mapping, how = dict(user), "by the user's map" if user else "by name"
@@ -163,7 +85,14 @@ def map_joints(a: tuple, b: tuple, user: dict | None = None) -> tuple[dict, str]
     only_a = [n for n in rest_a if n not in rest_b]
     only_b = [n for n in rest_b if n not in rest_a]
     raise ParameterError(f"cannot map the joints of A and B: {len(matched)} of {len(rest_a)} match by name; A only: "
-                         f"{', '.join(only_a)}; B only: {', '.join(only_b)} (give --map A_JOINT=B_JOINT)")
+                         f"{_few(only_a)}; B only: {_few(only_b)} (give --map A_JOINT=B_JOINT)")
+
+
+def _few(names, shown: int = 8) -> str:
+    """Up to ``shown`` names, and how many more."""
+    names = list(names)
+    more = f" and {len(names) - shown} more" if len(names) > shown else ""
+    return ", ".join(names[:shown]) + more
 
 
 # ----------------------------------------------------------------------------------------------- geometry at q = 0
@@ -250,8 +179,10 @@ def _kinematic_findings(names, WA, WB, parent, revolute, position, angle) -> lis
     for j, name in enumerate(names):
         k = parent[j]
         ua, ub = WA.axis[j], WB.axis[j]
-        if _angle(ua, -ub) <= angle:
-            out.append(Finding("kinematics", f"joint {name!r}", "axis flipped: q turns the other way"))
+        if _angle(ua, -ub) <= FLIP_DEGREES:
+            tilt = _angle(ua, -ub)
+            out.append(Finding("kinematics", f"joint {name!r}", "axis flipped: q turns the other way"
+                               + (f", and turned {tilt:.3g} degrees" if tilt > angle else "")))
             sign[j] = -1.0
             continue
         ka, kb = (z, z) if k < 0 else (WA.axis[k], sign[k] * WB.axis[k])

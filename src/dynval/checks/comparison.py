@@ -1,0 +1,89 @@
+"""The result of ``dynval compare``: :class:`Comparison` (its findings and dynamics rows) and its text, JSON and
+Markdown (:func:`dynval.checks.compare.compare` builds it)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+#: the quantities whose differences are measured and explained
+DYNAMICS = ("M", "g", "tau")
+
+
+@dataclasses.dataclass(frozen=True)
+class Finding:
+    """One difference between A and B. ``kind``: "topology", "kinematics", "inertia" or "joint" (armature,
+    damping, friction, limits); ``where`` names the body or joint (A's names); ``share``: per quantity of
+    :data:`DYNAMICS`, the fraction of the difference in it that replacing A's part by B's removes."""
+
+    kind: str
+    where: str
+    what: str
+    share: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True)
+class DynamicsRow:
+    quantity: str
+    max_rel: float
+    rtol: float
+    worst_sample: int
+    worst_entry: str
+
+    @property
+    def same(self) -> bool:
+        return self.max_rel <= self.rtol
+
+
+@dataclasses.dataclass(frozen=True)
+class Comparison:
+    """The result of :func:`compare`: ``same`` when no finding and no dynamics row differs."""
+
+    a: str
+    b: str
+    joints: tuple  # (A's name, B's name) per coordinate, A's order
+    mapping: str  # how the joints were matched
+    findings: tuple
+    dynamics: tuple
+    total_mass: tuple
+
+    @property
+    def same(self) -> bool:
+        return not self.findings and all(r.same for r in self.dynamics)
+
+    def to_dict(self) -> dict:
+        return {"a": self.a, "b": self.b, "same": self.same, "mapping": self.mapping,
+                "joints": [list(p) for p in self.joints], "total_mass_kg": list(self.total_mass),
+                "findings": [dataclasses.asdict(f) for f in self.findings],
+                "dynamics": [dict(dataclasses.asdict(r), same=r.same) for r in self.dynamics]}
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    def to_text(self) -> str:
+        lines = [f"{self.a} vs {self.b}: {'SAME' if self.same else 'DIFFERENT'}  "
+                 f"({len(self.joints)} joints matched {self.mapping}; total mass {self.total_mass[0]:.6g} vs "
+                 f"{self.total_mass[1]:.6g} kg)"]
+        for f in self.findings:
+            lines.append(f"  {f.kind:<10}  {f.where}: {f.what}{_shares(f.share)}")
+        for r in self.dynamics:
+            lines.append(f"  {r.quantity:<10}  largest relative difference {r.max_rel:.3g} (tolerance {r.rtol:g})"
+                         + (f", sample {r.worst_sample}, {r.worst_entry}" if not r.same else ""))
+        return "\n".join(lines)
+
+    def to_markdown(self) -> str:
+        rows = [f"## {self.a} vs {self.b}: {'same' if self.same else 'different'}", "",
+                "| kind | where | what |", "|---|---|---|"]
+        rows += [f"| {f.kind} | {f.where} | {f.what}{_shares(f.share)} |" for f in self.findings]
+        rows += ["", "| quantity | largest relative difference | tolerance |", "|---|---|---|"]
+        rows += [f"| {r.quantity} | {r.max_rel:.3g} | {r.rtol:g} |" for r in self.dynamics]
+        return "\n".join(rows) + "\n"
+
+    def __str__(self) -> str:
+        return self.to_text()
+
+
+def _shares(share: dict) -> str:
+    big = {q: s for q, s in share.items() if s >= 0.005}
+    return "" if not big else " (explains " + ", ".join(f"{100 * s:.0f} % of {q}" for q, s in big.items()) + \
+        " of the difference)"
