@@ -163,3 +163,11 @@ def test_the_command_exits_0_1_2(tmp_path):
     assert different.returncode == 1 and "body 'link2': mass 6 vs 6.3 kg" in different.stdout
     assert bad.returncode == 2 and "A has 3 moving joints and B 2" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
+
+
+def test_output_into_a_closed_pipe_ends_quietly():
+    """``dynval list --zoo | head -1``: the reader goes away; the command ends without a line on stderr (a
+    BrokenPipeError is an OSError, and was reported as "dynval: error: Broken pipe")."""
+    done = subprocess.run(f"{sys.executable} -m dynval list --zoo | head -1", shell=True, capture_output=True,
+                          text=True)
+    assert done.stdout.count("\n") == 1 and done.stderr == ""
