@@ -1,6 +1,7 @@
 """``dynval compare``: pairs the project writes itself. Each catalogue robot as URDF and as MJCF is the same robot;
 copies with one change each are different, and compare names that change first, and only that change."""
 
+import json
 import subprocess
 import sys
 
@@ -158,9 +159,14 @@ def test_the_command_exits_0_1_2(tmp_path):
         return subprocess.run([sys.executable, "-m", "dynval", "compare", *map(str, args), "--samples", "20"],
                               capture_output=True, text=True)
 
-    same, different, bad = run(a, a), run(a, b), run(a, "pelican")
+    plot, js = tmp_path / "diff.png", tmp_path / "diff.json"
+    same, different, bad = run(a, a), run(a, b, "--plot", plot, "--json", js), run(a, "pelican")
     assert same.returncode == 0 and "SAME" in same.stdout
     assert different.returncode == 1 and "body 'link2': mass 6 vs 6.3 kg" in different.stdout
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    data = json.loads(js.read_text())
+    assert data["same"] is False and [b["body"] for b in data["bodies"]] == ["link1", "link2", "link3"]
+    assert data["bodies"][1]["mass_b_kg"] == pytest.approx(6.3, rel=1e-12)
     assert bad.returncode == 2 and "A has 3 moving joints and B 2" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
 

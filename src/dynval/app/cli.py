@@ -187,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"relative tolerance of masses, inertias, M, g, tau (default {tol.COMPARE_RTOL:g})")
     s.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")
     s.add_argument("--markdown", metavar="FILE", help="also write the comparison as Markdown")
+    s.add_argument("--plot", metavar="FILE.png", help="also draw the per-body differences and the per-sample "
+                                                      "differences of M, g, tau")
     _base_options(s)
     s.set_defaults(func=cmd_compare)
 

@@ -30,4 +30,8 @@ def cmd_compare(args) -> int:
         write(args.json, result.to_json())
     if args.markdown:
         write(args.markdown, result.to_markdown())
+    if args.plot:
+        from .plots import plot_comparison
+
+        plot_comparison(result, args.plot)
     return 0 if result.same else 1

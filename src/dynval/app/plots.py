@@ -230,3 +230,37 @@ def plot_check(reports, path):
         ax.set_title("dynval check: worst sample's error over tolerance per row (> 0 fails)", fontsize=10)
     save_figure(fig, path)
     return fig
+
+
+def plot_comparison(c, path):
+    """``dynval compare --plot``: per body the relative mass difference, the CoM distance and the relative inertia
+    difference (left), and per sample the relative difference of M, g and tau against the tolerance (right).
+    Saved to ``path`` and returned."""
+    fig = new_figure(11.0, 1.6 + 0.3 * max(len(c.bodies), 4))
+    left, right = fig.subplots(1, 2, width_ratios=(1.3, 1.0))
+    names = [printable(b[0]) for b in c.bodies]
+    y = np.arange(len(names))
+    mass = [abs(b[2] - b[1]) / max(b[1], b[2], 1e-300) for b in c.bodies]
+    com = [b[3] / max(max(x[3] for x in c.bodies), 1e-300) for b in c.bodies] if c.bodies else []
+    inertia = [b[4] for b in c.bodies]
+    for k, (values, label) in enumerate(((mass, "mass, relative"), (com, "CoM distance, over the largest"),
+                                         (inertia, "inertia about the CoM, relative"))):
+        left.barh(y + (k - 1) * 0.27, values, height=0.27, label=label)
+    left.set_yticks(y, names, fontsize=7)
+    left.invert_yaxis()
+    left.set_xlabel("difference (0: the same)")
+    largest = max((b[3] for b in c.bodies), default=0.0)
+    left.set_title(printable(f"per body (largest CoM distance {1e3 * largest:.3g} mm)"), fontsize=9)
+    left.legend(fontsize=7, loc="lower right")
+    for quantity, rel in c.per_sample.items():
+        right.plot(np.maximum(np.asarray(rel), _RATIO_FLOOR), ".", ms=3, label=quantity)
+    tolerance = c.dynamics[0].rtol if c.dynamics else 0.0
+    right.axhline(tolerance, color="k", ls="--", lw=1.0, label=f"tolerance {tolerance:g}")
+    right.set_yscale("log")
+    right.set_xlabel("sample")
+    right.set_ylabel(f"relative difference (below {_RATIO_FLOOR:g}: drawn at it)")
+    right.legend(fontsize=7)
+    right.grid(True, lw=0.4, alpha=0.6)
+    fig.suptitle(printable(f"{c.a} vs {c.b}: {'same' if c.same else 'different'}"), fontsize=10)
+    save_figure(fig, path)
+    return fig

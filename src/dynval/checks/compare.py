@@ -201,9 +201,11 @@ def _kinematic_findings(names, WA, WB, parent, revolute, position, angle) -> lis
     return out
 
 
-def _inertial_findings(names, bodies, WA, WB, parent, revolute, mass_rtol, position, inertia_rtol) -> list[Finding]:
+def _inertial_findings(names, bodies, WA, WB, parent, revolute, mass_rtol, position, inertia_rtol,
+                       table: list | None = None) -> list[Finding]:
     """Per moving body (named by its first link in A): mass, CoM relative to its joint's point, rotational
-    inertia about the CoM in world axes; each a finding with both values."""
+    inertia about the CoM in world axes; each a finding with both values. ``table`` gets one row per body
+    (name, mass A, mass B, CoM distance, inertia difference over the body's scale)."""
     out = []
     oA, oB = _reference_points(WA, parent, revolute), _reference_points(WB, parent, revolute)
     for j, body in enumerate(bodies):
@@ -218,6 +220,8 @@ def _inertial_findings(names, bodies, WA, WB, parent, revolute, mass_rtol, posit
         arm = np.linalg.norm(WA.anchor[j] + WA.com[j] - oA[j])
         scale = max(np.abs(WA.inertia[j]).max(), np.abs(WB.inertia[j]).max(), ma * arm * arm, 1e-300)
         dI = float(np.abs(WA.inertia[j] - WB.inertia[j]).max())
+        if table is not None:
+            table.append((body, float(ma), float(mb), shift, dI / scale))
         if dI > inertia_rtol * scale:
             what.append(f"inertia about the CoM differs by {dI:.3g} kg m^2 ({100 * dI / scale:.3g} %)")
         if what:
@@ -272,8 +276,10 @@ def _distance(X: dict, Y: dict) -> dict:
     return {k: float(np.sqrt(np.sum((X[k] - Y[k]) ** 2))) for k in DYNAMICS}
 
 
-def _rows(X: dict, Y: dict, names, rtol) -> list[DynamicsRow]:
-    out = []
+def _rows(X: dict, Y: dict, names, rtol) -> tuple[list[DynamicsRow], dict]:
+    """The dynamics rows, and per quantity each sample's relative difference (its largest entry's difference
+    over the sample's largest entry of A, at least 1e-3 of the median of those)."""
+    out, per_sample = [], {}
     for k in DYNAMICS:
         N = len(X[k])
         diff = np.abs(X[k] - Y[k]).reshape(N, -1)
@@ -286,7 +292,8 @@ def _rows(X: dict, Y: dict, names, rtol) -> list[DynamicsRow]:
             flat = int(np.argmax(diff[worst]))
             entry = ", ".join(names[i] for i in np.unravel_index(flat, X[k].shape[1:]))
         out.append(DynamicsRow(k, float(rel.max()) if N else 0.0, rtol, worst, entry))
-    return out
+        per_sample[k] = rel
+    return out, per_sample
 
 
 def _with_body(robot: Robot, j: int, part: tuple, R: np.ndarray, p: np.ndarray) -> Robot:
@@ -400,7 +407,8 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
     findings += kinematic
     bodies = [A.model.bodies[i].links[0] if A.model.bodies[i].links else A.model.bodies[i].name
               for i in range(len(names))]
-    inertial = _inertial_findings(names, bodies, WA, WB, parent, revolute, mass_rtol, position, inertia_rtol)
+    table: list = []
+    inertial = _inertial_findings(names, bodies, WA, WB, parent, revolute, mass_rtol, position, inertia_rtol, table)
     parts = {f"body {bodies[j]!r}": (j, (WB.mass[j], WB.anchor[j] + WB.com[j], WB.inertia[j]), WA.rotation[j],
                                      WA.anchor[j]) for j in range(len(names))}
     if A.floating_base:
@@ -412,8 +420,10 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
         if findings and kinematic and kinematic[0].where == "the base":
             root_b = _align(root_b, R, t)
         name = ra.links[0] if ra.links else ra.name
+        root_row: list = []
         inertial = _inertial_findings([name], [name], root, root_b, [-1], np.array([False]), mass_rtol, position,
-                                      inertia_rtol) + inertial
+                                      inertia_rtol, root_row) + inertial
+        table = root_row + table
         parts[f"body {name!r}"] = (-1, (rb.mass, root_b.anchor[0] + root_b.com[0], root_b.inertia[0]), np.eye(3),
                                    np.zeros(3))
     s = sample_states(A, samples, seed)
@@ -422,5 +432,6 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
     joint = _joint_findings(names, A, B, order_b, mass_rtol)
     explained = _explain(inertial + joint, A, B, parts, XA, XB, s, order_b)
     explained.sort(key=lambda f: -max(f.share.values(), default=0.0))
+    rows, per_sample = _rows(XA, XB, A.joint_names, rtol)
     return Comparison(A.name, B.name, tuple((n, mapping[n]) for n in names), how, tuple(findings + explained),
-                      tuple(_rows(XA, XB, A.joint_names, rtol)), (A.model.total_mass, B.model.total_mass))
+                      tuple(rows), (A.model.total_mass, B.model.total_mass), tuple(table), per_sample)

@@ -46,6 +46,11 @@ class Comparison:
     findings: tuple
     dynamics: tuple
     total_mass: tuple
+    #: per moving body (A's name): mass of A and B (kg), CoM distance (m), largest inertia difference over the
+    #: body's scale, in A's joint order (``dynval compare --plot``)
+    bodies: tuple = ()
+    #: per quantity of DYNAMICS, each sample's relative difference (N,)
+    per_sample: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
     @property
     def same(self) -> bool:
@@ -55,7 +60,9 @@ class Comparison:
         return {"a": self.a, "b": self.b, "same": self.same, "mapping": self.mapping,
                 "joints": [list(p) for p in self.joints], "total_mass_kg": list(self.total_mass),
                 "findings": [dataclasses.asdict(f) for f in self.findings],
-                "dynamics": [dict(dataclasses.asdict(r), same=r.same) for r in self.dynamics]}
+                "dynamics": [dict(dataclasses.asdict(r), same=r.same) for r in self.dynamics],
+                "bodies": [dict(zip(("body", "mass_a_kg", "mass_b_kg", "com_distance_m", "inertia_rel"), b))
+                           for b in self.bodies]}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
