@@ -177,3 +177,21 @@ def test_output_into_a_closed_pipe_ends_quietly():
     done = subprocess.run(f"{sys.executable} -m dynval list --zoo | head -1", shell=True, capture_output=True,
                           text=True)
     assert done.stdout.count("\n") == 1 and done.stderr == ""
+
+
+def test_a_map_file_and_bad_tolerances(tmp_path):
+    text = dynval.model.catalogue.get(ROBOT).render().replace('"joint1"', '"base_yaw"')
+    b = tmp_path / "b.urdf"
+    b.write_text(text)
+    pairs = tmp_path / "map.txt"
+    pairs.write_text("# A = B\njoint1 = base_yaw\n\n")
+    from dynval.app.compare_command import joint_map
+
+    assert joint_map([str(pairs)]) == {"joint1": "base_yaw"}
+    assert compare(original(tmp_path), b, samples=10, joint_map=joint_map([str(pairs)])).same
+    with pytest.raises(ParameterError, match="--map joint1: expected A_JOINT=B_JOINT"):
+        joint_map(["joint1"])
+    with pytest.raises(ParameterError, match="position must be a finite number >= 0, got -1"):
+        compare(ROBOT, ROBOT, position=-1)
+    with pytest.raises(ParameterError, match="samples must be a positive integer"):
+        compare(ROBOT, ROBOT, samples=0)

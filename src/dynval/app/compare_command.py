@@ -2,19 +2,34 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import ParameterError
 from .outputs import check_outputs, write
 
 
 def joint_map(pairs) -> dict:
-    """``--map A_JOINT=B_JOINT`` (repeatable) as {A's joint: B's joint}; a one-line ParameterError otherwise."""
+    """``--map A_JOINT=B_JOINT`` (repeatable), or ``--map FILE`` with one ``A_JOINT=B_JOINT`` per line (blank lines
+    and ``#`` comments skipped), as {A's joint: B's joint}; a one-line ParameterError otherwise."""
     out = {}
-    for pair in pairs or ():
-        a, sep, b = pair.partition("=")
+    for pair in _expand(pairs or ()):
+        a, sep, b = (part.strip() for part in pair.partition("="))
         if not sep or not a or not b:
             raise ParameterError(f"--map {pair}: expected A_JOINT=B_JOINT")
         out[a] = b
     return out
+
+
+def _expand(pairs):
+    for pair in pairs:
+        if "=" in pair or not Path(pair).is_file():
+            yield pair
+            continue
+        try:
+            lines = Path(pair).read_text().splitlines()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ParameterError(f"--map {pair}: cannot read it: {e}") from None
+        yield from (line for line in (raw.split("#")[0].strip() for raw in lines) if line)
 
 
 def cmd_compare(args) -> int:
@@ -24,7 +39,7 @@ def cmd_compare(args) -> int:
     check_outputs(args)
     result = compare(args.a, args.b, samples=args.samples, seed=args.seed, joint_map=joint_map(args.map),
                      floating_base=args.floating_base, position=args.position, angle=args.angle, rtol=args.rtol,
-                     mass_rtol=args.rtol, inertia_rtol=args.rtol)
+                     mass_rtol=args.mass_rtol, inertia_rtol=args.inertia_rtol)
     print(result.to_text())
     if args.json:
         write(args.json, result.to_json())

@@ -33,6 +33,7 @@ import numpy as np
 
 from .. import tolerances as tol
 from ..errors import ParameterError
+from ..foundation.inputs import check_run_arguments
 from ..robot import Robot, load
 from .comparison import DYNAMICS, Comparison, DynamicsRow, Finding
 from .validate import sample_states
@@ -272,6 +273,29 @@ def _terms(engine, s, iq=None, iv=None) -> dict:
     return {"M": M, "g": g, "tau": tau}
 
 
+def _coms(robot: Robot, q: np.ndarray, order: list[int]) -> np.ndarray:
+    """World CoM of each moving body (``order``: the robot's body index of each of A's), (N, n, 3), m."""
+    eng = robot.lagrangian
+    poses = eng.link_poses(q)
+    where = {name: k for k, name in enumerate(eng.link_names)}
+    T = poses[:, [where[robot.model.bodies[i].name] for i in order]]
+    c = np.array([robot.model.bodies[i].com for i in order])
+    return np.einsum("nbij,bj->nbi", T[..., :3, :3], c) + T[..., :3, 3]
+
+
+def _com_row(A, B, order_b, bodies, s, iq, position, R, t) -> DynamicsRow:
+    """Every moving body's CoM in the world at each seeded state, B's (moved by the base placement found, if
+    any) against A's: frame-independent, so two files that place their link frames differently still agree."""
+    n = len(order_b)
+    qb = np.zeros((len(s.q), B.lagrangian.nq))
+    qb[:, iq] = s.q
+    ca, cb = _coms(A, s.q, list(range(n))), _coms(B, qb, order_b) @ R.T + t
+    d = np.linalg.norm(ca - cb, axis=-1)  # (N, n)
+    k = np.unravel_index(int(np.argmax(d)), d.shape) if d.size else (-1, 0)
+    return DynamicsRow("body CoMs", float(d.max()) if d.size else 0.0, position, int(k[0]),
+                       f"body {bodies[k[1]]!r}" if d.size else "", unit="m")
+
+
 def _distance(X: dict, Y: dict) -> dict:
     return {k: float(np.sqrt(np.sum((X[k] - Y[k]) ** 2))) for k in DYNAMICS}
 
@@ -383,6 +407,11 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
         ``same``; findings (kinematic first, then by the share of the dynamics difference each explains);
         the dynamics rows; ``to_text``, ``to_json``, ``to_markdown``.
     """
+    check_run_arguments(samples, rtol, 0.0, seed)
+    for option, value in (("position", position), ("angle", angle), ("mass_rtol", mass_rtol),
+                          ("inertia_rtol", inertia_rtol)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ParameterError(f"{option} must be a finite number >= 0, got {value!r}")
     A = a if isinstance(a, Robot) else load(a, floating_base=floating_base)
     B = b if isinstance(b, Robot) else load(b, floating_base=floating_base)
     if A.floating_base != B.floating_base:
@@ -396,6 +425,7 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
     findings = _topology(names, A, B, order_b, mapping)
     WA, WB = _world(A, list(range(len(names)))), _world(B, order_b)
     kinematic = _kinematic_findings(names, WA, WB, parent, revolute, position, angle)
+    R_base, t_base = np.eye(3), np.zeros(3)  # B's world in A's: a base placement found below
     if kinematic and not findings:  # one rigid transform of the whole robot: the base's placement
         R, t = _kabsch(_geometry(WB), _geometry(WA))
         moved = _align(WB, R, t)
@@ -403,7 +433,7 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
             turn = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1) / 2))))
             kinematic = [Finding("kinematics", "the base", f"B's robot is turned {turn:.3g} degrees and moved "
                                  f"{1e3 * float(np.linalg.norm(t)):.3g} mm from A's: the base's placement differs")]
-            WB = moved
+            WB, R_base, t_base = moved, R, t
     findings += kinematic
     bodies = [A.model.bodies[i].links[0] if A.model.bodies[i].links else A.model.bodies[i].name
               for i in range(len(names))]
@@ -429,9 +459,10 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
     s = sample_states(A, samples, seed)
     iq, iv = _coordinates(A, B, mapping)
     XA, XB = _terms(A.lagrangian, s), _terms(B.lagrangian, s, iq, iv)
-    joint = _joint_findings(names, A, B, order_b, mass_rtol)
+    joint = _joint_findings(names, A, B, order_b, inertia_rtol)
     explained = _explain(inertial + joint, A, B, parts, XA, XB, s, order_b)
     explained.sort(key=lambda f: -max(f.share.values(), default=0.0))
     rows, per_sample = _rows(XA, XB, A.joint_names, rtol)
+    rows.append(_com_row(A, B, order_b, bodies, s, iq, position, R_base, t_base))
     return Comparison(A.name, B.name, tuple((n, mapping[n]) for n in names), how, tuple(findings + explained),
                       tuple(rows), (A.model.total_mass, B.model.total_mass), tuple(table), per_sample)

@@ -24,15 +24,24 @@ class Finding:
 
 @dataclasses.dataclass(frozen=True)
 class DynamicsRow:
+    """One quantity over the seeded states: its largest relative difference (``unit`` ""), or its largest
+    distance in metres (``unit`` "m": the bodies' CoMs in the world), against ``rtol`` in the same unit."""
+
     quantity: str
     max_rel: float
     rtol: float
     worst_sample: int
     worst_entry: str
+    unit: str = ""
 
     @property
     def same(self) -> bool:
         return self.max_rel <= self.rtol
+
+    def describe(self) -> str:
+        if self.unit == "m":
+            return f"largest distance {1e3 * self.max_rel:.3g} mm (tolerance {1e3 * self.rtol:g} mm)"
+        return f"largest relative difference {self.max_rel:.3g} (tolerance {self.rtol:g})"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,7 +83,7 @@ class Comparison:
         for f in self.findings:
             lines.append(f"  {f.kind:<10}  {f.where}: {f.what}{_shares(f.share)}")
         for r in self.dynamics:
-            lines.append(f"  {r.quantity:<10}  largest relative difference {r.max_rel:.3g} (tolerance {r.rtol:g})"
+            lines.append(f"  {r.quantity:<10}  {r.describe()}"
                          + (f", sample {r.worst_sample}, {r.worst_entry}" if not r.same else ""))
         return "\n".join(lines)
 
@@ -82,8 +91,8 @@ class Comparison:
         rows = [f"## {self.a} vs {self.b}: {'same' if self.same else 'different'}", "",
                 "| kind | where | what |", "|---|---|---|"]
         rows += [f"| {f.kind} | {f.where} | {f.what}{_shares(f.share)} |" for f in self.findings]
-        rows += ["", "| quantity | largest relative difference | tolerance |", "|---|---|---|"]
-        rows += [f"| {r.quantity} | {r.max_rel:.3g} | {r.rtol:g} |" for r in self.dynamics]
+        rows += ["", "| quantity | over the seeded states |", "|---|---|"]
+        rows += [f"| {r.quantity} | {r.describe()} |" for r in self.dynamics]
         return "\n".join(rows) + "\n"
 
     def __str__(self) -> str:
