@@ -8,7 +8,7 @@ import from its own layer or below, never above:
 
     foundation  errors, tolerances, constants, foundation.{inputs, spatial, native, cache_dir, xmlns}
     model       model (dynval's Model record), model.assemble, model.inertial, model.catalogue
-    formats     formats.{urdf, schema, yourdfpy_import, mjcf_mujoco}
+    formats     formats.{urdf, schema, yourdfpy_import, mjcf_mujoco, sdf_drake}
     engines     engines.interface, engines.{lagrange, pinocchio, mujoco, drake, symbolic}
     lint        checks.lint
     robot       robot (assembles a model and its engines; dynval.load)
@@ -17,10 +17,11 @@ import from its own layer or below, never above:
 
 Besides the order: no import cycle between components; each engine library is imported by its own adapter
 only (pinocchio by engines.pinocchio; mujoco by engines.mujoco and the reader that uses MuJoCo's compiler,
-formats.mjcf_mujoco; pydrake by engines.drake); engines do not import each other (only the interface);
-outside an engine package, only its public face is imported (``dynval.engines.lagrange``, not
-``dynval.engines.lagrange.mass_matrix``); no module imports another module's private names; a group's
-``__init__`` holds a docstring only. Imports inside functions count as much as those at the top.
+formats.mjcf_mujoco; pydrake by engines.drake and the SDF reader built on Drake's parser, formats.sdf_drake);
+engines do not import each other (only the interface); outside an engine package, only its public face is
+imported (``dynval.engines.lagrange``, not ``dynval.engines.lagrange.mass_matrix``); no module imports another
+module's private names; a group's ``__init__`` holds a docstring only. Imports inside functions count as much
+as those at the top.
 """
 
 import ast
@@ -40,7 +41,8 @@ LAYERS = (
     ("foundation", {"errors", "tolerances", "constants", "foundation", "foundation.inputs", "foundation.spatial",
                     "foundation.native", "foundation.cache_dir", "foundation.xmlns"}),
     ("model", {"model", "model.assemble", "model.inertial", "model.catalogue"}),
-    ("formats", {"formats", "formats.urdf", "formats.schema", "formats.yourdfpy_import", "formats.mjcf_mujoco"}),
+    ("formats", {"formats", "formats.urdf", "formats.schema", "formats.yourdfpy_import", "formats.mjcf_mujoco",
+                 "formats.sdf_drake"}),
     ("engines", {"engines", "engines.interface", "engines.lagrange", "engines.pinocchio", "engines.mujoco",
                  "engines.drake", "engines.symbolic"}),
     ("lint", {"checks.lint"}),
@@ -62,7 +64,7 @@ ENGINE_PACKAGES = {"engines.lagrange", "engines.symbolic", "engines.pinocchio"}
 MODEL_ENGINES = {"engines.lagrange", "engines.pinocchio", "engines.mujoco", "engines.drake"}
 #: the one component (or components) that may import each engine library
 ADAPTERS = {"pinocchio": {"engines.pinocchio"}, "mujoco": {"engines.mujoco", "formats.mjcf_mujoco"},
-            "pydrake": {"engines.drake"}}
+            "pydrake": {"engines.drake", "formats.sdf_drake"}}
 
 
 def _module_name(path: Path) -> str:
@@ -280,7 +282,8 @@ TEST_SHARED = {"references", "conftest"}
 ENGINE_CLASSES = {SRC / "engines" / "lagrange" / "__init__.py": "LagrangianDynamics",
                   SRC / "engines" / "pinocchio" / "__init__.py": "PinocchioDynamics",
                   SRC / "engines" / "symbolic" / "engine.py": "SymbolicDynamics",
-                  SRC / "engines" / "mujoco.py": "MujocoDynamics"}
+                  SRC / "engines" / "mujoco.py": "MujocoDynamics",
+                  SRC / "engines" / "drake.py": "DrakeDynamics"}
 
 
 def _private_members(path: Path, cls: str) -> set[str]:
