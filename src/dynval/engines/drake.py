@@ -1,8 +1,9 @@
 """The Drake adapter: the only dynval engine module that imports ``pydrake`` (besides the SDF reader built on
 Drake's parser, :mod:`dynval.formats.sdf_drake`).
 
-It parses the robot's file with Drake's own parser into a continuous ``MultibodyPlant`` (``time_step=0``, no
-SceneGraph: geometry is not read), never from dynval's model, whose joint names and order only it reads. A URDF
+It parses the robot's file with Drake's own parser (:func:`dynval.formats.sdf_drake.parse`) into a continuous
+``MultibodyPlant`` (``time_step=0``, no SceneGraph: geometry is not read), never from dynval's model, whose joint
+names and order only it reads. A URDF
 is read as it is (its XML quirks mended as for Pinocchio): Drake reads ``<dynamics damping>`` (B) and a
 ``<transmission>``'s ``drake:rotor_inertia`` and ``drake:gear_ratio`` itself (reflected inertia
 ``rotor_inertia * gear_ratio**2``, how dynval writes armature), which its M and inverse dynamics include. An SDF
@@ -32,18 +33,16 @@ All methods take one state (n,) or a batch (N, n); a loop sets one state at a ti
 
 from __future__ import annotations
 
-import logging
-import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, JointIndex, MultibodyForces
 
 from .. import tolerances as tol
-from ..errors import InputError, UnsupportedModelError, URDFError
+from ..errors import InputError, UnsupportedModelError
+from ..formats.sdf_drake import SHARED_PARSE, parse
 from ..formats.urdf import normalise_xml
 from ..foundation.inputs import batch_state, unbatch
 from ..foundation.spatial import matrix_to_quaternion, quaternion_to_matrix, se3_exp
@@ -55,49 +54,6 @@ PROVIDED = tuple(q for q in QUANTITIES if q not in ("C", "Mdot"))
 ONE_DOF = ("revolute", "prismatic")
 #: the type name of Drake's free body joint
 FREE = "quaternion_floating"
-
-
-def drake_message(text: str) -> str:
-    """Drake's message as one line, without its source file of C++ (``Failure at external/...cc:27 in F():``)."""
-    text = " ".join(str(text).split())
-    return re.sub(r"Failure at \S+:\d+ in (\w+)\(\): ", r"\1: ", text)
-
-
-class _Said(logging.Handler):
-    """Collects the messages of Drake's logger while a file is parsed (instead of its stderr)."""
-
-    def __init__(self):
-        super().__init__(logging.WARNING)
-        self.messages = []
-
-    def emit(self, record):
-        self.messages.append(record.getMessage())
-
-
-def parse(path: Path, kind: str) -> tuple[MultibodyPlant, list, tuple]:
-    """(a continuous MultibodyPlant with the file's model, not finalised; its model instances; Drake's warnings
-    as notes, repeats counted) of the URDF or SDF file at ``path`` (``kind`` "urdf" or "sdf"), XML quirks mended.
-    A file Drake cannot parse is a one-line URDFError naming it and Drake's message."""
-    plant = MultibodyPlant(0.0)
-    said, logger = _Said(), logging.getLogger("drake")
-    propagate, logger.propagate = logger.propagate, False
-    logger.addHandler(said)
-    try:
-        text = normalise_xml(path.read_bytes())[0].decode()
-        instances = Parser(plant).AddModelsFromString(text, kind)
-    except (RuntimeError, ValueError, UnicodeDecodeError) as e:
-        message = drake_message(e).replace(f"<literal-string>.{kind}", path.name)
-        raise URDFError(f"Drake cannot parse {path}: {message}") from None
-    finally:
-        logger.removeHandler(said)
-        logger.propagate = propagate
-    counts = {}
-    for message in said.messages:
-        line = drake_message(message).replace(f"<literal-string>.{kind}", path.name)
-        line = re.sub(r"^\S+?:\d+: warning: ", "", line)
-        counts[line] = counts.get(line, 0) + 1
-    notes = tuple(f"Drake's parser said: {line}" + (f" ({n} times)" if n > 1 else "") for line, n in counts.items())
-    return plant, instances, notes
 
 
 def roots(plant: MultibodyPlant, instances) -> list:
@@ -211,9 +167,8 @@ class DrakeDynamics:
         self._static_V = -sum(b.default_mass() * float(np.asarray(robot.gravity) @ plant.EvalBodyPoseInWorld(
             self.context, b).multiply(b.default_com())) for b in welded)
         self._bodies = [plant.get_body(BodyIndex(b)) for b in range(1, plant.num_bodies())]  # 0 is the world
-        if kind == "sdf":
-            self.notes += ("the parse is shared: on an SDF file the Lagrangian engine reads Drake's parse "
-                           "(dynval.formats.sdf_drake), so only the dynamics algorithms are independent",)
+        if kind == "sdf" and SHARED_PARSE not in getattr(robot, "notes", ()):
+            self.notes += (SHARED_PARSE,)
 
     # ------------------------------------------------------------ coordinates
     def _transforms(self, q, with_rate=None):
