@@ -2,6 +2,7 @@
 same URDF, the free body's change of coordinates against closed forms, SDF files the tests write read by Drake's
 parser and checked Drake against the Lagrangian engine on that Model, and the files Drake cannot parse."""
 
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -280,3 +281,11 @@ def test_an_sdf_drake_cannot_parse_is_one_line(tmp_path, text, said):
 def test_a_missing_sdf_file_is_one_line(tmp_path):
     with pytest.raises(URDFError, match="no such SDF file"):
         read_sdf(tmp_path / "absent.sdf")
+
+
+def test_without_drake_an_sdf_file_is_one_line(tmp_path, monkeypatch):
+    """Drake is an optional extra: without it, reading SDF is a one-line refusal that says how to install it."""
+    path = sdf_arm(tmp_path)
+    monkeypatch.setitem(sys.modules, "pydrake", None)  # `import pydrake` now raises ImportError
+    with pytest.raises(UnsupportedModelError, match=r"Drake is not installed.*dynval\[drake\]"):
+        read_sdf(path)

@@ -6,7 +6,8 @@ parses is the only reading of the file: dynval reads the numbers of Drake's ``Mu
 never its dynamics, and the Lagrangian engine works from that Model while the Drake engine
 (:mod:`dynval.engines.drake`) computes from the plant. The parse is shared: a check of an SDF file compares
 two dynamics algorithms on one reading, and its notes say so. This module imports ``pydrake``; it is Drake's,
-as the name says. :func:`parse` is also the Drake engine's way in (URDF and SDF alike).
+as the name says, inside its functions (``import dynval`` and :func:`is_sdf` need no Drake; without the ``drake``
+extra an SDF file is a one-line refusal). :func:`parse` is also the Drake engine's way in (URDF and SDF alike).
 
 Mapping (Drake's ``Joint``): the child body's pose in the parent's is ``X_PF X_FM(q) X_MC``, with F the joint
 frame on the parent (``frame_on_parent``), M the one on the child and ``X_FM(q)`` a turn about (revolute) or a
@@ -29,9 +30,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import BodyIndex, JointIndex
 
 from ..errors import UnsupportedModelError, URDFError
 from ..foundation.inputs import shown
@@ -67,7 +65,19 @@ class _Said(logging.Handler):
         self.messages.append(record.getMessage())
 
 
-def parse(path: str | os.PathLike, kind: str) -> tuple[MultibodyPlant, list, tuple]:
+def pydrake_multibody():
+    """Drake's ``pydrake.multibody`` (its parsing, plant and tree modules), or a one-line UnsupportedModelError
+    saying how to install it."""
+    try:
+        from pydrake import multibody
+        from pydrake.multibody import parsing, plant, tree  # noqa: F401  (loaded as multibody's attributes)
+    except ImportError:
+        raise UnsupportedModelError("Drake is not installed: it reads SDF files and is the drake engine "
+                                    "(pip install 'dynval[drake]')") from None
+    return multibody
+
+
+def parse(path: str | os.PathLike, kind: str) -> tuple:
     """(a continuous MultibodyPlant (``time_step=0``, no SceneGraph: no geometry) with the file's model, not
     finalised; its model instances; Drake's warnings as notes, repeats counted) of the URDF or SDF file at
     ``path`` (``kind`` "urdf" or "sdf"), its XML quirks mended. A file Drake cannot parse is a one-line
@@ -75,14 +85,15 @@ def parse(path: str | os.PathLike, kind: str) -> tuple[MultibodyPlant, list, tup
     path = Path(path)
     if not path.is_file():
         raise URDFError(f"no such {kind.upper()} file: {shown(path)}")
-    plant = MultibodyPlant(0.0)
+    multibody = pydrake_multibody()
+    plant = multibody.plant.MultibodyPlant(0.0)
     said, logger = _Said(), logging.getLogger("drake")
     propagate, logger.propagate = logger.propagate, False
     logger.addHandler(said)
     where = f"<literal-string>.{kind}"
     try:
         text = normalise_xml(path.read_bytes())[0].decode()
-        instances = Parser(plant).AddModelsFromString(text, kind)
+        instances = multibody.parsing.Parser(plant).AddModelsFromString(text, kind)
     except (RuntimeError, ValueError, UnicodeDecodeError) as e:
         raise URDFError(f"Drake cannot parse {shown(path)}: {drake_message(e).replace(where, path.name)}") from None
     finally:
@@ -129,6 +140,7 @@ def read_sdf(path: str | os.PathLike) -> SDF:
     """
     path = Path(path)
     plant, instances, notes = parse(path, "sdf")
+    tree = pydrake_multibody().tree
     plant.Finalize()
     where = shown(path)
     world = plant.world_body()
@@ -136,9 +148,9 @@ def read_sdf(path: str | os.PathLike) -> SDF:
     joints: list[Joint] = []
     floating = False
     for b in range(1, plant.num_bodies()):
-        inertials[plant.get_body(BodyIndex(b)).name()] = _inertial(plant.get_body(BodyIndex(b)))
+        inertials[plant.get_body(tree.BodyIndex(b)).name()] = _inertial(plant.get_body(tree.BodyIndex(b)))
     for index in range(plant.num_joints()):
-        j = plant.get_joint(JointIndex(index))
+        j = plant.get_joint(tree.JointIndex(index))
         kind, parent, child = j.type_name(), j.parent_body().name(), j.child_body().name()
         if kind == "quaternion_floating" and j.parent_body().index() == world.index():
             floating = True  # the root Drake left free: the Model starts at it
