@@ -61,6 +61,7 @@ def test_drake_replaces_what_it_refuses():
     drake = DrakeDynamics(robot)
     said = " ".join(drake.notes)
     assert "mass > 0" in said and "triangle" in said and "mechanicalReduction" in said
+    assert any(n.startswith("Drake's parser said (line 7)") and "mass > 0" in n for n in drake.notes)  # link1
     report, rows = drake_rows(robot)
     assert not rows["M"].passed and rows["g"].passed and rows["frames"].passed and rows["V"].passed
     q = sample_states(robot, 4, seed=1).q

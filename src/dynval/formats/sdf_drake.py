@@ -99,11 +99,13 @@ def parse(path: str | os.PathLike, kind: str) -> tuple:
     finally:
         logger.removeHandler(said)
         logger.propagate = propagate
-    counts = {}
+    lines = {}  # Drake's message without its place: the lines it was said at
     for message in said.messages:
-        line = re.sub(r"^\S+?:\d+: warning: ", "", drake_message(message).replace(where, path.name))
-        counts[line] = counts.get(line, 0) + 1
-    notes = tuple(f"Drake's parser said: {line}" + (f" ({n} times)" if n > 1 else "") for line, n in counts.items())
+        text = drake_message(message).replace(where, path.name)
+        place = re.match(r"^\S+?:(\d+): warning: ", text)
+        lines.setdefault(text[place.end():] if place else text, []).append(place.group(1) if place else "")
+    notes = tuple(f"Drake's parser said ({'line ' + at[0] if at[0] else 'no line'}"
+                  f"{f', and {len(at) - 1} more' if len(at) > 1 else ''}): {text}" for text, at in lines.items())
     return plant, instances, notes
 
 
