@@ -160,6 +160,26 @@ def test_free_body_conversion_off_the_centre_of_mass(tmp_path):
     np.testing.assert_allclose(drake.kinetic_energy(q, qd), 0.5 * qd @ M @ qd, **kw)
 
 
+def test_a_urdf_floating_joint_with_a_rotated_origin(tmp_path):
+    """A URDF's own floating joint (odom -> box, origin xyz 0.2 -0.1 0.5, rpy 0.3 -0.2 0.5): Drake leaves the box
+    free and odom a second root; the adapter welds odom and maps the base pose through the joint's origin, as
+    Pinocchio's free-flyer is placed: every row and every body's world pose agree."""
+    path = tmp_path / "odom.urdf"
+    inertia = '<inertia ixx="0.1" iyy="0.2" izz="0.25" ixy="0.01" ixz="0" iyz="0"/>'
+    path.write_text(
+        f'<robot name="odom"><link name="odom"/><link name="box"><inertial><origin xyz="0.1 0 0"/><mass value="2"/>'
+        f'{inertia}</inertial></link><joint name="free" type="floating"><parent link="odom"/><child link="box"/>'
+        '<origin xyz="0.2 -0.1 0.5" rpy="0.3 -0.2 0.5"/></joint><link name="arm"><inertial><origin xyz="0 0.1 0"/>'
+        f'<mass value="1"/>{inertia}</inertial></link><joint name="j" type="revolute"><parent link="box"/>'
+        '<child link="arm"/><origin xyz="0 0 0.3"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" '
+        'velocity="1"/></joint></robot>')
+    robot = dynval.load(path)
+    assert robot.floating_base and robot.model.floating_joint == "free"
+    report, rows = drake_rows(robot)
+    assert {q for q, c in rows.items() if not c.skipped} == COMPARED
+    assert report.passed, [(c.quantity, c.engine, c.max_abs) for c in report.checks if not c.passed]
+
+
 def test_integrate_is_pinocchios(tmp_path):
     """solo12: q (+) v (the base pose times exp(v), the joints q + v) as Pinocchio's pin.integrate."""
     robot = dynval.load("solo12")

@@ -45,7 +45,7 @@ from ..errors import InputError, UnsupportedModelError
 from ..formats.sdf_drake import SHARED_PARSE, parse
 from ..formats.urdf import normalise_xml
 from ..foundation.inputs import batch_state, unbatch
-from ..foundation.spatial import matrix_to_quaternion, quaternion_to_matrix, se3_exp
+from ..foundation.spatial import matrix_to_quaternion, quaternion_to_matrix, rpy_to_matrix, se3_exp
 from .interface import QUANTITIES, check_quantities, terms_by_methods
 
 #: what Drake computes for dynval (C qd as h - g); C, Mdot and dg/dq have no Drake route
@@ -63,15 +63,23 @@ def roots(plant: MultibodyPlant, instances) -> list:
             if b not in children and b != plant.world_body().index()]
 
 
-def read_mimic(path: Path) -> dict:
-    """{mimic joint: (source joint, multiplier, offset)} from a URDF's ``<mimic>`` elements (defaults 1 and 0)."""
+def read_joints(path: Path) -> tuple[dict, tuple | None]:
+    """({mimic joint: (source joint, multiplier, offset)} of a URDF's ``<mimic>`` elements (defaults 1 and 0),
+    (parent link, child link, origin R (3, 3), origin p (3,)) of its ``floating`` joint or None): what Drake's
+    plant does not keep (its coupler constraints are not readable; it leaves a floating joint's child free)."""
     root = ET.fromstring(normalise_xml(path.read_bytes())[0])
-    out = {}
+    follows, floating = {}, None
     for joint in root.findall("joint"):
         m = joint.find("mimic")
         if m is not None:
-            out[joint.get("name")] = (m.get("joint"), float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0)))
-    return out
+            follows[joint.get("name")] = (m.get("joint"), float(m.get("multiplier", 1.0)),
+                                          float(m.get("offset", 0.0)))
+        if joint.get("type") == "floating":
+            origin = joint.find("origin")
+            xyz, rpy = ((origin.get(k, "0 0 0") if origin is not None else "0 0 0").split() for k in ("xyz", "rpy"))
+            floating = (joint.find("parent").get("link"), joint.find("child").get("link"),
+                        rpy_to_matrix([float(a) for a in rpy]), np.array([float(a) for a in xyz]))
+    return follows, floating
 
 
 def mimic_map(full: list, names: tuple, follows: dict, what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -125,11 +133,16 @@ class DrakeDynamics:
         plant, instances, notes = parse(path, kind)
         self.notes = notes
         self.floating = bool(robot.floating_base)
+        follows, mount = read_joints(path) if kind == "urdf" else ({}, None)
         free_roots = roots(plant, instances)
+        #: the base's pose in Drake's world is (R_o, p_o) times dynval's: a URDF floating joint's origin
+        self._mount = (np.eye(3), np.zeros(3)) if mount is None else mount[2:]
+        if mount is not None and self.floating:  # its parent is the world's side, welded; its child floats
+            free_roots = [b for b in free_roots if b.name() != mount[1]]
         if len(free_roots) > 1:
             raise UnsupportedModelError(f"{path.name}: Drake's model has {len(free_roots)} root bodies "
                                         f"({', '.join(b.name() for b in free_roots)}): one tree is supported")
-        if free_roots and not self.floating:
+        if free_roots and (not self.floating or mount is not None):
             plant.WeldFrames(plant.world_frame(), free_roots[0].body_frame())
         plant.Finalize()
         self.plant, self.context = plant, plant.CreateDefaultContext()
@@ -145,7 +158,6 @@ class DrakeDynamics:
         base = 6 if self.floating else 0
         self.nv, self.nq, self.joint_names = len(names), len(names) + (1 if self.floating else 0), names
         one = [j for j in joints if j.type_name() in ONE_DOF]
-        follows = read_mimic(path) if kind == "urdf" else {}
         self.G, self.offset = mimic_map([j.name() for j in one], names[base:], follows, repr(robot.name))
         self._qadr = np.array([j.position_start() for j in one], dtype=int)
         #: Drake's velocities from dynval's on the joints (the free body's rows are set per state: R)
@@ -185,10 +197,10 @@ class DrakeDynamics:
                 raise InputError("q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
                                  f"{np.linalg.norm(quat[np.argmax(off)]):.12g} (normalise it)")
             fq, fv = self._fq, self._fv
-            x[:, fq] = q[:, 6]
-            x[:, fq + 1:fq + 4] = q[:, 3:6]
-            x[:, fq + 4:fq + 7] = q[:, :3]
-            R = quaternion_to_matrix(quat)
+            R_o, p_o = self._mount
+            R = R_o @ quaternion_to_matrix(quat)
+            x[:, fq:fq + 4] = np.roll(matrix_to_quaternion(R), 1, axis=1)  # w x y z
+            x[:, fq + 4:fq + 7] = p_o + q[:, :3] @ R_o.T
             T[:, fv:fv + 3, 3:6] = R
             T[:, fv + 3:fv + 6, 0:3] = R
             joints = q[:, 7:]
@@ -307,7 +319,7 @@ class DrakeDynamics:
         (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
         return unbatch(self.damping * qd + self.stiffness * q[:, self.nq - self.nv:], single)
 
-    def integrate(self, q, v):
+    def integrate(self, q, v):  # dynval's coordinates: the URDF floating joint's origin plays no part
         """q (+) v: the base pose times exp(v) for a floating base (Pinocchio's pin.integrate), q + v for the
         joints; the new quaternion on the side of the old one (as the product q exp(w) is for |w| < pi)."""
         (q, v), single = batch_state(self.nq, self.nv, q=q, v=v)
