@@ -51,6 +51,16 @@ def test_drake_agrees_with_pinocchio(name):
     assert rows["frames"].max_abs < 1e-12  # every body's world pose, by name
 
 
+@pytest.mark.parametrize("name, floating", [("ur5", True), ("solo12", False)], ids=["ur5-floated", "solo12-welded"])
+def test_a_base_floated_or_welded_on_request(name, floating):
+    """ur5 floated (its root link is named world, which Drake welds: read under another name) and solo12 welded
+    (Drake's free root welded to the world): Drake against Pinocchio's free-flyer or fixed root."""
+    robot = dynval.load(name, floating_base=floating)
+    report, rows = drake_rows(robot, samples=4)
+    assert robot.floating_base is floating and {q for q, c in rows.items() if not c.skipped} == COMPARED
+    assert report.passed, [(c.quantity, c.engine, c.max_abs) for c in report.checks if not c.passed]
+
+
 def test_drake_replaces_what_it_refuses():
     """puma560: Drake's parser cannot hold link1's inertia (mass 0, moments 0.175 0.35 0.175) nor link3's (0.066
     0.086 0.0125 break the triangle inequality); it says so and goes on with substitutes (measured: link1 a 1 kg

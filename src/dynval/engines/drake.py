@@ -54,6 +54,8 @@ PROVIDED = tuple(q for q in QUANTITIES if q not in ("C", "Mdot"))
 ONE_DOF = ("revolute", "prismatic")
 #: the type name of Drake's free body joint
 FREE = "quaternion_floating"
+#: the name under which Drake reads a URDF's root link "world" when the robot floats
+WORLD_LINK = "dynval_world"
 
 
 def roots(plant: MultibodyPlant, instances) -> list:
@@ -135,6 +137,10 @@ class DrakeDynamics:
         self.floating = bool(robot.floating_base)
         follows, mount = read_joints(path) if kind == "urdf" else ({}, None)
         free_roots = roots(plant, instances)
+        if self.floating and not free_roots and mount is None and kind == "urdf":  # its root is a link "world"
+            plant, instances, notes = parse(path, kind, world_as=WORLD_LINK)
+            free_roots, self.notes = roots(plant, instances), notes + (
+                f"the URDF's link 'world' is Drake's {WORLD_LINK!r}, free (Drake welds a link named world)",)
         #: the base's pose in Drake's world is (R_o, p_o) times dynval's: a URDF floating joint's origin
         self._mount = (np.eye(3), np.zeros(3)) if mount is None else mount[2:]
         if mount is not None and self.floating:  # its parent is the world's side, welded; its child floats

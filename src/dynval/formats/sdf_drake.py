@@ -77,11 +77,12 @@ def pydrake_multibody():
     return multibody
 
 
-def parse(path: str | os.PathLike, kind: str) -> tuple:
+def parse(path: str | os.PathLike, kind: str, world_as: str | None = None) -> tuple:
     """(a continuous MultibodyPlant (``time_step=0``, no SceneGraph: no geometry) with the file's model, not
     finalised; its model instances; Drake's warnings as notes, repeats counted) of the URDF or SDF file at
     ``path`` (``kind`` "urdf" or "sdf"), its XML quirks mended. A file Drake cannot parse is a one-line
-    URDFError naming it and Drake's message."""
+    URDFError naming it and Drake's message. ``world_as``: a URDF link named ``world`` is read under that name
+    (Drake makes a link named world the world itself, welded: a floating base on such a root needs it free)."""
     path = Path(path)
     if not path.is_file():
         raise URDFError(f"no such {kind.upper()} file: {shown(path)}")
@@ -93,6 +94,8 @@ def parse(path: str | os.PathLike, kind: str) -> tuple:
     where = f"<literal-string>.{kind}"
     try:
         text = normalise_xml(path.read_bytes())[0].decode()
+        if world_as:
+            text = re.sub(r"((?:<link\s+name|link)\s*=\s*)([\"'])world\2", rf"\1\2{world_as}\2", text)
         instances = multibody.parsing.Parser(plant).AddModelsFromString(text, kind)
     except (RuntimeError, ValueError, UnicodeDecodeError) as e:
         raise URDFError(f"Drake cannot parse {shown(path)}: {drake_message(e).replace(where, path.name)}") from None
