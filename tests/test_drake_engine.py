@@ -82,7 +82,8 @@ def test_drake_replaces_what_it_refuses():
 
 def test_drake_reads_rotor_inertia_and_damping(tmp_path):
     """A pendulum whose transmission carries drake:rotor_inertia 0.001 and drake:gear_ratio 10: Drake's M is
-    m l^2 + I_yy + 0.001 * 10^2 (its reflected inertia), its damping the URDF's <dynamics damping>."""
+    m l^2 + I_yy + 0.001 * 10^2 (its reflected inertia), in its kinetic energy and inverse dynamics too
+    (tau = M qdd + m g l sin q + B qd), its damping the URDF's <dynamics damping>."""
     path = tmp_path / "geared.urdf"
     path.write_text(
         '<robot name="geared" xmlns:drake="http://drake.mit.edu"><link name="base"/><link name="arm"><inertial>'
@@ -96,6 +97,10 @@ def test_drake_reads_rotor_inertia_and_damping(tmp_path):
     drake = DrakeDynamics(robot)
     M = float(drake.mass_matrix(np.array([0.7]))[0, 0])
     assert M == pytest.approx(2 * 0.25 + 0.02 + 0.1, rel=1e-12)
+    q, qd = np.array([0.7]), np.array([2.0])
+    assert float(drake.kinetic_energy(q, qd)) == pytest.approx(0.5 * M * 4.0, rel=1e-12)
+    tau = 0.62 * 1.0 + 2 * STANDARD_GRAVITY * 0.5 * np.sin(0.7) + 0.4 * 2.0
+    assert float(drake.inverse_dynamics(q, qd, np.array([1.0]))[0]) == pytest.approx(tau, rel=1e-12)
     assert drake.damping.tolist() == [0.4]
     assert drake.passive_forces(np.array([0.5]), np.array([2.0])).tolist() == pytest.approx([0.8], rel=1e-12)
 
