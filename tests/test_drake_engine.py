@@ -301,17 +301,30 @@ def test_the_check_sees_a_wrong_sdf_reading(tmp_path):
 
 
 @pytest.mark.parametrize("text, said", [
-    ("<sdf version='1.7'><model name='m'><link name='a'></model></sdf>", "Error parsing XML"),
+    ("<sdf version='1.7'><model name='m'><link name='a'></model></sdf>", "malformed XML"),
+    ('<?xml version="1.0"?><!DOCTYPE sdf [<!ENTITY a "aaaa"><!ENTITY b "&a;&a;&a;">]><sdf version="1.7">'
+     "<model name='m'><link name='&b;'/></model></sdf>", "entity declarations are refused"),
     ("<sdf version='1.7'><model name='m'><link name='a'/><joint name='j' type='revolute'><parent>a</parent>"
-     "<child>b</child></joint></model></sdf>", "Child frame with name[b]"),
-], ids=["malformed", "missing-child"])
-def test_an_sdf_drake_cannot_parse_is_one_line(tmp_path, text, said):
+     "<child>b</child></joint></model></sdf>", "Drake cannot parse {path}: error: Child frame with name[b]"),
+], ids=["malformed", "entities", "missing-child"])
+def test_an_sdf_that_cannot_be_read_is_one_line(tmp_path, text, said):
+    """The hardened XML parse first (as for URDF and MJCF), then Drake's parser: one line naming the file."""
     path = tmp_path / "bad.sdf"
     path.write_text(text)
     with pytest.raises(URDFError) as e:
         read_sdf(path)
     message = str(e.value)
-    assert "\n" not in message and message.startswith(f"Drake cannot parse {path}") and said in message
+    assert "\n" not in message and str(path) in message and said.format(path=path) in message
+
+
+def test_an_sdf_mimic_is_named_not_checked(tmp_path):
+    """Drake 1.51's SDF parser keeps no coupling from an SDF 1.11 <mimic> and says nothing: read_sdf names it."""
+    path = sdf_arm(tmp_path)
+    path.write_text(path.read_text().replace('version="1.7"', 'version="1.11"').replace(
+        "<damping>0.2</damping>\n  </dynamics>", '<damping>0.2</damping>\n  </dynamics><mimic joint="shoulder">'
+        "<multiplier>0.5</multiplier><offset>0</offset><reference>0</reference></mimic>"))
+    sdf = read_sdf(path)
+    assert "not checked: <mimic> of joint(s) slide" in sdf.notes[0] and sdf.model.joint_names == ("shoulder", "slide")
 
 
 def test_a_missing_sdf_file_is_one_line(tmp_path):

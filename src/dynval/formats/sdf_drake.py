@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UnsupportedModelError, URDFError
-from ..foundation.inputs import shown
+from ..foundation.inputs import plural, shown
 from ..model import Joint, Model, frozen
 from ..model.assemble import assemble
-from .urdf import normalise_xml
+from .urdf import normalise_xml, parse_xml
 
 #: the note every SDF robot carries: there is one reading of the file
 SHARED_PARSE = ("the parse is shared: Pinocchio cannot read SDF, so the Lagrangian engine reads Drake's parse of "
@@ -86,6 +86,8 @@ def parse(path: str | os.PathLike, kind: str, world_as: str | None = None) -> tu
     path = Path(path)
     if not path.is_file():
         raise URDFError(f"no such {kind.upper()} file: {shown(path)}")
+    if kind == "sdf":  # the hardened parse first (no entities, no DTD, bounded size), as for URDF and MJCF
+        parse_xml(path, root_tags=("sdf",))
     multibody = pydrake_multibody()
     plant = multibody.plant.MultibodyPlant(0.0)
     said, logger = _Said(), logging.getLogger("drake")
@@ -189,4 +191,12 @@ def read_sdf(path: str | os.PathLike) -> SDF:
         raise UnsupportedModelError(f"{where}: Drake's model has {len(tops)} root bodies ({', '.join(tops)}): "
                                     "one tree is supported")
     model = assemble(instances and plant.GetModelInstanceName(instances[0]) or path.stem, inertials, joints)
+    if plant.num_constraints():  # a continuous plant's M, bias and inverse dynamics do not apply them either
+        notes += (f"not checked: {plural(plant.num_constraints(), 'constraint')} Drake's parser made (a coupler, "
+                  "a closed loop); the joints are independent coordinates",)
+    mimics = [j.get("name") for j in parse_xml(path, root_tags=("sdf",)).iter("joint") if j.find("axis/mimic")
+              is not None]
+    if mimics:  # Drake 1.51's SDF parser keeps no coupling for a continuous plant, and says nothing
+        notes += (f"not checked: <mimic> of joint(s) {', '.join(mimics)} (Drake keeps no coupling from an SDF "
+                  "<mimic>): the joints are independent coordinates",)
     return SDF(model=model, floating_base=floating, notes=notes + (SHARED_PARSE,))
