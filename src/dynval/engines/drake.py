@@ -23,7 +23,10 @@ unwelded; a fixed base is welded to the world): Drake's q is (quaternion w x y z
 (angular velocity in world axes, linear velocity of the body origin in world axes), where dynval has (position,
 quaternion x y z w) and the body twist (linear, angular, both in body axes). With R the base orientation,
 nu_drake = T nu with T = [[0, R], [R, 0]] on the free body (identity on the joints), so vdot_drake = T a + (0,
-R (w x v)), a generalised force f = T^T f_drake and M = T^T M_drake T (virtual work). A mimic joint (URDF
+R (w x v)), a generalised force f = T^T f_drake and M = T^T M_drake T (virtual work). Drake ignores a URDF
+``floating`` joint (its child is left free, its parent a second root): the parent is welded and the base pose
+mapped through the joint's origin, as Pinocchio places its free-flyer; Drake makes a link named ``world`` the
+world, so a floating base on such a root reads it under another name (:data:`WORLD_LINK`). A mimic joint (URDF
 ``<mimic>``: Drake 1.51 makes it a coupler constraint, which a continuous plant's M, bias and inverse dynamics do
 not apply) is reduced by x = G q + b from this module's own reading of the ``<mimic>`` elements: G^T M G, G^T h,
 the energies at x.
