@@ -19,6 +19,7 @@ from .checks.lint import require_physical
 from .constants import STANDARD_GRAVITY
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
 from .formats.mjcf_mujoco import is_mjcf, read_mjcf
+from .formats.sdf_drake import is_sdf, read_sdf
 from .formats.urdf import load_model, utf8_reencoding
 from .foundation.inputs import finite_float
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, catalogue
@@ -26,7 +27,7 @@ from .model.catalogue import example_robot_data as erd
 from .model.catalogue.resolve import default_floating_base, file_label, looks_like_path, target_name, write_urdf
 
 #: the engines a robot builds on first use, by name (``dynval check --engines``)
-ENGINES = ("pinocchio", "lagrangian", "mujoco")
+ENGINES = ("pinocchio", "lagrangian", "mujoco", "drake")
 
 
 class Robot:
@@ -126,6 +127,17 @@ class Robot:
         return MujocoDynamics(self)
 
     @cached_property
+    def drake(self):
+        """The Drake adapter (:class:`dynval.engines.drake.DrakeDynamics`; the ``drake`` extra): Drake's reading of a
+        URDF or SDF file and its algorithms."""
+        try:
+            from .engines.drake import DrakeDynamics
+        except ImportError:
+            raise UnsupportedModelError("Drake is not installed: it reads SDF files and is the drake engine "
+                                        "(pip install 'dynval[drake]')") from None
+        return DrakeDynamics(self)
+
+    @cached_property
     def lagrangian(self):
         """The hand-written Euler-Lagrange engine (:class:`dynval.engines.lagrange.LagrangianDynamics`)."""
         from .engines.lagrange import LagrangianDynamics
@@ -135,7 +147,9 @@ class Robot:
     @property
     def default_engines(self) -> tuple[str, ...]:
         """The engines a check compares by default: Pinocchio and the Lagrangian engine, and MuJoCo for an MJCF
-        file (its own format)."""
+        file (its own format); Drake and the Lagrangian engine for an SDF file (Pinocchio cannot read SDF)."""
+        if self.format == "sdf":
+            return ("drake", "lagrangian")
         return ENGINES[:2] + (("mujoco",) if self.format == "mjcf" else ())
 
     def engine(self, name: str):
@@ -210,6 +224,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
         raise UnknownRobotError(catalogue.unknown_name_message(name, list(defs) + list(erd.ZOO)))
     if is_mjcf(path):
         return load_mjcf(path, source, floating_base)
+    if is_sdf(path):
+        return load_sdf(path, source, floating_base)
     model = load_model(path)
     label = label or file_label(path, model.name)
     usual = default_floating_base(path) or model.floating_joint is not None
@@ -246,6 +262,21 @@ def load_mjcf(path: Path, source: str, floating_base: bool | None = None) -> Rob
     if robot.mimic_joints:
         robot.notes.append(mimic_note(robot))
     return robot
+
+
+def load_sdf(path: Path, source: str, floating_base: bool | None = None) -> Robot:
+    """A :class:`Robot` of an SDF file (:func:`dynval.formats.sdf_drake.read_sdf`: Drake's parse, shared by the
+    Lagrangian engine and the Drake engine, as its notes say): a root the file leaves free floats unless
+    ``floating_base`` is False (then welded, with a note); a file that welds its root refuses True."""
+    sdf = read_sdf(path)
+    floating = sdf.floating_base if floating_base is None else bool(floating_base)
+    if floating and not sdf.floating_base:
+        raise UnsupportedModelError(f"{path.name}: floating_base=True, but the file welds its root to the world: "
+                                    "an SDF file's weld is what the file says (remove the joint to world)")
+    notes = list(sdf.notes) + (["the file leaves its root free; checked with the root welded to the world"]
+                               if sdf.floating_base and not floating else [])
+    return Robot(file_label(path, sdf.model.name), path, sdf.model, source=source, floating_base=floating,
+                 notes=notes, format="sdf")
 
 
 def mimic_note(robot: Robot) -> str:

@@ -33,6 +33,7 @@ from ..engines.lagrange import LagrangianDynamics
 from ..errors import DynvalError, UnsupportedModelError
 from ..formats.mjcf_mujoco import is_mjcf, read_mjcf
 from ..formats.schema import Finding, check_document
+from ..formats.sdf_drake import is_sdf, read_sdf
 from ..formats.urdf import XML_QUIRKS, build_model, parse_urdf, parse_xml, read_xml
 from ..foundation.inputs import plural, printable
 from ..model.catalogue.resolve import default_floating_base, resolve_urdf
@@ -281,7 +282,9 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     """
     name, path = resolve_urdf(target)
     if is_mjcf(path):
-        return _lint_mjcf(name, path, seed)
+        return _lint_compiled(name, path, seed, read_mjcf(path))
+    if is_sdf(path):
+        return _lint_compiled(name, path, seed, read_sdf(path), floating_base)
     floating = default_floating_base(path) if floating_base is None else bool(floating_base)
     root, quirks = read_xml(path)
     report = LintReport(name, str(path), [Finding("warning", code, "document", f"{XML_QUIRKS[code]}; read as "
@@ -314,13 +317,13 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     return report
 
 
-def _lint_mjcf(name: str, path, seed: int) -> LintReport:
-    """Lint an MJCF file: MuJoCo's compiler refuses what it cannot simulate (a negative mass, moments against the
-    triangle inequality, a missing mesh: a one-line URDFError), so the findings are the model's checkability
-    (:func:`_model_findings`) and, as information, what the check does not hold (the reader's notes)."""
-    mjcf = read_mjcf(path)
-    report = LintReport(name, str(path), [Finding("info", "not-checked", "document", note) for note in mjcf.notes])
-    report.findings += _model_findings(mjcf.model, np.random.default_rng(seed), mjcf.floating_base)
+def _lint_compiled(name: str, path, seed: int, reading, floating_base: bool | None = None) -> LintReport:
+    """Lint a file an engine's own compiler or parser reads (MJCF by MuJoCo's, SDF by Drake's): it refuses what it
+    cannot read (a one-line URDFError) and says what it replaced, so the findings are the model's checkability
+    (:func:`_model_findings`) and, as information, the reader's notes (what is not checked, what was replaced)."""
+    floating = reading.floating_base if floating_base is None else bool(floating_base)
+    report = LintReport(name, str(path), [Finding("info", "not-checked", "document", note) for note in reading.notes])
+    report.findings += _model_findings(reading.model, np.random.default_rng(seed), floating)
     return report
 
 

@@ -63,7 +63,7 @@ def target_name(value, what: str = "name_or_path") -> str:
 
 def looks_like_path(name: str) -> bool:
     """True when ``name`` reads as a file path rather than a robot name."""
-    return name.endswith((".urdf", ".xml")) or os.sep in name or "/" in name or os.path.exists(name)
+    return name.endswith((".urdf", ".xml", ".sdf")) or os.sep in name or "/" in name or os.path.exists(name)
 
 
 def resolve_urdf(name_or_path: str | os.PathLike) -> tuple[str, Path]:
