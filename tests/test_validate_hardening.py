@@ -191,7 +191,7 @@ def test_a_massless_last_link_is_checked_with_qdd_skipped(tmp_path, monkeypatch)
 def test_a_partly_singular_M_skips_qdd_at_those_samples_only(monkeypatch):
     robot = dynval.load("pelican")
     singular = dv.singular
-    monkeypatch.setattr(dv, "singular", lambda M: singular(M) | (np.arange(len(M)) % 3 == 0))
+    monkeypatch.setattr(dv, "singular", lambda M, eig=None: singular(M, eig) | (np.arange(len(M)) % 3 == 0))
     report = validate(robot, samples=30)
     qdd = report.check("qdd")
     singular = len(range(0, 30 + len(robot.poses), 3))

@@ -5,14 +5,14 @@ On seeded samples (within joint limits, plus the robot's named poses) it compare
 M, Mdot, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C
 matrices, and runs property checks on each engine: M symmetric positive definite,
 Mdot - 2C skew-symmetric (each engine's own Mdot), T = 1/2 qd^T M qd, h = C qd + g,
-and g = dV/dq against a central finite difference. The two engines only ever get
-the same inputs; neither sees the other's results.
+and g = dV/dq against a central finite difference (on the first :data:`FD_SAMPLES` random states and the
+named poses). The two engines only ever get the same inputs; neither sees the other's results.
 
 Each property is a real check on both engines because the quantities come by
 different routes: on the Lagrangian side C is built from dM/dq (Christoffel) while
 Mdot and h come from differentiating M along the motion (Jacobian rates) and from
 Lagrange's equation; T comes from body velocities, not from M. On Pinocchio's side
-Mdot comes from RNEA derivatives, C from computeCoriolisMatrix, h from
+Mdot comes from RNEA derivatives (the symmetric part of d tau/d qd), C from computeCoriolisMatrix, h from
 nonLinearEffects.
 
 :func:`dynval.model_check.validate_model` runs the same mechanism (same samples, same
@@ -156,14 +156,19 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
                  bool(np.all(err <= bound)), worst, entry, note, ratios=ratio, order=float(ratio[worst]))
 
 
-def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
+def eigenvalues(M: np.ndarray) -> np.ndarray:
+    """(N, n) ascending eigenvalues of the symmetric part of M (N, n, n), once per chunk and engine (``eig``)."""
+    return np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+
+
+def conditioning_inflation(M: np.ndarray, rtol: float, eig: np.ndarray | None = None) -> np.ndarray:
     """Per-sample widening of the forward-dynamics tolerance, (N,) >= 1.
 
     Solving M qdd = b loses about cond(M) eps of relative accuracy in any backward-stable
     method, so two correct engines may differ by that much:
     ``max(1, COND_SAFETY * eps * cond(M) / rtol)``.
     """
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     cond = np.abs(eig[:, -1]) / np.maximum(np.abs(eig[:, 0]), np.finfo(float).tiny)
     return np.maximum(1.0, tol.COND_SAFETY * np.finfo(float).eps * cond / max(rtol, np.finfo(float).tiny))
 
@@ -190,16 +195,24 @@ def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
     return ((V[0] - V[1]) / (2 * step[:, None])).T
 
 
-def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None) -> list[Check]:
-    """Property checks of one engine's ``terms``; each runs when its inputs are present
-    (a user's model may give only some of M, C, g, tau). ``skew`` overrides the
-    tolerance keywords of the Mdot - 2C test (a finite-difference Mdot)."""
+#: g = dV/dq (2 nv potential energies per state) runs on the random samples of run index below this and every named
+#: pose. It is a property of the code, not of a state: g and V are smooth, so a wrong term is wrong on all but a
+#: measure-zero set of configurations, and 100 i.i.d. uniform states miss an error that shows on a fraction p of
+#: them with probability (1 - p)^100 (< 0.6 % for p = 5 %); g and V are still compared with the reference's on every
+#: sample. Measured: tiago_dual's (nv 101) finite differences took 53 s of its 103 s check at 1000 samples.
+FD_SAMPLES = 100
+
+
+def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None, eig=None) -> list[Check]:
+    """Property checks of one engine's ``terms``; each runs when its inputs are present (a user's model may give
+    only some of M, C, g, tau). ``skew`` overrides the tolerance keywords of the Mdot - 2C test (a finite-difference
+    Mdot); ``eig``: :func:`eigenvalues` of this engine's M. g = dV/dq runs on :data:`FD_SAMPLES` and the poses."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     M, C, Mdot = terms.get("M"), terms.get("C"), terms.get("Mdot")
     if M is not None:
         out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
-        out.append(positive_definite(name, M))
+        out.append(positive_definite(name, M, eig))
     if C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
@@ -211,25 +224,28 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     if all(k in terms for k in ("h", "C qd", "g")):
         out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
     if "g" in terms and "V" in terms:
-        out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
-                           scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL,
+        fd = (np.arange(len(s.q)) if s.index is None else s.index) < FD_SAMPLES
+        fd |= np.array([label.startswith("pose ") for label in s.labels], dtype=bool)  # the named poses
+        on = "" if fd.all() else f"; on the first {FD_SAMPLES} random samples and the named poses"
+        out.append(compare("g = dV/dq (finite diff.)", name, terms["g"][fd], _fd_gravity(engine, s.q[fd], s.fd_step),
+                           names, scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL, mask=fd, skip=on[2:],
                            noise=tol.FD_ROUNDING * np.finfo(float).eps * np.abs(terms["V"]) / s.fd_step.min(),
-                           note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size"))
+                           note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size{on}"))
     return out
 
 
-def singular(M: np.ndarray) -> np.ndarray:
+def singular(M: np.ndarray, eig: np.ndarray | None = None) -> np.ndarray:
     """(N,) bool: M (N, n, n) is singular at the sample, its smallest eigenvalue at most
     ``tolerances.SINGULAR_RTOL`` times its largest (a massless subtree: forward dynamics undefined)."""
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     return eig[:, 0] <= tol.SINGULAR_RTOL * np.maximum(eig[:, -1], 0.0)
 
 
-def positive_definite(name: str, M: np.ndarray) -> Check:
+def positive_definite(name: str, M: np.ndarray, eig: np.ndarray | None = None) -> Check:
     """The "M positive definite" row of engine ``name``: the smallest eigenvalue > 0 at every sample, except
     where M is singular (:func:`singular`: a massless subtree), where positive semi-definite (the smallest
     eigenvalue >= -SINGULAR_RTOL x the largest) is what a correct engine gives, and the note says so."""
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     top = np.maximum(eig[:, -1], 0.0)
     flat = eig[:, 0] <= tol.SINGULAR_RTOL * top
     ok = np.where(flat, eig[:, 0] >= -tol.SINGULAR_RTOL * top, eig[:, 0] > 0)
@@ -288,15 +304,14 @@ def qdd_note(widest: float, skipped: int) -> str:
 
 
 def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both",
-                solvable=None) -> list[Check]:
+                solvable=None, inflate=None) -> list[Check]:
     """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
     engine is ``label``. ``solvable`` (N,) bool: the samples where M is not singular, the only ones whose "qdd"
-    the two dicts hold (default: every sample)."""
+    the two dicts hold (default: every sample); ``inflate`` (N,): :func:`inflation`, when known."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     solvable = np.ones(len(reference["M"]), dtype=bool) if solvable is None else solvable
-    inflate = np.ones(len(solvable))
-    inflate[solvable] = conditioning_inflation(reference["M"][solvable], rtol)
+    inflate = inflation(reference["M"], solvable, rtol) if inflate is None else inflate
     for quantity in COMPARED:
         if quantity not in candidate:
             continue
@@ -419,14 +434,14 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     with plan, np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
             require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
-            P, L, solvable = chunk_terms(robot, reference, candidate, s)
+            P, L, solvable, eig = chunk_terms(robot, reference, candidate, s)
             if first is None:
                 first, scales = s, scales_of(P, s)
-            checks = comparisons(L, P, names, scales, rtol, atol_factor, solvable=solvable)
-            qdd = next(c for c in checks if c.quantity == "qdd")
-            widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+            inflate = inflation(P["M"], solvable, rtol, eig)
+            checks = comparisons(L, P, names, scales, rtol, atol_factor, solvable=solvable, inflate=inflate)
+            widest = max(widest, float(np.max(inflate[solvable], initial=1.0)))
             flat += int((~solvable).sum())
-            props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor)
+            props = properties(reference.name, reference, P, s, names, scales, rtol, atol_factor, eig=eig)
             props += properties(candidate.name, candidate, L, s, names, scales, rtol, atol_factor)
             skews = [p for p in props if p.quantity == "Mdot - 2C skew"]
             cqd = next((c for c in checks if c.quantity == "C qd"), None)
@@ -446,19 +461,22 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
                   robot.floating_base, n_poses=len(robot.poses), lint_findings=lint_findings(lint))
 
 
-def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
-    """The qdd tolerance's widening for cond(M) on the solvable samples of a chunk (:func:`conditioning_inflation`)."""
-    return conditioning_inflation(M[solvable], rtol) if not qdd.skipped else np.ones(0)
+def inflation(M, solvable, rtol, eig=None) -> np.ndarray:
+    """(N,) the qdd tolerance's widening (:func:`conditioning_inflation`) on the ``solvable`` samples, else 1."""
+    out = np.ones(len(solvable))
+    out[solvable] = conditioning_inflation(M[solvable], rtol, None if eig is None else eig[solvable])
+    return out
 
 
 #: every quantity but forward dynamics (which needs M^-1: computed only where M is not singular)
 NO_FORWARD_DYNAMICS = tuple(q for q in QUANTITIES if q != "qdd")
 
 
-def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray]:
-    """Both engines' terms on the chunk ``s``, and (N,) bool the samples where the reference's M is not singular:
-    "qdd" holds only those rows. An input that overflows (the engines' inputs or the reference's terms inf or
-    NaN) raises :func:`overflow_error`; a candidate that raises, a one-line DynvalError naming it."""
+def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.ndarray, np.ndarray]:
+    """Both engines' terms on the chunk ``s``, (N,) bool the samples where the reference's M is not singular
+    ("qdd" holds only those rows), (N, n) the :func:`eigenvalues` of the reference's M. An input that overflows
+    (the engines' inputs or the reference's terms inf or NaN) raises :func:`overflow_error`; a candidate that
+    raises, a one-line DynvalError naming it."""
     def terms(engine, states, quantities):
         try:
             return engine.terms(states.q, states.qd, states.qdd, states.tau, quantities=quantities)
@@ -471,11 +489,12 @@ def chunk_terms(robot, reference, candidate, s: States) -> tuple[dict, dict, np.
 
     P = terms(reference, s, NO_FORWARD_DYNAMICS)
     require_finite(robot, P, f"{reference.name}'s")
-    solvable = ~singular(P["M"])
+    eig = eigenvalues(P["M"])
+    solvable = ~singular(P["M"], eig=eig)
     sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
     P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
     if solvable.all():
-        return P, terms(candidate, s, QUANTITIES), solvable
+        return P, terms(candidate, s, QUANTITIES), solvable, eig
     L = terms(candidate, s, NO_FORWARD_DYNAMICS)
     L["qdd"] = terms(candidate, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
-    return P, L, solvable
+    return P, L, solvable, eig
