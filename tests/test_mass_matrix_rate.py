@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import dynval
-from dynval.pinocchio_backend import velocity_mass_matrix_rate
+from dynval.pinocchio_backend import PinocchioDynamics, rnea_velocity_derivative
 from dynval.validate import FD_SAMPLES, sample_states, validate
 
 
@@ -20,34 +20,51 @@ def definition_mass_matrix_rate(model, data, q, v):
                      for e in np.eye(model.nv)]).T
 
 
-# fixed bases, free-flyers (solo12, a1: the twist term), continuous joints, mimic joints (projected), a big tree
-@pytest.mark.parametrize("name", ["ur5", "solo12", "a1", "double_pendulum_continuous", "panda", "talos"])
-def test_one_rnea_derivative_gives_the_definitions_mdot(name):
+def in_pinocchios_coordinates(name):
+    """(robot, an adapter whose coordinates are Pinocchio's own, ``joints="all"`` without mimic, and 12 sampled
+    states in them): with no continuous joint, dynval's q and qd are Pinocchio's q and v."""
     robot = dynval.load(name)
-    P = robot.pinocchio
+    P = PinocchioDynamics(robot, "all", mimic=False)
+    assert P.model.nq == P.nq and P.model.nv == P.nv  # no (cos, sin) pair: the same coordinates
     s = sample_states(robot, 12, seed=3)
-    new = P.mass_matrix_derivative(s.q, s.qd)
-    if P.unmimicked is None:
-        old = P._call(definition_mass_matrix_rate, "vv", q=s.q, qd=s.qd)
-    else:  # the definition on the unmimicked model at x = G q + b, projected: G^T Mdot G
-        nb = 6 if P.floating else 0
-        x = np.concatenate([s.q[:, :nb + nb // 6], s.q[:, nb + nb // 6:] @ P.G[nb:, nb:].T + P.offset[nb:]], axis=1)
-        old = P.G.T @ P.unmimicked._call(definition_mass_matrix_rate, "vv", q=x, qd=s.qd @ P.G.T) @ P.G
+    nb = 7 if robot.floating_base else 0  # dynval's coordinates of the whole tree from the sampled ones
+    rng = np.random.default_rng(3)
+    q = np.concatenate([s.q[:, :nb], rng.uniform(-1.0, 1.0, (12, P.nq - nb))], axis=1)
+    return robot, P, q, rng.uniform(-2.0, 2.0, (12, P.nv))
+
+
+# fixed bases, free-flyers (solo12, a1, talos: the twist term), a prismatic gripper (panda without mimic)
+@pytest.mark.parametrize("name", ["ur5", "solo12", "a1", "panda", "talos"])
+def test_one_rnea_derivative_gives_the_definitions_mdot(name):
+    robot, P, q, qd = in_pinocchios_coordinates(name)
+    new = P.mass_matrix_derivative(q, qd)
+    old = np.array([definition_mass_matrix_rate(P.model, P.data, *state) for state in zip(q, qd)])
     scale = np.abs(old).max()
     assert scale > 1e-3  # a real Mdot, not zeros
     assert np.abs(new - old).max() <= 1e-12 * scale
 
 
+@pytest.mark.parametrize("name", ["panda", "double_pendulum_continuous", "talos_full"])
+def test_the_adapters_mdot_in_dynvals_coordinates_is_the_rate_of_its_mass_matrix(name):
+    """Mimic joints (projected), continuous joints ((cos, sin) in q), a model pin 4.1 cannot build with mimic:
+    Mdot against a central difference of M along q (+) qd t (step 1e-6 s: rounding ~1e-10, truncation ~1e-12)."""
+    robot = dynval.load(name)
+    P = robot.pinocchio
+    s = sample_states(robot, 6, seed=2)
+    h = 1e-6
+    fd = (P.mass_matrix(P.integrate(s.q, h * s.qd)) - P.mass_matrix(P.integrate(s.q, -h * s.qd))) / (2 * h)
+    Mdot = P.mass_matrix_derivative(s.q, s.qd)
+    assert np.abs(Mdot).max() > 1e-3
+    assert np.abs(Mdot - fd).max() <= 1e-7 * np.abs(Mdot).max()
+
+
 def test_the_twist_term_is_needed_on_a_free_flyer():
     """Without the free-flyer's ad(v) term the symmetric part of d tau/d v is the chart's Mdot, not Pinocchio's."""
-    P = dynval.load("solo12").pinocchio
-    s = sample_states(dynval.load("solo12"), 3, seed=1)
-    q, v = P._to_q(s.q[0]), P._to_v(s.qd[0])
-    full = velocity_mass_matrix_rate(P.model, P.data, q, v, bases=(0,))
-    bare = velocity_mass_matrix_rate(P.model, P.data, q, v)
-    exact = definition_mass_matrix_rate(P.model, P.data, q, v)
-    assert np.abs(full - exact).max() <= 1e-12 * np.abs(exact).max()
-    assert np.abs(bare - exact).max() > 1e-3 * np.abs(exact).max()
+    robot, P, q, qd = in_pinocchios_coordinates("solo12")
+    D = rnea_velocity_derivative(P.model, P.data, q[0], qd[0])
+    exact = definition_mass_matrix_rate(P.model, P.data, q[0], qd[0])
+    assert np.abs(P.mass_matrix_derivative(q[0], qd[0]) - exact).max() <= 1e-12 * np.abs(exact).max()
+    assert np.abs(0.5 * (D + D.T) - exact).max() > 1e-3 * np.abs(exact).max()
 
 
 class GravityOffByOnePercent:

@@ -217,9 +217,6 @@ class PinocchioDynamics:
         # dynval's order from Pinocchio's: a result's flat entries to take, per kind of result (see _call)
         self._order = {"v": self.idx_v, "vv": (self.idx_v[:, None] * self.model.nv + self.idx_v[None, :]).ravel()}
         self.continuous = np.array(continuous, dtype=bool)
-        kinds = [j.shortname() for j in self.model.joints]  # the free-flyers' v is a twist (mass_matrix_derivative)
-        self._mass_matrix_rate = partial(velocity_mass_matrix_rate, bases=tuple(
-            j.idx_v for j, kind in zip(self.model.joints, kinds) if kind == "JointModelFreeFlyer"))
         self.nv = self.n = len(names)
         self.nq = self.nv + (1 if self.floating else 0)
         self.joint_names = names
@@ -404,12 +401,28 @@ class PinocchioDynamics:
         return self._call(pin.computePotentialEnergy, "s", q=q)
 
     def mass_matrix_derivative(self, q, qd):
-        """Mdot = d/dt M(q(t)) along q(t) = q (+) qd t, from Pinocchio's RNEA derivatives: the symmetric part of
-        d tau/d v (:func:`velocity_mass_matrix_rate`, one call per state). With mimic joints (which pin 4.1's
-        derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
+        """Mdot = d/dt M(q(t)) along q(t) = q (+) qd t from one ``computeRNEADerivatives`` per state: (D + D^T) / 2,
+        D = d tau/d v, plus a free-flyer's term. With mimic joints (which pin 4.1's derivatives refuse): G^T Mdot G
+        of the unmimicked model (:meth:`_project`).
+
+        tau = M(q) a + h(q, v) + g(q) with h quadratic in v; Lagrange's equations give dh/dv = Mdot + A with
+        A_im = sum_j (dM_ij/dq_m - dM_mj/dq_i) v_j skew, so the symmetric part of d tau/d v is Mdot (a does not
+        enter). A free-flyer's v[:6] is the base twist in the base frame: Lagrange's equations hold in the chart
+        q (+) delta, whose Mdot differs from the one along q (+) v t by J's rate at delta = 0, -ad(v[:6]) / 2
+        (``dIntegrate``): Mdot = (D + D^T) / 2 + W + W^T, W = M[:, :6] ad(v[:6]) / 2. Measured against the
+        definition (nv + 1 RNEA derivatives per state, tests/test_mass_matrix_rate.py): 1e-13 relative or better
+        on ur5, solo12, a1, panda, talos; nv + 1 calls took 27 s of tiago_dual's 103 s check (nv 101).
+        """
         if self.unmimicked is not None:
             return self._project("mass_matrix_derivative", q, qd)
-        return self._call(self._mass_matrix_rate, "vv", q=q, qd=qd)
+        D = self._call(rnea_velocity_derivative, "vv", q=q, qd=qd)
+        Mdot = D + np.swapaxes(D, -1, -2)
+        Mdot *= 0.5
+        if self.floating:  # the free-flyer's twist term, for the whole batch at once
+            W = self.mass_matrix(q)[..., :6] @ _half_ad(np.asarray(qd, dtype=float)[..., :6])
+            Mdot[..., :6] += W
+            Mdot[..., :6, :] += np.swapaxes(W, -1, -2)
+        return Mdot
 
 
     # ------------------------------------------------------------ linear in the inertial parameters
@@ -454,33 +467,18 @@ def crba_forward_dynamics(model, data, q, v, u):
     return solve_mass_matrix(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
 
 
-def velocity_mass_matrix_rate(model, data, q, v, bases: tuple = ()):
-    """Mdot of one state along q (+) v t from one ``computeRNEADerivatives``: (D + D^T) / 2, D = d tau/d v.
+def rnea_velocity_derivative(model, data, q, v):
+    """d tau/d v of one state (``computeRNEADerivatives`` at a = 0; a does not enter it), (nv, nv)."""
+    return pin.computeRNEADerivatives(model, data, q, v, _zeros(model.nv))[1]
 
-    tau = M(q) a + h(q, v) + g(q) with h quadratic in v; Lagrange's equations give dh/dv = Mdot + A with
-    A_im = sum_j (dM_ij/dq_m - dM_mj/dq_i) v_j skew, so the symmetric part of d tau/d v is Mdot (a does not enter).
-    A free-flyer's v (idx_v in ``bases``) is the base twist in the base frame: Lagrange's equations hold in the
-    chart q (+) delta, whose Mdot differs from the one along q (+) v t by J's rate at delta = 0, -ad(v_base) / 2
-    (``dIntegrate``): Mdot = (D + D^T) / 2 + W + W^T, W = M[:, base] ad(v_base) / 2. Measured against the
-    definition (nv + 1 RNEA derivatives, tests/test_mass_matrix_rate.py): 1e-13 relative on ur5, solo12, a1.
-    """
-    D = pin.computeRNEADerivatives(model, data, q, v, _zeros(model.nv))[1]
-    out = D + D.T
-    out *= 0.5
-    if bases:
-        M = pin.crba(model, data, q)
-        for i in bases:
-            W = M[:, i:i + 6] @ _twist_ad(v[i:i + 6])
-            out[:, i:i + 6] += W
-            out[i:i + 6, :] += W.T
+
+def _half_ad(twist: np.ndarray) -> np.ndarray:
+    """ad(twist) / 2 of spatial velocities (..., 6) (linear u, angular w): [[w x, u x], [0, w x]] / 2, (..., 6, 6)."""
+    out = np.zeros(twist.shape[:-1] + (6, 6))
+    for (r, c), x in (((0, 0), twist[..., 3:]), ((3, 3), twist[..., 3:]), ((0, 3), twist[..., :3])):
+        for i, j, k, sign in ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1), (2, 1, 0, 1)):
+            out[..., r + i, c + j] = 0.5 * sign * x[..., k]
     return out
-
-
-def _twist_ad(twist: np.ndarray) -> np.ndarray:
-    """ad(twist) / 2 of a spatial velocity (linear u, angular w): [[w x, u x], [0, w x]] / 2, (6, 6)."""
-    (ux, uy, uz), (wx, wy, wz) = 0.5 * twist[:3], 0.5 * twist[3:]
-    w = np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
-    return np.block([[w, np.array([[0.0, -uz, uy], [uz, 0.0, -ux], [-uy, ux, 0.0]])], [np.zeros((3, 3)), w]])
 
 
 @lru_cache(maxsize=32)

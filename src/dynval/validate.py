@@ -1,12 +1,11 @@
 """``dynval.validate``: a candidate engine against a reference engine, term by term (by default the
 Euler-Lagrange engine against Pinocchio).
 
-On seeded samples (within joint limits, plus the robot's named poses) it compares
-M, Mdot, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C
-matrices, and runs property checks on each engine: M symmetric positive definite,
-Mdot - 2C skew-symmetric (each engine's own Mdot), T = 1/2 qd^T M qd, h = C qd + g,
-and g = dV/dq against a central finite difference (on the first :data:`FD_SAMPLES` random states and the
-named poses). The two engines only ever get the same inputs; neither sees the other's results.
+On seeded samples (within joint limits, plus the robot's named poses) it compares M, Mdot, C qd, g, h, tau,
+qdd (forward dynamics), T, V, the passive forces and the C matrices, and runs property checks on each engine:
+M symmetric positive definite, Mdot - 2C skew-symmetric (each engine's own Mdot), T = 1/2 qd^T M qd,
+h = C qd + g, and g = dV/dq against a central finite difference (on the first :data:`FD_SAMPLES` random states
+and the named poses). The two engines only ever get the same inputs; neither sees the other's results.
 
 Each property is a real check on both engines because the quantities come by
 different routes: on the Lagrangian side C is built from dM/dq (Christoffel) while
@@ -140,9 +139,9 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
         return dataclasses.replace(sub, worst_sample=int(rows[sub.worst_sample]), ratios=ratios)
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
-    diff = np.abs(value - reference).reshape(N, -1)
-    err = diff.max(axis=1)
-    ref = np.abs(reference).reshape(N, -1).max(axis=1)
+    diff = np.subtract(value, reference).reshape(N, -1)  # one temporary of N nv^2 entries, made absolute in place
+    err, flat = np.abs(diff, out=diff).max(axis=1), reference.reshape(N, -1)
+    ref = np.maximum(flat.max(axis=1), -flat.min(axis=1))  # max |reference| without an |reference| array
     atol = atol_factor * scale
     bound = (atol + rtol * ref) * (1.0 if inflate is None else inflate) + (0.0 if noise is None else noise)
     safe = np.where(bound > 0, bound, 1.0)
@@ -216,7 +215,7 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     if C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
-        out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
+        out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.broadcast_to(0.0, S.shape), names,
                            scales["inertia rate"], **opts))
     if "T" in terms and M is not None:
         out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
@@ -356,10 +355,10 @@ def rigid_body_torque(engine, s: States) -> np.ndarray:
     return engine.inverse_dynamics(s.q, s.qd, s.qdd) - engine.passive_forces(s.q, s.qd) - engine.armature * s.qdd
 
 
-def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_factor) -> list[Check]:
-    """The regressor Y (tau_rigid = Y pi, Atkeson, An & Hollerbach 1986) and the URDF's inertial parameters pi
-    of both engines compared, and Y pi = tau on each engine, on the first :data:`REGRESSOR_SAMPLES` states.
-    Empty when an engine has no regressor (a user's engine, the symbolic one)."""
+def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_factor, terms=None) -> list[Check]:
+    """Y (tau_rigid = Y pi, Atkeson, An & Hollerbach 1986) and the URDF's inertial parameters pi of both engines
+    compared, and Y pi = tau on each, on the first :data:`REGRESSOR_SAMPLES` states (``terms``: the engines' terms
+    on ``s``, whose tau and B qd + K q it reads); empty when an engine has no regressor (a user's, the symbolic)."""
     engines = (candidate, reference)
     if not all(hasattr(e, "regressor") and hasattr(e, "inertial_parameters") for e in engines):
         return []
@@ -375,8 +374,9 @@ def regressor_rows(robot, candidate, reference, s: States, scales, rtol, atol_fa
                                         **kw), worst_sample=-1, note="m, m c, I about the body origin, per body"),
             compare("Y", "both", Y[0].reshape(k, -1), Y[1].reshape(k, -1), cells, _scale(Y[1].reshape(k, -1)),
                     **kw, note=note)]
-    for e, Ye, pe in zip(engines, Y, pi):
-        rows.append(compare("Y pi = tau", e.name, np.einsum("nij,j->ni", Ye, pe), rigid_body_torque(e, sub),
+    for e, Ye, pe, t in zip(engines, Y, pi, terms or (None, None)):
+        tau = rigid_body_torque(e, sub) if t is None else t["tau"][:k] - t["B qd + K q"][:k] - e.armature * sub.qdd
+        rows.append(compare("Y pi = tau", e.name, np.einsum("nij,j->ni", Ye, pe), tau,
                             robot.joint_names, scales["force"], **kw, note=note + "; tau - B qd - K q - armature qdd"))
     return rows
 
@@ -447,7 +447,7 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
             cqd = next((c for c in checks if c.quantity == "C qd"), None)
             checks.append(coriolis_row(L["C"], P["C"], skews, cqd, names, scales, rtol, atol_factor))
             if s is first:
-                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
+                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor, (L, P))
             rows = merge_rows(rows, with_worst_states(checks + props, s))
     rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped else c
             for c in rows]
