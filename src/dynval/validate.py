@@ -37,7 +37,7 @@ from .inputs import (
     plural,
     require_finite,
 )
-from .lagrange import planned_states
+from .lagrange import engine_seconds, planned
 from .lint import require_checkable
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
 from .robot import Robot, load
@@ -110,10 +110,7 @@ def _states(drawn: tuple, labels: tuple, index: np.ndarray) -> States:
 
 
 def _entry_name(names, shape, flat: int) -> str:
-    if len(shape) == 0:
-        return ""
-    idx = np.unravel_index(flat, shape)
-    return ", ".join(names[i] for i in idx)
+    return ", ".join(names[i] for i in np.unravel_index(flat, shape)) if len(shape) else ""
 
 
 def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None,
@@ -428,9 +425,10 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
     robot, lint = prepare(robot_or_name, samples, rtol, atol_factor, seed, candidate=candidate, reference=reference)
     reference = robot.pinocchio if reference is None else reference
     candidate = robot.lagrangian if candidate is None else candidate
-    names = robot.joint_names
-    rows, first, widest, flat = None, None, 1.0, 0
-    plan = planned_states((reference, candidate), samples + len(robot.poses))  # compile or not
+    names, rows, first, widest, flat = robot.joint_names, None, None, 1.0, 0
+    fd = 2 * robot.nv * (min(samples, FD_SAMPLES) + len(robot.poses))  # g = dV/dq's states, configuration only
+    plan = planned(sum(engine_seconds(e, samples + len(robot.poses)) + engine_seconds(e, fd, velocities=False)
+                       for e in (reference, candidate)))  # compile or not, for all the work of the check
     with plan, np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
             require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
