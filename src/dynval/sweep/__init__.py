@@ -118,8 +118,8 @@ WORKER_MEMORY = 600 * 2**20
 """Memory budget of one worker, bytes (600 MiB): the pool starts no more workers than the available memory
 holds at this much each. Measured: the peak RSS (VmHWM) of a fresh process that loads and checks one robot
 with 1000 samples, numba cache warm: pelican 281 MB, a1 289, panda 294, solo12 378, talos 559; the budget
-covers these. Above it: tiago_dual (101 joints) 1.73 GB at 1000 samples, 0.83 GB at 200, and a first run's
-numba compile (cold cache) 0.80 GB."""
+covers these. Above it: tiago_dual (101 joints) 0.99 GB at 1000 samples (1.73 GB when g = dV/dq ran on every
+sample, before ``validate.FD_SAMPLES``), and a first run's numba compile (cold cache) 0.80 GB."""
 
 WATCHDOG_PERIOD = 0.5
 """Seconds between a worker's checks that its parent is alive (the fallback where the kernel's

@@ -60,11 +60,13 @@ def expected_seconds(size: Size, samples: int) -> float:
     return a + c * samples * max(size.nv, 1) ** p
 
 
-COST_MODEL = (0.5, 3.0e-6, 2.0)
+COST_MODEL = (0.27, 8.1e-7, 2.0)
 """(a, c, p) of :func:`expected_seconds`: a + c·samples·nv^p seconds, nv counting mimic joints (both engines
-work in the full tree). Fitted to one worker's times with one BLAS thread at 1000 samples (2-core AMD EPYC,
-loaded by other jobs): tiago_dual (nv 101) 30.3 s, talos_full (50) 8.3 s, g1_with_hand (49) 9.0 s; M's
-eigenvalues and solves are O(nv³) per sample but the O(nv²) terms dominate up to nv ≈ 100."""
+work in the full tree). Least-squares fit to one process's CPU seconds per robot over the whole zoo, one BLAS
+thread, 1000 samples, the Lagrangian side in numpy (2-core AMD EPYC loaded by other jobs): tiago_dual (nv 101)
+8.3 s, romeo (61) 2.7 s, talos_full (50) 2.4 s, g1_with_hand (49) 2.4 s, worst residual 0.57 s (p = 1.5 fits
+worse: 0.85 s); M's eigenvalues and solves are O(nv³) per sample but the O(nv²) terms dominate up to nv ≈ 100.
+Only the order it gives is used (the same for any a, c > 0 at this p)."""
 
 
 def longest_first(costs: Sequence[float]) -> list[int]:
