@@ -30,10 +30,11 @@ def rigid_body_torque(engine, s) -> np.ndarray:
     return engine.inverse_dynamics(s.q, s.qd, s.qdd) - engine.passive_forces(s.q, s.qd) - engine.armature * s.qdd
 
 
-def regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor) -> list[Check]:
-    """The regressor Y (tau_rigid = Y pi, Atkeson, An & Hollerbach 1986) and the URDF's inertial parameters pi
-    of both engines compared, and Y pi = tau on each engine, on the first :data:`REGRESSOR_SAMPLES` states.
-    Empty when an engine has no regressor (a user's engine, the symbolic one)."""
+def regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor, terms=None) -> list[Check]:
+    """Y (tau_rigid = Y pi, Atkeson, An & Hollerbach 1986) and the URDF's inertial parameters pi of both engines
+    compared, and Y pi = tau on each, on the first :data:`REGRESSOR_SAMPLES` states (``terms``: the engines' terms
+    on ``s``, candidate's then reference's, whose tau and B qd + K q it reads); empty when an engine has no
+    regressor (a user's, the symbolic)."""
     engines = (candidate, reference)
     if not all(hasattr(e, "regressor") and hasattr(e, "inertial_parameters") for e in engines):
         return []
@@ -53,7 +54,8 @@ def regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor) ->
                                 worst_sample=-1, note="m, m c, I about the body origin, per body"),
             compare("Y", "both", Y[0].reshape(k, -1), Y[1].reshape(k, -1), cells, typical_size(Y[1].reshape(k, -1)),
                     **kw, note=note)]
-    for e, Ye, pe in zip(engines, Y, pi):
-        rows.append(compare("Y pi = tau", e.name, np.einsum("nij,j->ni", Ye, pe), rigid_body_torque(e, sub),
+    for e, Ye, pe, t in zip(engines, Y, pi, terms or (None, None)):
+        tau = rigid_body_torque(e, sub) if t is None else t["tau"][:k] - t["B qd + K q"][:k] - e.armature * sub.qdd
+        rows.append(compare("Y pi = tau", e.name, np.einsum("nij,j->ni", Ye, pe), tau,
                             robot.joint_names, scales["force"], **kw, note=note + "; tau - B qd - K q - armature qdd"))
     return rows

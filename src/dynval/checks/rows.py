@@ -11,10 +11,7 @@ from .report import Check
 
 
 def _entry_name(names, shape, flat: int) -> str:
-    if len(shape) == 0:
-        return ""
-    idx = np.unravel_index(flat, shape)
-    return ", ".join(names[i] for i in idx)
+    return ", ".join(names[i] for i in np.unravel_index(flat, shape)) if len(shape) else ""
 
 
 def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_factor, note="", inflate=None,
@@ -40,9 +37,9 @@ def compare(quantity, engine, value, reference, names, scale, *, rtol, atol_fact
         return dataclasses.replace(sub, worst_sample=int(rows[sub.worst_sample]), ratios=ratios)
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     N = value.shape[0]
-    diff = np.abs(value - reference).reshape(N, -1)
-    err = diff.max(axis=1)
-    ref = np.abs(reference).reshape(N, -1).max(axis=1)
+    diff = np.subtract(value, reference).reshape(N, -1)  # one temporary of N nv^2 entries, made absolute in place
+    err, flat = np.abs(diff, out=diff).max(axis=1), reference.reshape(N, -1)
+    ref = np.maximum(flat.max(axis=1), -flat.min(axis=1))  # max |reference| without an |reference| array
     atol = atol_factor * scale
     bound = (atol + rtol * ref) * (1.0 if inflate is None else inflate) + (0.0 if noise is None else noise)
     safe = np.where(bound > 0, bound, 1.0)

@@ -1,18 +1,18 @@
 """``dynval.validate``: a candidate engine against a reference engine, term by term (by default the
 Euler-Lagrange engine against Pinocchio).
 
-On seeded samples (within joint limits, plus the robot's named poses) it compares
-M, Mdot, C qd, g, h, tau, qdd (forward dynamics), T, V, the passive forces and the C
-matrices, and runs property checks on each engine: M symmetric positive definite,
-Mdot - 2C skew-symmetric (each engine's own Mdot), T = 1/2 qd^T M qd, h = C qd + g,
-and g = dV/dq against a central finite difference. The two engines only ever get
-the same inputs; neither sees the other's results.
+On seeded samples (within joint limits, plus the robot's named poses) it compares M, Mdot, C qd, g, h, tau,
+qdd (forward dynamics), T, V, the passive forces, the C matrices and every body's world pose, and runs property
+checks on each engine: M symmetric positive definite, Mdot - 2C skew-symmetric (each engine's own Mdot),
+T = 1/2 qd^T M qd, h = C qd + g, and g = dV/dq against a central finite difference (on the first
+:data:`FD_SAMPLES` random states and the named poses). The engines only ever get the same inputs; none sees
+another's results.
 
 Each property is a real check on both engines because the quantities come by
 different routes: on the Lagrangian side C is built from dM/dq (Christoffel) while
 Mdot and h come from differentiating M along the motion (Jacobian rates) and from
 Lagrange's equation; T comes from body velocities, not from M. On Pinocchio's side
-Mdot comes from RNEA derivatives, C from computeCoriolisMatrix, h from
+Mdot comes from RNEA derivatives (the symmetric part of d tau/d qd), C from computeCoriolisMatrix, h from
 nonLinearEffects.
 
 :func:`dynval.checks.model_check.validate_model` runs the same mechanism (same samples, same
@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import tolerances as tol
 from ..engines.interface import QUANTITIES, Dynamics, provided
-from ..engines.lagrange import planned_states
+from ..engines.lagrange import engine_seconds, planned
 from ..errors import DynvalError, ParameterError
 from ..foundation.inputs import (
     OVERFLOW_INPUT,
@@ -113,14 +113,19 @@ def _states(drawn: tuple, labels: tuple, index: np.ndarray) -> States:
 # ------------------------------------------------------------------ comparisons
 
 
-def conditioning_inflation(M: np.ndarray, rtol: float) -> np.ndarray:
+def eigenvalues(M: np.ndarray) -> np.ndarray:
+    """(N, n) ascending eigenvalues of the symmetric part of M (N, n, n), once per chunk and engine (``eig``)."""
+    return np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+
+
+def conditioning_inflation(M: np.ndarray, rtol: float, eig: np.ndarray | None = None) -> np.ndarray:
     """Per-sample widening of the forward-dynamics tolerance, (N,) >= 1.
 
     Solving M qdd = b loses about cond(M) eps of relative accuracy in any backward-stable
     method, so two correct engines may differ by that much:
     ``max(1, COND_SAFETY * eps * cond(M) / rtol)``.
     """
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     cond = np.abs(eig[:, -1]) / np.maximum(np.abs(eig[:, 0]), np.finfo(float).tiny)
     return np.maximum(1.0, tol.COND_SAFETY * np.finfo(float).eps * cond / max(rtol, np.finfo(float).tiny))
 
@@ -141,23 +146,31 @@ def _fd_gravity(engine, q: np.ndarray, step: np.ndarray) -> np.ndarray:
     return ((V[0] - V[1]) / (2 * step[:, None])).T
 
 
-def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None) -> list[Check]:
-    """Property checks of one engine's ``terms``; each runs when its inputs are present
-    (a user's model may give only some of M, C, g, tau). ``skew`` overrides the
-    tolerance keywords of the Mdot - 2C test (a finite-difference Mdot)."""
+#: g = dV/dq (2 nv potential energies per state) runs on the random samples of run index below this and every named
+#: pose. It is a property of the code, not of a state: g and V are smooth, so a wrong term is wrong on all but a
+#: measure-zero set of configurations, and 100 i.i.d. uniform states miss an error that shows on a fraction p of
+#: them with probability (1 - p)^100 (< 0.6 % for p = 5 %); g and V are still compared with the reference's on every
+#: sample. Measured: tiago_dual's (nv 101) finite differences took 53 s of its 103 s check at 1000 samples.
+FD_SAMPLES = 100
+
+
+def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor, skew=None, eig=None) -> list[Check]:
+    """Property checks of one engine's ``terms``; each runs when its inputs are present (a user's model may give
+    only some of M, C, g, tau). ``skew`` overrides the tolerance keywords of the Mdot - 2C test (a finite-difference
+    Mdot); ``eig``: :func:`eigenvalues` of this engine's M. g = dV/dq runs on :data:`FD_SAMPLES` and the poses."""
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     M, C, Mdot = terms.get("M"), terms.get("C"), terms.get("Mdot")
     if M is not None:
         out.append(compare("M symmetric", name, M, np.swapaxes(M, 1, 2), names, scales["inertia"], **kw))
-        out.append(positive_definite(name, M))
+        out.append(positive_definite(name, M, eig))
     missing = [q for q in ("C", "Mdot") if q not in provided(engine)] if engine is not None else []
     if missing:
         out.append(skipped("Mdot - 2C skew", name, f"the {name} engine has no route for {missing[0]}", rtol))
     elif C is not None and Mdot is not None:
         S = Mdot - 2 * C
         opts = skew or dict(kw, note="S + S^T = 0 with S = Mdot - 2C (Mdot of this engine)")
-        out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.zeros_like(S), names,
+        out.append(compare("Mdot - 2C skew", name, S + np.swapaxes(S, 1, 2), np.broadcast_to(0.0, S.shape), names,
                            scales["inertia rate"], **opts))
     if "T" in terms and M is not None:
         out.append(compare("T = 1/2 qd^T M qd", name, terms["T"], 0.5 * np.einsum("ni,nij,nj->n", s.qd, M, s.qd),
@@ -168,25 +181,28 @@ def properties(name, engine, terms, s: States, names, scales, rtol, atol_factor,
     elif all(k in terms for k in ("h", "C qd", "g")):
         out.append(compare("h = C qd + g", name, terms["h"], terms["C qd"] + terms["g"], names, scales["force"], **kw))
     if "g" in terms and "V" in terms:
-        out.append(compare("g = dV/dq (finite diff.)", name, terms["g"], _fd_gravity(engine, s.q, s.fd_step), names,
-                           scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL,
+        fd = (np.arange(len(s.q)) if s.index is None else s.index) < FD_SAMPLES
+        fd |= np.array([label.startswith("pose ") for label in s.labels], dtype=bool)  # the named poses
+        on = "" if fd.all() else f"; on the first {FD_SAMPLES} random samples and the named poses"
+        out.append(compare("g = dV/dq (finite diff.)", name, terms["g"][fd], _fd_gravity(engine, s.q[fd], s.fd_step),
+                           names, scales["force"], rtol=tol.FD_RTOL, atol_factor=tol.FD_RTOL, mask=fd, skip=on[2:],
                            noise=tol.FD_ROUNDING * np.finfo(float).eps * np.abs(terms["V"]) / s.fd_step.min(),
-                           note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size"))
+                           note=f"central difference, step {tol.FD_STEP:g} rad or {tol.FD_STEP:g} x robot size{on}"))
     return out
 
 
-def singular(M: np.ndarray) -> np.ndarray:
+def singular(M: np.ndarray, eig: np.ndarray | None = None) -> np.ndarray:
     """(N,) bool: M (N, n, n) is singular at the sample, its smallest eigenvalue at most
     ``tolerances.SINGULAR_RTOL`` times its largest (a massless subtree: forward dynamics undefined)."""
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     return eig[:, 0] <= tol.SINGULAR_RTOL * np.maximum(eig[:, -1], 0.0)
 
 
-def positive_definite(name: str, M: np.ndarray) -> Check:
+def positive_definite(name: str, M: np.ndarray, eig: np.ndarray | None = None) -> Check:
     """The "M positive definite" row of engine ``name``: the smallest eigenvalue > 0 at every sample, except
     where M is singular (:func:`singular`: a massless subtree), where positive semi-definite (the smallest
     eigenvalue >= -SINGULAR_RTOL x the largest) is what a correct engine gives, and the note says so."""
-    eig = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, 1, 2)))
+    eig = eigenvalues(M) if eig is None else eig
     top = np.maximum(eig[:, -1], 0.0)
     flat = eig[:, 0] <= tol.SINGULAR_RTOL * top
     ok = np.where(flat, eig[:, 0] >= -tol.SINGULAR_RTOL * top, eig[:, 0] > 0)
@@ -246,17 +262,17 @@ def qdd_note(widest: float, skipped: int) -> str:
 
 
 def comparisons(candidate: dict, reference: dict, names, scales, rtol, atol_factor, label: str = "both",
-                solvable=None, absent: dict | None = None) -> list[Check]:
+                solvable=None, absent: dict | None = None, inflate=None) -> list[Check]:
     """Terms of the candidate against the reference's, for each of :data:`COMPARED` the candidate has; the rows'
     engine is ``label``. ``solvable`` (N,) bool: the samples where M is not singular, the only ones whose "qdd"
     the two dicts hold (default: every sample). ``absent`` {quantity: why}: the quantities an engine has no route
-    for, each a skipped row that says why (:func:`absent_quantities`)."""
+    for, each a skipped row that says why (:func:`absent_quantities`); ``inflate`` (N,): :func:`inflation`, when
+    known."""
     absent = absent or {}
     out = []
     kw = dict(rtol=rtol, atol_factor=atol_factor)
     solvable = np.ones(len(reference["M"]), dtype=bool) if solvable is None else solvable
-    inflate = np.ones(len(solvable))
-    inflate[solvable] = conditioning_inflation(reference["M"][solvable], rtol)
+    inflate = inflation(reference["M"], solvable, rtol) if inflate is None else inflate
     for quantity in COMPARED:
         if quantity in absent:
             out.append(skipped(quantity, label, absent[quantity], rtol))
@@ -342,33 +358,34 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
              for i, a in enumerate(every) for j, b in enumerate(every) if i < j]
     names = robot.joint_names
     rows, first, widest, flat, reach = None, None, 1.0, 0, {}
-    plan = planned_states(every, samples + len(robot.poses))  # compile or not
+    fd = 2 * robot.nv * (min(samples, FD_SAMPLES) + len(robot.poses))  # g = dV/dq's states, configuration only
+    plan = planned(sum(engine_seconds(e, samples + len(robot.poses)) + engine_seconds(e, fd, velocities=False)
+                       for e in every))  # compile or not, for all the work of the check
     with plan, np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # overflow is named: overflow_error
         for s in sample_chunks(robot, samples, seed):
             require_finite(robot, {k: getattr(s, k) for k in ("q", "qd", "qdd", "tau")}, "the sampled")
-            terms, solvable = chunk_terms(robot, every, s)
+            terms, solvable, eig = chunk_terms(robot, every, s)
             P = terms[0]
             if first is None:
                 first, scales = s, scales_of(P, s)
+            inflate = inflation(P["M"], solvable, rtol, eig)
             props = [p for k, e in enumerate(every) for p in properties(e.name, e, terms[k], s, names, scales, rtol,
-                                                                        atol_factor)]
+                                                                        atol_factor, eig=eig if k == 0 else None)]
             checks = []
             for a, b, label in pairs:
                 A, B = terms[every.index(a)], terms[every.index(b)]
                 pair = comparisons(B, A, names, scales, rtol, atol_factor, label=label, solvable=solvable,
-                                   absent=absent_quantities(a, b))
-                if label == "both":
-                    qdd = next(c for c in pair if c.quantity == "qdd")
-                    widest = max(widest, float(np.max(inflate_of(qdd, P["M"], solvable, rtol), initial=1.0)))
+                                   absent=absent_quantities(a, b), inflate=inflate)
                 skews = [p for p in props if p.quantity == "Mdot - 2C skew" and p.engine in (a.name, b.name)]
                 cqd = next((c for c in pair if c.quantity == "C qd"), None)
                 pair.append(coriolis_row(B["C"], A["C"], skews, cqd, names, scales, rtol, atol_factor, label=label)
                             if "C" in A and "C" in B else skipped("C", label, absent_quantities(a, b)["C"], rtol))
                 row, reach[label] = frames_row(a, b, s.q, rtol, atol_factor, reach.get(label), label=label)
                 checks += pair + [row]
+            widest = max(widest, float(np.max(inflate[solvable], initial=1.0)))
             flat += int((~solvable).sum())
             if s is first:
-                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor)
+                props += regressor_rows(robot, candidate, reference, s, scales, rtol, atol_factor, terms[1::-1])
             rows = merge_rows(rows, with_worst_states(checks + props, s))
     rows = [dataclasses.replace(c, note=qdd_note(widest, flat)) if c.quantity == "qdd" and not c.skipped
             and c.engine == "both" else c for c in rows]
@@ -416,18 +433,21 @@ def skipped(quantity: str, label: str, why: str, rtol: float) -> Check:
     return Check(quantity, label, 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=why)
 
 
-def inflate_of(qdd: Check, M, solvable, rtol) -> np.ndarray:
-    """The qdd tolerance's widening for cond(M) on the solvable samples of a chunk (:func:`conditioning_inflation`)."""
-    return conditioning_inflation(M[solvable], rtol) if not qdd.skipped else np.ones(0)
+def inflation(M, solvable, rtol, eig=None) -> np.ndarray:
+    """(N,) the qdd tolerance's widening (:func:`conditioning_inflation`) on the ``solvable`` samples, else 1."""
+    out = np.ones(len(solvable))
+    out[solvable] = conditioning_inflation(M[solvable], rtol, None if eig is None else eig[solvable])
+    return out
 
 
 #: every quantity but forward dynamics (which needs M^-1: computed only where M is not singular)
 NO_FORWARD_DYNAMICS = tuple(q for q in QUANTITIES if q != "qdd")
 
 
-def chunk_terms(robot, engines: tuple, s: States) -> tuple[list[dict], np.ndarray]:
-    """Every engine's terms on the chunk ``s`` (the first engine is the reference), each what it provides, and (N,)
-    bool the samples where the reference's M is not singular: "qdd" holds only those rows. An input that overflows
+def chunk_terms(robot, engines: tuple, s: States) -> tuple[list[dict], np.ndarray, np.ndarray]:
+    """Every engine's terms on the chunk ``s`` (the first engine is the reference), each what it provides, (N,)
+    bool the samples where the reference's M is not singular ("qdd" holds only those rows), and (N, n) the
+    :func:`eigenvalues` of the reference's M. An input that overflows
     (the engines' inputs or the reference's terms inf or NaN) raises :func:`overflow_error`; another engine that
     raises, a one-line DynvalError naming it."""
     reference = engines[0]
@@ -445,7 +465,8 @@ def chunk_terms(robot, engines: tuple, s: States) -> tuple[list[dict], np.ndarra
 
     P = terms(reference, s, NO_FORWARD_DYNAMICS)
     require_finite(robot, P, f"{reference.name}'s")
-    solvable = ~singular(P["M"])
+    eig = eigenvalues(P["M"])
+    solvable = ~singular(P["M"], eig=eig)
     sub = dataclasses.replace(s, **{k: getattr(s, k)[solvable] for k in ("q", "qd", "qdd", "tau")})
     P["qdd"] = terms(reference, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
     out = [P]
@@ -456,4 +477,4 @@ def chunk_terms(robot, engines: tuple, s: States) -> tuple[list[dict], np.ndarra
         L = terms(engine, s, NO_FORWARD_DYNAMICS)
         L["qdd"] = terms(engine, sub, ("qdd",))["qdd"] if solvable.any() else np.zeros((0, robot.nv))
         out.append(L)
-    return out, solvable
+    return out, solvable, eig

@@ -406,12 +406,28 @@ class PinocchioDynamics:
         return self._call(pin.computePotentialEnergy, "s", q=q)
 
     def mass_matrix_derivative(self, q, qd):
-        """Mdot = sum_l dM/dq_l qd_l from Pinocchio's RNEA derivatives at zero velocity:
-        column j is (d tau/dq at a = e_j  -  d tau/dq at a = 0) qd. With mimic joints (which pin 4.1's
-        derivatives refuse): G^T Mdot G of the unmimicked model (:meth:`_project`)."""
+        """Mdot = d/dt M(q(t)) along q(t) = q (+) qd t from one ``computeRNEADerivatives`` per state: (D + D^T) / 2,
+        D = d tau/d v, plus a free-flyer's term. With mimic joints (which pin 4.1's derivatives refuse): G^T Mdot G
+        of the unmimicked model (:meth:`_project`).
+
+        tau = M(q) a + h(q, v) + g(q) with h quadratic in v; Lagrange's equations give dh/dv = Mdot + A with
+        A_im = sum_j (dM_ij/dq_m - dM_mj/dq_i) v_j skew, so the symmetric part of d tau/d v is Mdot (a does not
+        enter). A free-flyer's v[:6] is the base twist in the base frame: Lagrange's equations hold in the chart
+        q (+) delta, whose Mdot differs from the one along q (+) v t by J's rate at delta = 0, -ad(v[:6]) / 2
+        (``dIntegrate``): Mdot = (D + D^T) / 2 + W + W^T, W = M[:, :6] ad(v[:6]) / 2. Measured against the
+        definition (nv + 1 RNEA derivatives per state, tests/test_mass_matrix_rate.py): 1e-13 relative or better
+        on ur5, solo12, a1, panda, talos; nv + 1 calls took 27 s of tiago_dual's 103 s check (nv 101).
+        """
         if self.unmimicked is not None:
             return self._project("mass_matrix_derivative", q, qd)
-        return self._call(rnea_mass_matrix_rate, "vv", q=q, qd=qd)
+        D = self._call(rnea_velocity_derivative, "vv", q=q, qd=qd)
+        Mdot = D + np.swapaxes(D, -1, -2)
+        Mdot *= 0.5
+        if self.floating:  # the free-flyer's twist term, for the whole batch at once
+            W = self.mass_matrix(q)[..., :6] @ _half_ad(np.asarray(qd, dtype=float)[..., :6])
+            Mdot[..., :6] += W
+            Mdot[..., :6, :] += np.swapaxes(W, -1, -2)
+        return Mdot
 
 
     # ------------------------------------------------------------ linear in the inertial parameters
@@ -460,17 +476,23 @@ def crba_forward_dynamics(model, data, q, v, u):
     return solve_mass_matrix(pin.crba(model, data, q), u - pin.nonLinearEffects(model, data, q, v))
 
 
-def rnea_mass_matrix_rate(model, data, q, v):
-    """Mdot of one state: column j of dM/dq_l is d(rnea)/dq at a = e_j minus at a = 0, contracted with v."""
-    zero, unit = _zero_and_unit(model.nv)
-    base = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
-    return np.array([(pin.computeRNEADerivatives(model, data, q, zero, e)[0] - base) @ v for e in unit]).T
+def rnea_velocity_derivative(model, data, q, v):
+    """d tau/d v of one state (``computeRNEADerivatives`` at a = 0; a does not enter it), (nv, nv)."""
+    return pin.computeRNEADerivatives(model, data, q, v, _zeros(model.nv))[1]
+
+
+def _half_ad(twist: np.ndarray) -> np.ndarray:
+    """ad(twist) / 2 of spatial velocities (..., 6) (linear u, angular w): [[w x, u x], [0, w x]] / 2, (..., 6, 6)."""
+    out = np.zeros(twist.shape[:-1] + (6, 6))
+    for (r, c), x in (((0, 0), twist[..., 3:]), ((3, 3), twist[..., 3:]), ((0, 3), twist[..., :3])):
+        for i, j, k, sign in ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1), (2, 1, 0, 1)):
+            out[..., r + i, c + j] = 0.5 * sign * x[..., k]
+    return out
 
 
 @lru_cache(maxsize=32)
-def _zero_and_unit(nv: int) -> tuple[np.ndarray, np.ndarray]:
-    """The zero vector and the unit vectors of R^nv, made once per size (read-only)."""
-    zero, unit = np.zeros(nv), np.eye(nv)
+def _zeros(nv: int) -> np.ndarray:
+    """The zero vector of R^nv, made once per size (read-only)."""
+    zero = np.zeros(nv)
     zero.setflags(write=False)
-    unit.setflags(write=False)
-    return zero, unit
+    return zero
