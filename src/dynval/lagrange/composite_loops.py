@@ -23,8 +23,8 @@ that no loop touches two rows of D whose distance the compiler cannot see. The c
 (:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
 silently wrong number.
 
-Only large value functions in loops over samples are IR-inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
-the others, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant passed to a jitted
+Only large value functions in loops over samples are always inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
+the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant passed to a jitted
 function as a literal and compiles the function once per value (13 specialisations of :func:`_put`, measured).
 """
 

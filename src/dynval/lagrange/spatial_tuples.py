@@ -11,11 +11,15 @@ import numba as nb
 
 #: the options of every helper the core calls, the core's own arithmetic flags (:data:`.composite_loops._JIT`): a
 #: helper compiled without them keeps unfused multiply-adds once LLVM inlines it into the core (M measured 1.2 to
-#: 1.6 times slower, 2 shared cores)
-HELPER = {"error_model": "numpy", "fastmath": {"contract"}}
-#: HELPER, IR-inlined by numba: the large value functions the core's loops over samples call, which LLVM's inliner
-#: leaves out at its size threshold, so that the loop would not vectorise (ur5's M 1.7 times slower)
-INLINED = {**HELPER, "inline": "always"}
+#: 1.6 times slower, 2 shared cores); and no wrappers: a helper is only called from compiled code, and numba
+#: otherwise builds a CPython and a C wrapper for each of them (the core's compile 20.6 -> 18.5 s of CPU, measured)
+HELPER = {"error_model": "numpy", "fastmath": {"contract"}, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+#: HELPER, always inlined by LLVM (``forceinline``: LLVM's alwaysinline): the large value functions the core's loops
+#: over samples call, which LLVM's inliner leaves out at its size threshold, so that the loop would not vectorise
+#: (ur5's M 1.7 times slower). Not numba's IR-level ``inline="always"``: that types and lowers the function again at
+#: every call site (the core's compile 18.5 -> 15.9 s of CPU with forceinline, the same machine code speed; every
+#: helper forceinline: 19.8 s, measured)
+INLINED = {**HELPER, "forceinline": True}
 
 
 @nb.njit(**HELPER)
