@@ -24,8 +24,9 @@ that no loop touches two rows of D whose distance the compiler cannot see. The c
 silently wrong number.
 
 Only large value functions in loops over samples are always inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
-the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant passed to a jitted
-function as a literal and compiles the function once per value (13 specialisations of :func:`_put`, measured).
+the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant
+passed to a jitted function as a literal and compiles the function once per value (13 specialisations of
+:func:`_put`, measured).
 """
 
 from __future__ import annotations
