@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .composite_loops import Batch, CoreTables, Outputs, core, scratch
+from .composite_loops import Batch, CoreTables, Outputs, core
 from .jit_cache import cached
 from .sincos import cos_sin_array
 from .tables import Tables, batch, plain, tables  # noqa: F401  (the core's tables, re-exported)
@@ -116,6 +116,6 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
                     pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_)),
          Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
                derivatives=bool(derivatives), gravity_jacobian=bool(gravity_jacobian)),
-         Outputs(**out), scratch(len(tab.parent), len(tab.pair_a)))
+         Outputs(**out))
     return {k: v for k, v in out.items() if wanted[k]}
 

@@ -74,18 +74,7 @@ CoreTables = namedtuple("CoreTables", "parent joint pair_a pair_b pair_chart cha
                                       "pair_weight pair_armature revolute")
 Batch = namedtuple("Batch", "q qd placement a0 derivatives gravity_jacobian")
 Outputs = namedtuple("Outputs", "M g V T R P Mdot dg")
-#: the core's scratch arrays (:func:`scratch`): allocated by numpy before the call, so that the compile needs none of
-#: numba's allocation routines (np.zeros, np.empty: 0.5 s of the core's compile, measured)
-Scratch = namedtuple("Scratch", "D O O2 W trig")
 # (an edit to sincos.py or spatial_tuples.py renews the core's cache key: jit_cache stamps the modules it imports)
-
-
-def scratch(n: int, pairs: int) -> Scratch:
-    """The core's :data:`Scratch` for a tree of n bodies with ``pairs`` supporting pairs: the block's workspace D
-    ((n + 1) WORK.width BLOCK,) zeroed (:data:`WORK`, :func:`_at`), one value per pair and sample (O, O2), a parent's
-    row (W, see :func:`_stage`) and the block's cos q, sin q, slide (trig, see :func:`_trig`)."""
-    return Scratch(D=np.zeros((n + 1) * WORK.width * BLOCK), O=np.empty(pairs * BLOCK), O2=np.empty(pairs * BLOCK),
-                   W=np.empty(int(_POSE) * BLOCK), trig=np.empty(3 * n * BLOCK))
 
 
 # ----------------------------------------------------------------------------- joint functions and the root
@@ -106,10 +95,9 @@ def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
             for b in range(count):
                 trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
             continue
-        far = 0.0  # (no max() or abs(): each a compiled routine more)
+        far = 0.0
         for b in range(count):
-            v = a * q[_u(b0 + b), col] + c0
-            far = v if v > far else (-v if -v > far else far)
+            far = max(far, abs(a * q[_u(b0 + b), col] + c0))
         if far < SINCOS_LIMIT:
             for b in range(count):
                 c, s = cos_sin(a * q[_u(b0 + b), col] + c0)
@@ -351,13 +339,13 @@ def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature,
 
 
 @nb.njit(**_JIT)
-def core(tab, batch, out, work):
+def core(tab, batch, out):
     """Fill the :data:`Outputs` ``out`` (shapes as :func:`.composite.terms`; M, g and V empty when not asked for;
     zeroed, but M only where no pair writes) from the :data:`CoreTables` ``tab`` and the :data:`Batch` ``batch``:
     the states q (N, nv), with a floating base (N, nv + 1) (the free-flyer's 7 columns, position and quaternion, for
     the chart's 6), qd (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 =
     (0, -g), each tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted
-    there in the outputs); ``work`` the :data:`Scratch` of the tree (:func:`scratch`)."""
+    there in the outputs)."""
     parent, J, pair_a, pair_b, pair_chart, chart = tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, \
         tab.chart
     column, gain, offset, stores, adds = tab.column, tab.gain, tab.offset, tab.stores, tab.adds
@@ -367,8 +355,11 @@ def core(tab, batch, out, work):
     M, g, Vpot, T, Rm, P, Mdot, dg = out.M, out.g, out.V, out.T, out.R, out.P, out.Mdot, out.dg
     n, N = revolute.shape[0], q.shape[0]
     gravity_terms = g.shape[0] > 0
-    D, O, O2, W, trig = work.D, work.O, work.O2, work.W, work.trig  # D[_at(row, slot, b)]; O, O2 per pair, sample
+    D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
     velocities = qd.shape[1] > 0
+    O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
+    W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see _stage)
+    trig = np.empty(3 * n * BLOCK)  # the block's cos q, sin q, slide (see _trig)
     base = chart - 1
     gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
     for b0 in range(0, N, BLOCK):
