@@ -424,10 +424,12 @@ def _layouts(a):
 
 
 @pytest.mark.parametrize("name", ["pelican", "solo12"])
-def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name):
+def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch):
     """Read-only (before: a second compile of the core, 28 s or more), strided, Fortran-ordered, float32,
     integer, big-endian and unaligned q and qd: the one compiled specialisation, and the results of the same
-    values as a C float64 array, bit for bit."""
+    values as a C float64 array, bit for bit. The compiled core forced (DYNVAL_CORE): a batch of 9 runs on numpy
+    by default (.core_choice), and the test held nothing when run alone (before: core.signatures empty)."""
+    monkeypatch.setenv("DYNVAL_CORE", "compiled")
     eng = dynval.load(name).lagrangian
     rng = np.random.default_rng(7)
     N = 9
