@@ -490,9 +490,11 @@ COMPILE_TESTS = "DYNVAL_COMPILE_TESTS"
 @pytest.mark.slow
 @pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (25 s); {COMPILE_TESTS}=1 "
                     "runs it (CI's 15 min budget)")
-def test_check_with_a_garbled_core_cache_file(tmp_path):
+def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     """The core's own entry (this session's, copied into a fresh DYNVAL_CACHE_DIR) with 16 bytes flipped at 2 %
-    of its .nbc: before, the process died of SIGILL running that code."""
+    of its .nbc: before, the process died of SIGILL running that code. The compiled core forced (DYNVAL_CORE, the
+    check's process too): one configuration runs on numpy by default, and no entry was written."""
+    monkeypatch.setenv("DYNVAL_CORE", "compiled")
     dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
     source = Path(core.stats.cache_path)
     entry = sorted(source.glob("composite_loops.core-*.nb?"))
