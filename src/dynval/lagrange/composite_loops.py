@@ -44,7 +44,10 @@ from .tables import JOINT, Layout
 BLOCK = 32
 #: ``contract``: a * b + c may be one fused multiply-add (no reassociation); no ``cache``: :mod:`.composite` gives
 #: the core its checked disk cache. On ur5's first call (2 shared cores, loaded) the core compiled in 58 s of CPU
-#: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`)
+#: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`);
+#: 23.4 -> 19.6 s (side by side, loaded) with the helpers' wrappers dropped and the four LLVM-forceinlined
+#: (:data:`.spatial_tuples.HELPER`); of what is left, LLVM's passes take about 60 % (the core's optimisation and
+#: code generation of the inlined whole about 5 s: LLVM_PASS_TIMINGS), numba's typing and lowering the rest
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
 
