@@ -426,10 +426,12 @@ def _layouts(a):
 
 
 @pytest.mark.parametrize("name", ["pelican", "solo12"])
-def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name):
+def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch):
     """Read-only (before: a second compile of the core, 28 s or more), strided, Fortran-ordered, float32,
     integer, big-endian and unaligned q and qd: the one compiled specialisation, and the results of the same
-    values as a C float64 array, bit for bit."""
+    values as a C float64 array, bit for bit. The compiled core forced (DYNVAL_CORE): a batch of 9 runs on numpy
+    by default (.core_choice), and the test held nothing when run alone (before: core.signatures empty)."""
+    monkeypatch.setenv("DYNVAL_CORE", "compiled")
     eng = dynval.load(name).lagrangian
     rng = np.random.default_rng(7)
     N = 9
@@ -490,9 +492,11 @@ COMPILE_TESTS = "DYNVAL_COMPILE_TESTS"
 @pytest.mark.slow
 @pytest.mark.skipif(not os.environ.get(COMPILE_TESTS), reason=f"compiles the whole core (25 s); {COMPILE_TESTS}=1 "
                     "runs it (CI's 15 min budget)")
-def test_check_with_a_garbled_core_cache_file(tmp_path):
+def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     """The core's own entry (this session's, copied into a fresh DYNVAL_CACHE_DIR) with 16 bytes flipped at 2 %
-    of its .nbc: before, the process died of SIGILL running that code."""
+    of its .nbc: before, the process died of SIGILL running that code. The compiled core forced (DYNVAL_CORE, the
+    check's process too): one configuration runs on numpy by default, and no entry was written."""
+    monkeypatch.setenv("DYNVAL_CORE", "compiled")
     dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
     source = Path(core.stats.cache_path)
     entry = sorted(source.glob("composite_loops.core-*.nb?"))

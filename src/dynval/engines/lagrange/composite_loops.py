@@ -23,9 +23,10 @@ that no loop touches two rows of D whose distance the compiler cannot see. The c
 (:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
 silently wrong number.
 
-Only large value functions in loops over samples are IR-inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
-the others, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant passed to a jitted
-function as a literal and compiles the function once per value (13 specialisations of :func:`_put`, measured).
+Only large value functions in loops over samples are always inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
+the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant
+passed to a jitted function as a literal and compiles the function once per value (13 specialisations of
+:func:`_put`, measured).
 """
 
 from __future__ import annotations
@@ -43,7 +44,10 @@ from .tables import JOINT, Layout
 BLOCK = 32
 #: ``contract``: a * b + c may be one fused multiply-add (no reassociation); no ``cache``: :mod:`.composite` gives
 #: the core its checked disk cache. On ur5's first call (2 shared cores, loaded) the core compiled in 58 s of CPU
-#: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`)
+#: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`);
+#: 23.4 -> 19.6 s (side by side, loaded) with the helpers' wrappers dropped and the four LLVM-forceinlined
+#: (:data:`.spatial_tuples.HELPER`); of what is left, LLVM's passes take about 60 % (the core's optimisation and
+#: code generation of the inlined whole about 5 s: LLVM_PASS_TIMINGS), numba's typing and lowering the rest
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
 
 
@@ -171,9 +175,10 @@ def _put10(D, k, slot, b, x):
 
 @nb.njit(**HELPER)
 def _nine(J, i, slot):
-    """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples)."""
-    x0, x1, x2, x3, x4, x5, x6, x7, x8 = J[i, slot:slot + 9]
-    return x0, x1, x2, x3, x4, x5, x6, x7, x8
+    """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples; element by element:
+    unpacking a slice compiles an iterator)."""
+    return (J[i, slot], J[i, slot + 1], J[i, slot + 2], J[i, slot + 3], J[i, slot + 4], J[i, slot + 5],
+            J[i, slot + 6], J[i, slot + 7], J[i, slot + 8])
 
 
 @nb.njit(**HELPER)
@@ -202,9 +207,9 @@ def _body(D, W, i, k, J, trig, n, count, rates):
     m, r_ = J[i, _MASS], J[i, _REV]
     A, B, C = _nine(J, i, _A), _nine(J, i, _B), _nine(J, i, _CC)
     I = _nine(J, i, _INERTIA)
-    a0, a1, a2 = J[i, _AXIS:_AXIS + 3]
-    o0, o1, o2 = J[i, _ORIGIN:_ORIGIN + 3]
-    k0, k1, k2 = J[i, _COM:_COM + 3]
+    a0, a1, a2 = J[i, _AXIS], J[i, _AXIS + 1], J[i, _AXIS + 2]
+    o0, o1, o2 = J[i, _ORIGIN], J[i, _ORIGIN + 1], J[i, _ORIGIN + 2]
+    k0, k1, k2 = J[i, _COM], J[i, _COM + 1], J[i, _COM + 2]
     _stage(D, k, _R, _POSE, W, count)  # the parent's pose R_k, p_k
     for b in range(count):
         c, s, d = trig[_u(i * BLOCK + b)], trig[_u((n + i) * BLOCK + b)], trig[_u((2 * n + i) * BLOCK + b)]
@@ -361,7 +366,7 @@ def core(tab, batch, out):
     base = chart - 1
     gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
     for b0 in range(0, N, BLOCK):
-        count = min(BLOCK, N - b0)
+        count = BLOCK if N - b0 > BLOCK else N - b0
         _root(D, n, q, chart, placement, b0, count)
         _trig(q, chart, revolute, column, gain, offset, b0, count, trig)
         for i in range(n):  # kinematics and body inertias, outward
