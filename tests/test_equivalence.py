@@ -50,47 +50,42 @@ def test_zoo(name):
     assert report.passed, str(report)
 
 
-@pytest.mark.parametrize("name", CATALOGUE)
-def test_catalogue_as_mjcf_passes_with_three_engines(name, tmp_path):
-    """Each catalogue robot written as MJCF (``dynval mjcf``) and checked as a user's MJCF file is: Pinocchio's MJCF
-    parser, MuJoCo's compiler (the Lagrangian side) and MuJoCo's engine, every pair; or refused by MuJoCo's
-    compiler with its reason (puma560's published link 3 breaks the triangle inequality)."""
-    path = tmp_path / f"{name}.xml"
-    path.write_text(dynval.model.catalogue.get(name).render_mjcf())
+THREE = ("pinocchio", "lagrangian", "mujoco")
+
+
+def passes_or_is_refused_by_mujoco(name, target, samples, engines=None):
+    """The check of ``target`` with three engines passes on every pair, or MuJoCo's compiler refuses it with the
+    reason tests/references.py names for ``name``."""
     if name in MUJOCO_REFUSES:
         with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
-            validate(path, samples=50)
+            validate(target, samples=samples, engines=engines)
         return
-    report = validate(path, samples=50)
+    report = validate(target, samples=samples, engines=engines)
     assert report.passed, str(report)
     assert {c.engine for c in report.checks} >= {"both", "mujoco vs pinocchio", "mujoco vs lagrangian"}
 
 
 @pytest.mark.parametrize("name", CATALOGUE)
+def test_catalogue_as_mjcf_passes_with_three_engines(name, tmp_path):
+    """Each catalogue robot written as MJCF (``dynval mjcf``) and checked as a user's MJCF file is (three engines by
+    default: Pinocchio's MJCF parser, MuJoCo's compiler for the Lagrangian side, MuJoCo's engine), or refused by
+    MuJoCo's compiler with its reason (puma560's published link 3 breaks the triangle inequality)."""
+    path = tmp_path / f"{name}.xml"
+    path.write_text(dynval.model.catalogue.get(name).render_mjcf())
+    passes_or_is_refused_by_mujoco(name, path, 50)
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
 def test_catalogue_urdf_passes_with_three_engines(name):
-    """Each catalogue robot's URDF with MuJoCo added (its URDF importer): every pair of the three engines passes,
-    or MuJoCo's compiler refuses the file with its reason."""
-    engines = ("pinocchio", "lagrangian", "mujoco")
-    if name in MUJOCO_REFUSES:
-        with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
-            validate(name, samples=50, engines=engines)
-        return
-    report = validate(name, samples=50, engines=engines)
-    assert report.passed, str(report)
+    """Each catalogue robot's URDF with MuJoCo added (its URDF importer)."""
+    passes_or_is_refused_by_mujoco(name, name, 50, THREE)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in erd.ZOO if n not in ZOO_UNCHECKABLE])
 def test_zoo_with_mujoco(name):
-    """Every checkable URDF of example-robot-data with MuJoCo added (its URDF importer): every pair of the three
-    engines passes, or MuJoCo's compiler refuses the file with the reason tests/references.py names."""
-    engines = ("pinocchio", "lagrangian", "mujoco")
-    if name in MUJOCO_REFUSES:
-        with pytest.raises(dynval.DynvalError, match=MUJOCO_REFUSES[name]):
-            validate(name, samples=20, engines=engines)
-        return
-    report = validate(name, samples=20, engines=engines)
-    assert report.passed, str(report)
+    """Every checkable URDF of example-robot-data with MuJoCo added (its URDF importer)."""
+    passes_or_is_refused_by_mujoco(name, name, 20, THREE)
 
 
 def test_zoo_holds_every_file_once():
