@@ -33,3 +33,31 @@ def engine(request):
 def rng():
     """A seeded generator, fresh for each test (so each test's draws do not depend on the others)."""
     return np.random.default_rng(12345)
+
+
+#: the tests that run the compiled core (dynval.lagrange.composite) in modules other helpers own, by module: every
+#: test (None), or these functions; a test elsewhere that runs it (DYNVAL_CORE=compiled, or work the "auto" rule of
+#: dynval.lagrange.core_choice gives it) carries the ``compiled_core`` marker
+COMPILED_CORE_TESTS = {
+    "test_composite.py": None,
+    "test_composite_numpy.py": None,
+    "test_compiled_cache.py": {"test_any_input_layout_or_dtype_runs_the_one_compiled_core",
+                               "test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core"},
+}
+
+
+def _runs_compiled_core(item) -> bool:
+    if item.get_closest_marker("compiled_core"):
+        return True
+    if item.path.name not in COMPILED_CORE_TESTS:
+        return False
+    names = COMPILED_CORE_TESTS[item.path.name]
+    return names is None or getattr(item, "originalname", item.name) in names
+
+
+def pytest_collection_modifyitems(items):
+    """Every test that runs the compiled core goes to one pytest-xdist worker (``--dist loadgroup``, group
+    "compiled-core"): from an empty cache the core compiles once per run (18-60 s), not once per worker."""
+    for item in items:
+        if _runs_compiled_core(item):
+            item.add_marker(pytest.mark.xdist_group("compiled-core"))

@@ -33,9 +33,10 @@ def test_urdf_with_set_writes_file(tmp_path):
     assert '<robot name="lecture_example1">' in out.read_text()
 
 
-def test_check_passes_and_writes_json_and_markdown(tmp_path):
+def test_check_passes_and_writes_json_and_markdown(tmp_path, capsys):
     js, md = tmp_path / "r.json", tmp_path / "r.md"
-    code, out, err = run_dynval("check", "pelican", "pendulum", "--samples", "50", "--json", js, "--markdown", md)
+    code = main(["check", "pelican", "pendulum", "--samples", "50", "--json", str(js), "--markdown", str(md)])
+    out, err = capsys.readouterr()
     assert code == 0, err
     assert "2/2 robots passed" in out and "Mdot - 2C skew" in out
     data = json.loads(js.read_text())

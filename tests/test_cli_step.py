@@ -17,6 +17,8 @@ from dynval.cli import main
 from dynval.simulation import simulate
 from dynval.step_response import step_response
 
+#: the "auto" rule of dynval.lagrange.core_choice gives most of these experiments the compiled core (tests/conftest.py)
+pytestmark = pytest.mark.compiled_core
 
 def _png_is_a_real_figure(path, min_width=500):
     """Written, a PNG, big enough, and drawn on: many non-white pixels, the line colours present."""

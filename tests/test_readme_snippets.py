@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the README's simulation gets the compiled core by the "auto" rule of dynval.lagrange.core_choice (conftest.py)
+pytestmark = pytest.mark.compiled_core
 BLOCKS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
 
 

@@ -210,6 +210,7 @@ def last_crossing(err, band, t_end):
     return brentq(lambda s: abs(err(s)) - band, t[i], t[i + 1], xtol=1e-12)
 
 
+@pytest.mark.compiled_core  # the "auto" rule gives this simulation the compiled core (tests/conftest.py)
 def test_step_response_spring_mass_damper_closed_form(smd_step):
     """Fig 2.3 / Algorithm 2.1: wn = 0.1 rad/s, zeta = 0.25, final value p/k = 10 m, overshoot
     exp(-zeta pi / sqrt(1 - zeta^2)) at pi / wd, velocity peak at atan(wd / sigma) / wd; 2 % settling
@@ -280,6 +281,7 @@ def test_step_info_and_default_horizon():
 
 
 # --------------------------------------------------------------------------- simulation physics
+@pytest.mark.compiled_core  # the "auto" rule gives this simulation the compiled core (tests/conftest.py)
 @pytest.mark.parametrize("name, q0, t_end, engines", [
     ("pendulum", [2.0], 6.0, ("pinocchio",)),
     ("pelican", [0.6, -0.4], 2.0, ("pinocchio", "lagrangian")),
@@ -304,6 +306,7 @@ def test_energy_is_conserved_to_integrator_tolerance(name, q0, t_end, engines):
         assert drifts[e, 1e-9] < drifts[e, 1e-6]
 
 
+@pytest.mark.compiled_core  # the "auto" rule gives this simulation the compiled core (tests/conftest.py)
 @pytest.mark.parametrize("name, q0, qd0, tau, t_end", [
     ("spring_mass_damper", [1.0], [0.0], [0.0], 60.0),
     ("spring_mass_damper", [0.5], [-0.2], [0.3], 60.0),
@@ -351,6 +354,7 @@ def test_horizon_is_not_chaotic():
     assert _amplification(robot, [1.5, 1.0], 5.0) > 1e3
 
 
+@pytest.mark.compiled_core  # the "auto" rule gives this simulation the compiled core (tests/conftest.py)
 def test_engines_trajectories_agree(pelican_regular):
     """Pinocchio's ABA and the Lagrangian engine, integrated alike, agree to integrator tolerance:
     max|x_pin - x_lag| <= ENGINE_AGREEMENT_FACTOR * rtol * max|x| over the 3 s."""
@@ -407,6 +411,7 @@ def test_failed_integration_is_a_one_line_error():
         simulate(robot, q0=[0.6, -0.4], tau=[1e300, 0.0], t_end=1.0)
 
 
+@pytest.mark.compiled_core  # the "auto" rule gives this simulation the compiled core (tests/conftest.py)
 def test_simulation_figure_plots_the_energy_drift(pelican_regular, tmp_path):
     """The energy panel shows E - E(0) (J) per engine beside the balance W_in - W_diss, not absolute energies
     such as 26.5677453775 J whose drift is invisible."""
