@@ -156,6 +156,7 @@ def test_step_default_stays_near_the_operating_point():
     assert all(np.isnan(t) for times in r.escaped.values() for t in times)
 
 
+@pytest.mark.slow  # 500 s of a falling ur5: 9 s of CPU on the compiled core (68 s wall in numpy, loaded machine)
 def test_step_stops_a_nonlinear_curve_where_the_plant_falls_over():
     """ur5 at q = 0 (arm stretched out, held by u0 = g(q0)) is an unstable equilibrium of the nonlinear model:
     under the default step the shoulder, elbow and wrist-1 curves run away after 135-185 s of the 500 s horizon

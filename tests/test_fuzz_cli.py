@@ -81,8 +81,16 @@ def command_line(case: int) -> tuple[list[str], str]:
     return argv, hostile_urdf(rng)
 
 
+def _cases():
+    """Every case; those that simulate (step, simulate: the "auto" rule may give them the compiled core) marked
+    ``compiled_core`` (tests/conftest.py)."""
+    simulates = ("step", "simulate")
+    return [pytest.param(case, marks=pytest.mark.compiled_core) if command_line(case)[0][0] in simulates else case
+            for case in range(CASES)]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case", range(CASES))
+@pytest.mark.parametrize("case", _cases())
 def test_fuzz_cli(case, tmp_path, capsys):
     argv, text = command_line(case)
     (tmp_path / "hostile.urdf").write_text(text)
