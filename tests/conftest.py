@@ -61,3 +61,16 @@ def pytest_collection_modifyitems(items):
     for item in items:
         if _runs_compiled_core(item):
             item.add_marker(pytest.mark.xdist_group("compiled-core"))
+
+
+#: tests of other helpers' modules that assert on the compiled core's signatures after calling the engine (whose
+#: "auto" rule gives 9 states numpy): they passed only after an earlier test of the same process had loaded the
+#: core, and failed alone or on an xdist worker that had not; DYNVAL_CORE=compiled is what they mean to run
+FORCED_COMPILED = {("test_compiled_cache.py", "test_any_input_layout_or_dtype_runs_the_one_compiled_core")}
+
+
+@pytest.fixture(autouse=True)
+def _forced_compiled_core(request, monkeypatch):
+    """DYNVAL_CORE=compiled for the tests of :data:`FORCED_COMPILED`."""
+    if (request.node.path.name, getattr(request.node, "originalname", request.node.name)) in FORCED_COMPILED:
+        monkeypatch.setenv("DYNVAL_CORE", "compiled")
