@@ -17,6 +17,9 @@ from dynval.checks import report
 from dynval.sim.simulation import simulate
 from dynval.sim.step_response import step_response
 
+#: the "auto" rule of dynval.engines.lagrange.core_choice gives most of these experiments the compiled core
+#: (tests/conftest.py)
+pytestmark = pytest.mark.compiled_core
 
 def _png_is_a_real_figure(path, min_width=500):
     """Written, a PNG, big enough, and drawn on: many non-white pixels, the line colours present."""
@@ -154,6 +157,7 @@ def test_step_default_stays_near_the_operating_point():
     assert all(np.isnan(t) for times in r.escaped.values() for t in times)
 
 
+@pytest.mark.slow  # 500 s of a falling ur5: 9 s of CPU on the compiled core (68 s wall in numpy, loaded machine)
 def test_step_stops_a_nonlinear_curve_where_the_plant_falls_over():
     """ur5 at q = 0 (arm stretched out, held by u0 = g(q0)) is an unstable equilibrium of the nonlinear model:
     under the default step the shoulder, elbow and wrist-1 curves run away after 135-185 s of the 500 s horizon
