@@ -18,8 +18,7 @@ import numpy as np
 from .checks.lint import require_physical
 from .constants import STANDARD_GRAVITY
 from .errors import ParameterError, UnknownRobotError, UnsupportedModelError
-from .formats.mjcf_mujoco import is_mjcf, read_mjcf
-from .formats.sdf_drake import is_sdf, read_sdf
+from .formats.kind import is_mjcf, is_sdf
 from .formats.urdf import load_model, utf8_reencoding
 from .foundation.inputs import finite_float
 from .model import BASE_CONFIGURATION_NAMES, BASE_VELOCITY_NAMES, Model, catalogue
@@ -251,6 +250,8 @@ def load(name_or_path: str | os.PathLike, floating_base: bool | None = None, **p
 def load_mjcf(path: Path, source: str, floating_base: bool | None = None) -> Robot:
     """A :class:`Robot` of an MJCF file (:func:`dynval.formats.mjcf_mujoco.read_mjcf`: MuJoCo's compiler): its
     gravity, springs and free joint from the file; what a rigid-body check does not hold in its notes."""
+    from .formats.mjcf_mujoco import read_mjcf
+
     mjcf = read_mjcf(path)
     if floating_base is not None and bool(floating_base) != mjcf.floating_base:
         has = "has a free joint" if mjcf.floating_base else "has no free joint"
@@ -268,6 +269,8 @@ def load_sdf(path: Path, source: str, floating_base: bool | None = None) -> Robo
     """A :class:`Robot` of an SDF file (:func:`dynval.formats.sdf_drake.read_sdf`: Drake's parse, shared by the
     Lagrangian engine and the Drake engine, as its notes say): a root the file leaves free floats unless
     ``floating_base`` is False (then welded, with a note); a file that welds its root refuses True."""
+    from .formats.sdf_drake import read_sdf
+
     sdf = read_sdf(path)
     floating = sdf.floating_base if floating_base is None else bool(floating_base)
     if floating and not sdf.floating_base:

@@ -31,9 +31,8 @@ import numpy as np
 from .. import tolerances as tol
 from ..engines.lagrange import LagrangianDynamics
 from ..errors import DynvalError, UnsupportedModelError
-from ..formats.mjcf_mujoco import is_mjcf, read_mjcf
+from ..formats.kind import is_mjcf, is_sdf
 from ..formats.schema import Finding, check_document
-from ..formats.sdf_drake import is_sdf, read_sdf
 from ..formats.urdf import XML_QUIRKS, build_model, parse_urdf, parse_xml, read_xml
 from ..foundation.inputs import plural, printable
 from ..model.catalogue.resolve import default_floating_base, resolve_urdf
@@ -282,8 +281,12 @@ def lint(target: str | os.PathLike, seed: int = 0, floating_base: bool | None = 
     """
     name, path = resolve_urdf(target)
     if is_mjcf(path):
+        from ..formats.mjcf_mujoco import read_mjcf
+
         return _lint_compiled(name, path, seed, read_mjcf(path))
     if is_sdf(path):
+        from ..formats.sdf_drake import read_sdf
+
         return _lint_compiled(name, path, seed, read_sdf(path), floating_base)
     floating = default_floating_base(path) if floating_base is None else bool(floating_base)
     root, quirks = read_xml(path)

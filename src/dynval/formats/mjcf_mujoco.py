@@ -58,11 +58,6 @@ class MJCF:
     notes: tuple = ()
 
 
-def is_mjcf(path: str | os.PathLike) -> bool:
-    """True when ``path`` names an MJCF file: a ``.xml`` or ``.mjcf`` suffix (``.urdf`` files are URDF)."""
-    return Path(path).suffix.lower() in (".xml", ".mjcf")
-
-
 def check_includes(path: Path, seen: frozenset = frozenset()) -> None:
     """Refuse (one line) an ``<include file=...>`` outside the folder of ``path``, a missing one or a cycle;
     every file is read with the hardened parser (no entities, no DTD, bounded size) before MuJoCo sees it."""

@@ -6,8 +6,9 @@ parses is the only reading of the file: dynval reads the numbers of Drake's ``Mu
 never its dynamics, and the Lagrangian engine works from that Model while the Drake engine
 (:mod:`dynval.engines.drake`) computes from the plant. The parse is shared: a check of an SDF file compares
 two dynamics algorithms on one reading, and its notes say so. This module imports ``pydrake``; it is Drake's,
-as the name says, inside its functions (``import dynval`` and :func:`is_sdf` need no Drake; without the ``drake``
-extra an SDF file is a one-line refusal). :func:`parse` is also the Drake engine's way in (URDF and SDF alike).
+as the name says, inside its functions (``import dynval`` and :func:`dynval.formats.kind.is_sdf` need no Drake;
+without the ``drake`` extra an SDF file is a one-line refusal). :func:`parse` is also the Drake engine's way in
+(URDF and SDF alike).
 
 Mapping (Drake's ``Joint``): the child body's pose in the parent's is ``X_PF X_FM(q) X_MC``, with F the joint
 frame on the parent (``frame_on_parent``), M the one on the child and ``X_FM(q)`` a turn about (revolute) or a
@@ -42,11 +43,6 @@ SHARED_PARSE = ("the parse is shared: Pinocchio cannot read SDF, so the Lagrangi
                 "the file (dynval.formats.sdf_drake) and the check compares two dynamics algorithms on one reading")
 #: a joint frame on the child within this of the child's own frame (m, and rotation entries) is that frame
 SAME_FRAME_ATOL = 1e-15
-
-
-def is_sdf(path: str | os.PathLike) -> bool:
-    """True when ``path`` names an SDF file (a ``.sdf`` suffix)."""
-    return Path(path).suffix.lower() == ".sdf"
 
 
 def drake_message(text: str) -> str:
