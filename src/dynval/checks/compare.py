@@ -447,8 +447,7 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
                       np.array([ra.inertia]), np.eye(3)[None])
         root_b = _World(np.zeros((1, 3)), np.zeros((1, 3)), np.array([rb.com]), np.array([rb.mass]),
                         np.array([rb.inertia]), np.eye(3)[None])
-        if findings and kinematic and kinematic[0].where == "the base":
-            root_b = _align(root_b, R, t)
+        root_b = _align(root_b, R_base, t_base)  # the base's placement, when one was found (else the identity)
         name = ra.links[0] if ra.links else ra.name
         root_row: list = []
         inertial = _inertial_findings([name], [name], root, root_b, [-1], np.array([False]), mass_rtol, position,

@@ -19,7 +19,7 @@ import numpy as np
 from .. import tolerances as tol
 from ..engines.interface import Dynamics
 from .report import Check
-from .rows import compare
+from .rows import compare, skipped
 
 #: the engine methods the row needs
 METHOD = "link_poses"
@@ -58,21 +58,16 @@ def entry_names(links: list[str]) -> list[str]:
     return [f"{link} {part} {c}" for link in links for part in parts for c in "xyz"]
 
 
-def skipped_row(engine: str, why: str, rtol: float) -> Check:
-    """The row when it compares nothing: ``why`` says which engine has no body poses or names no common body."""
-    return Check("frames", engine, 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=why)
-
-
 def frames_row(reference: Dynamics, candidate: Dynamics, q, rtol, atol_factor, L: float | None = None,
                label: str = "both") -> tuple[Check, float | None]:
     """(the ``frames`` row of states ``q`` (N, nq), the reach L it used): every body's world pose, the candidate's
     against the reference's, as points in metres (:mod:`dynval.checks.frames`); ``L`` None: from these poses."""
     missing = [e.name for e in (reference, candidate) if not has_poses(e)]
     if missing:
-        return skipped_row(label, f"the {missing[0]} engine gives no body poses", rtol), L
+        return skipped("frames", label, f"the {missing[0]} engine gives no body poses", rtol), L
     links, a, b = common_links(reference, candidate)
     if not links:
-        return skipped_row(label, "the two engines name no body in common", rtol), L
+        return skipped("frames", label, "the two engines name no body in common", rtol), L
     P, C = reference.link_poses(q)[:, a], candidate.link_poses(q)[:, b]
     L = reach(P, tol.FRAMES_MIN_REACH) if L is None else L
     N = len(q)

@@ -57,3 +57,8 @@ def typical_size(values) -> float:
     """Median over samples of max|value| (a robot's typical size of a quantity)."""
     v = np.abs(np.asarray(values, dtype=float))
     return float(np.median(v.reshape(len(v), -1).max(axis=1))) if v.size else 0.0
+
+
+def skipped(quantity: str, label: str, why: str, rtol: float) -> Check:
+    """A row that compares nothing, ``why`` saying so (neither a pass nor a failure)."""
+    return Check(quantity, label, 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=why)

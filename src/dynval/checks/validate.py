@@ -44,7 +44,7 @@ from .frames import frames_row
 from .lint import require_checkable
 from .regressor_rows import regressor_rows
 from .report import SINGULAR_NOTE, WIDENED, Check, Report, lint_findings, lint_lines, merge_rows
-from .rows import compare, typical_size
+from .rows import compare, skipped, typical_size
 from .sampling import SAMPLE_COORDINATE_LIMIT, draw_states, sample_ranges
 
 # ------------------------------------------------------------------ sampling
@@ -426,11 +426,6 @@ def absent_quantities(*engines) -> dict[str, str]:
             if quantity not in provided(e) and quantity not in out:
                 out[quantity] = f"the {e.name} engine has no route for {quantity}"
     return out
-
-
-def skipped(quantity: str, label: str, why: str, rtol: float) -> Check:
-    """A row that compares nothing, ``why`` saying so (neither a pass nor a failure)."""
-    return Check(quantity, label, 0.0, 0.0, rtol, 0.0, True, -1, "", "", skipped=why)
 
 
 def inflation(M, solvable, rtol, eig=None) -> np.ndarray:
