@@ -214,6 +214,9 @@ def test_every_catalogue_urdf_has_a_passing_frames_row():
      '<joint name="h"/><geom type="mesh" mesh="m"/></body></worldbody></mujoco>', "MuJoCo cannot compile it"),
     ("no inertia anywhere", '<mujoco><worldbody><body name="b"><joint name="h"/></body></worldbody></mujoco>',
      "MuJoCo cannot compile it"),
+    ("joint reference off zero", '<mujoco><compiler angle="radian"/><worldbody><body name="b">'
+     '<joint name="h" ref="0.2"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>',
+     "joint 'h': reference position (ref) 0.2"),
     ("spring rest off zero", '<mujoco><compiler angle="radian"/><worldbody><body name="b">'
      '<joint name="h" stiffness="2" springref="0.3"/>'
      '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>',

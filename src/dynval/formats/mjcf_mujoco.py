@@ -112,10 +112,10 @@ def _translation(p) -> np.ndarray:
 
 
 def read_mjcf(path: str | os.PathLike) -> MJCF:
-    """Read the MJCF file at ``path`` into an :class:`MJCF` (dynval's Model and what else the file says).
-
-    >>> # see tests/test_mjcf_reader.py: every catalogue robot written as MJCF reads back to its URDF's Model
-    """
+    """Read the MJCF file at ``path`` into an :class:`MJCF` (dynval's Model and what else the file says); a one-line
+    UnsupportedModelError for what dynval cannot model yet (a ball joint, a free joint below the root, a joint
+    ``ref`` or spring rest position other than 0). tests/test_mjcf_reader.py holds the reading to MuJoCo's own M
+    and h on the files it writes."""
     import mujoco
 
     path = Path(path)
@@ -161,6 +161,9 @@ def read_mjcf(path: str | os.PathLike) -> MJCF:
             if kind == T_types.mjJNT_BALL:
                 raise UnsupportedModelError(f"{where}: ball joint {jname[j]!r}: not supported (hinge, slide and a "
                                             "free root joint are)")
+            if m.qpos0[int(m.jnt_qposadr[j])] != 0.0:
+                raise UnsupportedModelError(f"{where}: joint {jname[j]!r}: reference position (ref) "
+                                            f"{m.qpos0[int(m.jnt_qposadr[j])]:g}: dynval's q = 0 is the file's pose")
             p = np.array(m.jnt_pos[j], dtype=float)
             origin = T_body @ _translation(p) if previous is None else _translation(p - previous)
             child = f"{names[b]}@{jname[j]}"
