@@ -179,7 +179,6 @@ def test_the_frames_row_sees_a_dropped_base_orientation_that_M_and_g_cannot(tmp_
     axis). The row follows the installed Pinocchio: it fails where its parser drops the turn, and passes where not."""
     arm = ARM.replace('quat="1 0 0 1" pos="0.1 0.2 0.3"', 'quat="1 0 0 1"').replace(
         '<joint name="j3" axis="1 0 0" pos="0.05 0 0" class="wrist"/>', "")
-    arm = arm.replace('<joint name="j2" axis="0 1 0"/>', '<joint name="j2" axis="0 1 0"/>')
     path = write(tmp_path, arm)
     dropped = _pinocchio_drops_the_base_rotation(path)
     report = dynval.validate(path, samples=30)

@@ -373,13 +373,13 @@ def validate(robot_or_name, samples: int = 1000, seed: int = 0, *, rtol: float =
                                                                         atol_factor, eig=eig if k == 0 else None)]
             checks = []
             for a, b, label in pairs:
-                A, B = terms[every.index(a)], terms[every.index(b)]
+                A, B, absent = terms[every.index(a)], terms[every.index(b)], absent_quantities(a, b)
                 pair = comparisons(B, A, names, scales, rtol, atol_factor, label=label, solvable=solvable,
-                                   absent=absent_quantities(a, b), inflate=inflate)
+                                   absent=absent, inflate=inflate)
                 skews = [p for p in props if p.quantity == "Mdot - 2C skew" and p.engine in (a.name, b.name)]
                 cqd = next((c for c in pair if c.quantity == "C qd"), None)
                 pair.append(coriolis_row(B["C"], A["C"], skews, cqd, names, scales, rtol, atol_factor, label=label)
-                            if "C" in A and "C" in B else skipped("C", label, absent_quantities(a, b)["C"], rtol))
+                            if "C" not in absent else skipped("C", label, absent["C"], rtol))
                 row, reach[label] = frames_row(a, b, s.q, rtol, atol_factor, reach.get(label), label=label)
                 checks += pair + [row]
             widest = max(widest, float(np.max(inflate[solvable], initial=1.0)))

@@ -44,12 +44,12 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, JointIndex, MultibodyForces
 
 from .. import tolerances as tol
-from ..errors import InputError, UnsupportedModelError
+from ..errors import UnsupportedModelError
 from ..formats.sdf_drake import SHARED_PARSE, parse
 from ..formats.urdf import normalise_xml
-from ..foundation.inputs import batch_state, unbatch
+from ..foundation.inputs import batch_state, check_base_quaternions, unbatch
 from ..foundation.spatial import matrix_to_quaternion, quaternion_to_matrix, rpy_to_matrix, se3_exp
-from .interface import QUANTITIES, check_quantities, terms_by_methods
+from .interface import QUANTITIES, check_quantities, joint_passive_forces, terms_by_methods
 
 #: what Drake computes for dynval (C qd as h - g); C, Mdot and dg/dq have no Drake route
 PROVIDED = tuple(q for q in QUANTITIES if q not in ("C", "Mdot"))
@@ -200,14 +200,10 @@ class DrakeDynamics:
         T = np.broadcast_to(self._S, (N,) + self._S.shape).copy()
         joints, rate = q, None
         if self.floating:
-            quat = q[:, 3:7]
-            off = np.abs(np.linalg.norm(quat, axis=-1) - 1.0)
-            if np.max(off, initial=0.0) > tol.QUATERNION_ATOL:  # dynval never normalises in silence
-                raise InputError("q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
-                                 f"{np.linalg.norm(quat[np.argmax(off)]):.12g} (normalise it)")
+            check_base_quaternions(q)
             fq, fv = self._fq, self._fv
             R_o, p_o = self._mount
-            R = R_o @ quaternion_to_matrix(quat)
+            R = R_o @ quaternion_to_matrix(q[:, 3:7])
             x[:, fq:fq + 4] = np.roll(matrix_to_quaternion(R), 1, axis=1)  # w x y z
             x[:, fq + 4:fq + 7] = p_o + q[:, :3] @ R_o.T
             T[:, fv:fv + 3, 3:6] = R
@@ -325,8 +321,7 @@ class DrakeDynamics:
     def passive_forces(self, q, qd):
         """Joint damping (Drake's reading) and spring forces ``B qd + K q``, (n,) or (N, n), N m or N (K is 0 on
         a floating base's six coordinates, so q's last nv entries serve)."""
-        (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
-        return unbatch(self.damping * qd + self.stiffness * q[:, self.nq - self.nv:], single)
+        return joint_passive_forces(self, q, qd)
 
     def integrate(self, q, v):  # dynval's coordinates: the URDF floating joint's origin plays no part
         """q (+) v: the base pose times exp(v) for a floating base (Pinocchio's pin.integrate), q + v for the

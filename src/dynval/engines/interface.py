@@ -42,6 +42,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from ..errors import ParameterError
+from ..foundation.inputs import batch_state, unbatch
 
 #: the quantities :meth:`Dynamics.terms` can return, by report name, with their equation
 QUANTITIES = {
@@ -143,6 +144,14 @@ def provided(engine) -> tuple:
     (('M', 'g'), True)
     """
     return tuple(getattr(engine, "quantities", QUANTITIES))
+
+
+def joint_passive_forces(engine, q, qd):
+    """``B qd + K q`` of an engine whose ``damping`` and ``stiffness`` (nv,) are per velocity coordinate, with
+    the springs at rest at q = 0, (nv,) or (N, nv), N m or N. A floating base has no spring (its six stiffness
+    entries are 0), so q's last nv entries serve as the springs' argument: the joints' coordinates line up."""
+    (q, qd), single = batch_state(engine.nq, engine.nv, q=q, qd=qd)
+    return unbatch(qd * engine.damping + q[:, engine.nq - engine.nv:] * engine.stiffness, single)
 
 
 def check_quantities(quantities) -> tuple:

@@ -34,13 +34,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import InputError, UnsupportedModelError, URDFError
+from ..errors import UnsupportedModelError, URDFError
 from ..formats.urdf import normalise_xml
-from ..foundation.inputs import batch_state, unbatch
+from ..foundation.inputs import batch_state, check_base_quaternions, unbatch
 from ..foundation.spatial import matrix_to_quaternion, quaternion_to_matrix, se3_exp
 from ..foundation.xmlns import DRAKE_TAG
-from .interface import QUANTITIES, check_quantities, terms_by_methods
+from .interface import QUANTITIES, check_quantities, joint_passive_forces, terms_by_methods
 
 #: what MuJoCo computes for dynval (C qd as h - g); C, Mdot and dg/dq have no MuJoCo route
 PROVIDED = tuple(q for q in QUANTITIES if q not in ("C", "Mdot"))
@@ -253,12 +252,8 @@ class MujocoDynamics:
         R = None
         j = q
         if self.floating:
+            check_base_quaternions(q)
             quat = q[:, 3:7]
-            norm = np.linalg.norm(quat, axis=-1)
-            bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
-            if np.any(bad):
-                raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
-                                 f"{norm[np.argmax(bad)]:.12g} (normalise it)")
             qpos[:, :3], qpos[:, 3], qpos[:, 4:7], j = q[:, :3], q[:, 6], q[:, 3:6], q[:, 7:]
             R = quaternion_to_matrix(quat)
         qpos[:, self._qadr] = j @ self.G.T + self.offset
@@ -450,9 +445,7 @@ class MujocoDynamics:
 
     def passive_forces(self, q, qd):
         """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
-        (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
-        joints = q if not self.floating else np.concatenate([np.zeros((len(q), 6)), q[:, 7:]], axis=1)
-        return unbatch(qd * self.damping + joints * self.stiffness, single)
+        return joint_passive_forces(self, q, qd)
 
     def integrate(self, q, v):
         """q (+) v: ``pose exp(v)`` for a floating base (Pinocchio's pin.integrate), q + v for the joints."""

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import UnsupportedModelError, URDFError
 from ..foundation.inputs import shown
+from ..foundation.spatial import quaternion_to_matrix
 from ..model import Joint, Model, frozen
 from ..model.assemble import assemble
 from .urdf import parse_xml
@@ -95,12 +96,11 @@ def compile_mjcf(path: str | os.PathLike):
 
 
 def _transform(pos, quat) -> np.ndarray:
-    """(4, 4) homogeneous transform of a position and a unit quaternion (w, x, y, z)."""
+    """(4, 4) homogeneous transform of a position and a quaternion (w, x, y, z), MuJoCo's order (compiled models
+    hold unit quaternions; normalised once more against rounding)."""
     w, x, y, z = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
     T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    T[:3, :3] = quaternion_to_matrix([x, y, z, w])
     T[:3, 3] = pos
     return T
 
@@ -134,7 +134,7 @@ def read_mjcf(path: str | os.PathLike) -> MJCF:
     for b in range(1, m.nbody):
         parent = names[int(m.body_parentid[b])]
         T_body = _transform(m.body_pos[b], m.body_quat[b])
-        R_i = _transform(np.zeros(3), m.body_iquat[b])[:3, :3]
+        R_i = _transform(np.zeros(3), m.body_iquat[b])[:3, :3]  # the inertial frame's axes in the body frame
         inertia = R_i @ np.diag(m.body_inertia[b]) @ R_i.T
         own = (float(m.body_mass[b]), np.array(m.body_ipos[b], dtype=float), inertia)
         first, count = int(m.body_jntadr[b]), int(m.body_jntnum[b])

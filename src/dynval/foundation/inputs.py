@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from .. import tolerances as tol
 from ..errors import InputError, ParameterError, UnsupportedModelError
 
 
@@ -362,3 +363,25 @@ def exact_number(text, name: str):
     if as_float == 0.0 and value != 0:
         raise ParameterError(f"{name} = {shown} is not zero but reads as 0.0 in float64 (whose smallest is 4.9e-324)")
     return value
+
+
+def check_base_quaternions(q) -> None:
+    """Refuse configurations q (..., 7 + n) of a floating base whose quaternion q[..., 3:7] (x, y, z, w) has a norm
+    that differs from 1 by more than :data:`~dynval.tolerances.QUATERNION_ATOL`: one line naming the first such
+    sample (every engine refuses it the same way; dynval never normalises in silence).
+
+    >>> check_base_quaternions([[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]])
+    >>> try:
+    ...     check_base_quaternions([[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5]])
+    ... except InputError as e:
+    ...     print(str(e).split("; ")[1])
+    sample 0 has norm 1.5 (normalise it)
+    """
+    q = np.asarray(q, dtype=float)
+    quat = q.reshape(-1, q.shape[-1])[:, 3:7]
+    norm = np.sqrt(np.einsum("na,na->n", quat, quat))
+    bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); sample {k} has "
+                         f"norm {norm[k]:.12g} (normalise it)")

@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 
 from ...constants import STANDARD_GRAVITY
-from ...foundation.inputs import batch_state, unbatch
+from ...foundation.inputs import batch_state, check_base_quaternions, unbatch
 from ...model import Model
 from ..interface import QUANTITIES, check_quantities
 from . import core_choice, coriolis, dynamics, floating, mimic, regressor
@@ -144,7 +144,7 @@ class LagrangianDynamics:
         ``wanted`` its flags) of states q (N, nq), qd (N, nv) (None without rates): the core reads the
         independent coordinates and the free-flyer's pose."""
         if self.floating:
-            floating.check_quaternions(q)
+            check_base_quaternions(q)
         tab = self.tables
         core = core_choice.execution(tab, q.shape[0], velocities=qd is not None)
         return core.terms(tab, q, qd, self.gravity_vector, self.model.floating_origin, **wanted)

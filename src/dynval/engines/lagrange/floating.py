@@ -44,9 +44,8 @@ import dataclasses
 
 import numpy as np
 
-from ... import tolerances as tol
-from ...errors import InputError
 from ...foundation import spatial
+from ...foundation.inputs import check_base_quaternions
 from ...model import BASE_VELOCITY_NAMES, Body, Joint, Model
 
 #: coordinates of a floating base: in q (position, quaternion x, y, z, w) and in qd (linear, angular)
@@ -69,21 +68,10 @@ def floating_model(model: Model) -> Model:
                                placement=placement, root_body=zero, chart=NV_BASE)
 
 
-def check_quaternions(q: np.ndarray) -> None:
-    """Refuse configurations q (N, 7 + n) whose base quaternion q[:, 3:7] has a norm that differs from 1 by
-    more than tolerances.QUATERNION_ATOL (one line naming the first such sample)."""
-    quat = q[:, 3:7]
-    norm = np.sqrt(np.einsum("na,na->n", quat, quat))
-    bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
-    if np.any(bad):
-        k = int(np.argmax(bad))
-        raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); sample {k} has "
-                         f"norm {norm[k]:.12g} (normalise it)")
-
-
 def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(R (N, 3, 3), p (N, 3)) of the base from configurations q (N, 7 + n) (:func:`check_quaternions`)."""
-    check_quaternions(q)
+    """(R (N, 3, 3), p (N, 3)) of the base from configurations q (N, 7 + n) (refused off unit
+    norm by :func:`~dynval.foundation.inputs.check_base_quaternions`)."""
+    check_base_quaternions(q)
     return spatial.quaternion_to_matrix(q[:, 3:7]), q[:, :3]
 
 

@@ -33,12 +33,11 @@ from functools import lru_cache, partial
 import numpy as np
 import pinocchio as pin
 
-from ... import tolerances as tol
-from ...errors import InputError, UnsupportedModelError, URDFError
-from ...foundation.inputs import batch_state, unbatch
+from ...errors import UnsupportedModelError, URDFError
+from ...foundation.inputs import batch_state, check_base_quaternions, unbatch
 from ...foundation.native import captured_stderr, crashes
 from ...model import BASE_VELOCITY_NAMES
-from ..interface import QUANTITIES, terms_by_methods
+from ..interface import QUANTITIES, joint_passive_forces, terms_by_methods
 from .extras import onto_sources, pin_takes_mimic, read_joint_extras, read_mjcf_couplings, resolve_mimic, xml_root
 
 
@@ -238,21 +237,13 @@ class PinocchioDynamics:
         q = np.asarray(q, dtype=float)
         out = np.zeros(q.shape[:-1] + (self.model.nq,))
         if self.floating:
-            norm = np.linalg.norm(q[..., 3:7], axis=-1)
-            bad = np.abs(norm - 1.0) > tol.QUATERNION_ATOL
-            if np.any(bad):
-                raise InputError(f"q[3:7] is the base orientation as a unit quaternion (x, y, z, w); its norm is "
-                                 f"{np.ravel(norm)[np.argmax(np.ravel(bad))]:.12g} (normalise it)")
+            check_base_quaternions(q)
             out[..., :7], q = q[..., :7], q[..., 7:]
         rev = ~self.continuous
         out[..., self.idx_q[rev]] = q[..., rev]
         out[..., self.idx_q[self.continuous]] = np.cos(q[..., self.continuous])
         out[..., self.idx_q[self.continuous] + 1] = np.sin(q[..., self.continuous])
         return out
-
-    def _joint_coordinates(self, q: np.ndarray) -> np.ndarray:
-        """q (..., nq) as (..., nv) with zeros for a floating base's six (the springs' argument, K q)."""
-        return q if not self.floating else np.concatenate([np.zeros(q.shape[:-1] + (6,)), q[..., 7:]], axis=-1)
 
     def _call(self, fn, kind: str, **arrays):
         """``fn(model, data, *arrays of one state)`` (a Pinocchio function, or one of this module's that calls
@@ -295,8 +286,7 @@ class PinocchioDynamics:
 
     def passive_forces(self, q, qd):
         """Joint damping and spring forces ``B qd + K q``, (n,) or (N, n), N m or N."""
-        (q, qd), single = batch_state(self.nq, self.nv, q=q, qd=qd)
-        return unbatch(qd * self.damping + self._joint_coordinates(q) * self.stiffness, single)
+        return joint_passive_forces(self, q, qd)
 
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q):
