@@ -134,12 +134,6 @@ def _kabsch(P: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, cq - R @ cp
 
 
-def _line_distance(p, u, r) -> float:
-    """Distance of point r from the line through p along the unit vector u, m."""
-    d = r - p
-    return float(np.linalg.norm(d - (d @ u) * u))
-
-
 def _angle(u, v) -> float:
     return float(math.degrees(math.atan2(np.linalg.norm(np.cross(u, v)), float(u @ v))))
 
