@@ -151,7 +151,13 @@ def joint_passive_forces(engine, q, qd):
     the springs at rest at q = 0, (nv,) or (N, nv), N m or N. A floating base has no spring (its six stiffness
     entries are 0), so q's last nv entries serve as the springs' argument: the joints' coordinates line up."""
     (q, qd), single = batch_state(engine.nq, engine.nv, q=q, qd=qd)
-    return unbatch(qd * engine.damping + q[:, engine.nq - engine.nv:] * engine.stiffness, single)
+    return unbatch(joint_passive_rows(engine, q, qd), single)
+
+
+def joint_passive_rows(engine, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """:func:`joint_passive_forces` of checked (N, nq), (N, nv) arrays (an engine's method that has checked them
+    already), (N, nv)."""
+    return qd * engine.damping + q[:, engine.nq - engine.nv:] * engine.stiffness
 
 
 def check_quantities(quantities) -> tuple:

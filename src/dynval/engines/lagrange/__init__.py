@@ -34,7 +34,7 @@ from . import ball, core_choice, coriolis, dynamics, floating, mimic, regressor
 from .core_choice import engine_seconds, planned, planned_states  # noqa: F401  (the plan, for the analyses)
 from .floating import floating_model
 from .kinematics import forward_kinematics, link_poses
-from .tables import Tables
+from .tables import Tables, plain
 from .tables import tables as core_tables
 
 # batch chunk so that the (N, n, n) terms of one chunk stay around 40 MB together
@@ -111,7 +111,7 @@ class LagrangianDynamics:
         # C-ordered, aligned, native float64 (no copy when they are): the same values give the same bits whatever
         # the caller's layout or dtype (numpy's sums over qd, qdd and tau run in one order; the core, which also
         # needs them writable, is compiled once: composite.plain)
-        q, qd, qdd, tau = (np.require(a, np.float64, ("C", "A")) for a in (q, qd, qdd, tau))
+        q, qd, qdd, tau = (plain(a, writable=False) for a in (q, qd, qdd, tau))
         N = q.shape[0]
         # the configuration terms need no memory beyond their results: one chunk; else bound the temporaries
         step = N if set(quantities) <= _CONFIGURATION else max(1, _CHUNK_ELEMENTS // max(1, self.tree.n ** 2))

@@ -34,14 +34,15 @@ def inverse_dynamics(M: np.ndarray, h: np.ndarray, qdd: np.ndarray, passive: np.
 
 
 def cholesky_solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve M x = b for SPD M (N, n, n), b (N, n) via M = L L^T."""
+    """Solve M x = b for SPD M (N, n, n), b (N, n): Cholesky's M = L L^T tells that M is positive definite (else a
+    one-line DynvalError), then one batched LU solve (numpy has no batched triangular solve: two general solves
+    with L and L^T cost twice as much; both are backward stable for an SPD M)."""
     try:
-        L = np.linalg.cholesky(M)
+        np.linalg.cholesky(M)
     except np.linalg.LinAlgError:
         raise DynvalError("mass matrix is not positive definite (massless subtree?): "
                           "forward dynamics undefined") from None
-    y = np.linalg.solve(L, b[..., None])
-    return np.linalg.solve(np.swapaxes(L, -1, -2), y)[..., 0]
+    return np.linalg.solve(M, b[..., None])[..., 0]
 
 
 def forward_dynamics(M: np.ndarray, h: np.ndarray, tau: np.ndarray, passive: np.ndarray) -> np.ndarray:

@@ -162,12 +162,22 @@ def checked_out(out, shape: tuple, mass_matrix: bool) -> np.ndarray:
     return out
 
 
-def plain(x, dtype=np.float64) -> np.ndarray:
-    """``x`` as the core's arguments are compiled: a C-ordered, aligned, writable ndarray of native ``dtype``;
-    ``x`` itself when it is one, else a copy (numba keys a compiled specialisation by dtype, layout and
+def plain(x, dtype=np.float64, writable: bool = True) -> np.ndarray:
+    """``x`` as the core's arguments are compiled: a C-ordered, aligned, native ndarray of ``dtype``, writable
+    unless ``writable`` is False; ``x`` itself when it is one (a check of its flags, cheaper than np.require's for
+    a one-state call's small arrays), else a copy (numba keys a compiled specialisation by dtype, layout and
     writability: a read-only, strided, Fortran-ordered, float32, integer or big-endian q would compile another
-    core, a minute's work, and keep both in numba's cache)."""
-    return np.require(x, dtype=dtype, requirements=("C", "A", "W", "E"))
+    core, a minute's work, and keep both in numba's cache).
+
+    >>> a = np.zeros(3)
+    >>> plain(a) is a, plain(a[::2]).flags.c_contiguous, plain([1, 2], np.int64).dtype
+    (True, True, dtype('int64'))
+    """
+    if type(x) is np.ndarray and x.dtype == dtype and x.dtype.isnative:
+        flags = x.flags
+        if flags.c_contiguous and flags.aligned and (flags.writeable or not writable):
+            return x
+    return np.require(x, dtype=dtype, requirements=("C", "A", "W", "E") if writable else ("C", "A", "E"))
 
 
 def batch(tab: Tables, q, qd, gravity, placement=None, *, derivatives: bool, gravity_jacobian: bool,

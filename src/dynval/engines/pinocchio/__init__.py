@@ -30,7 +30,6 @@ armature), nonlinear_effects is h = C qd + g.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -39,9 +38,9 @@ from ...errors import UnsupportedModelError, URDFError
 from ...foundation.inputs import batch_state, check_base_quaternions, unbatch
 from ...foundation.native import captured_stderr, crashes
 from ...model import BALL_VELOCITY_SUFFIXES, BASE_VELOCITY_NAMES, configuration
-from ..interface import QUANTITIES, joint_passive_forces, terms_by_methods
+from ..interface import QUANTITIES, joint_passive_forces, joint_passive_rows, terms_by_methods
 from .calls import crba_forward_dynamics, half_ad, rnea_velocity_derivative, skew, solve_mass_matrix  # noqa: F401
-from .extras import onto_sources, pin_takes_mimic, read_joint_extras, read_mjcf_couplings, resolve_mimic, xml_root
+from .extras import mimic_map, onto_sources, pin_takes_mimic, read_joint_extras, read_mjcf_couplings, xml_root
 
 
 def _cpp_message(e: Exception) -> str:
@@ -122,7 +121,7 @@ class PinocchioDynamics:
             armature, damping = (dict(zip(own.joint_names, own.model_values(v))) for v in ("armature", "damping"))
             onto_sources(follows, armature, damping)
         if follows:
-            self.G, self.offset = self._mimic_map(follows)
+            self.G, self.offset = mimic_map(self.unmimicked.joint_names, self.joint_names, follows)
         #: armature in dynval's coordinates, kg m^2 or kg (a mimic joint's moved onto its source, as above)
         self.armature = np.array([armature.get(n, 0.0) for n in names])
         if not self.projected:
@@ -194,6 +193,13 @@ class PinocchioDynamics:
             self.nq, self._q_columns = self.layout.nq, self.layout.column[base:]
             self._ball_q = [(int(c), self._pin_balls[n]) for (_, c), n in
                             zip(self.layout.balls, self.layout.ball_names)]
+        # _to_q's gathers, once: dynval's q columns of the one-number joints and of the continuous ones (cos, sin),
+        # and where they go in Pinocchio's q; None when Pinocchio's q is dynval's (one-number joints in its order)
+        cols, cont = self._q_columns, self.continuous
+        rev = ~cont & (cols >= 0)  # a ball's coordinates have no column of their own: its quaternion (_to_q)
+        self._q_gather = (cols[rev], self.idx_q[rev], cols[cont], self.idx_q[cont])
+        same = not (self.floating or self._ball_q or cont.any()) and self.model.nq == len(cols)
+        self._q_is_ours = same and np.array_equal(self.idx_q, np.arange(self.model.nq))
         if not self.mjcf:  # URDF has no gravity; an MJCF's <option gravity> is Pinocchio's own reading
             self.model.gravity.linear = np.asarray(robot.gravity, dtype=float)
 
@@ -223,27 +229,12 @@ class PinocchioDynamics:
         them) in dynval's coordinates, (nv,)."""
         return np.asarray(getattr(self.model, what), dtype=float)[self.idx_v]
 
-    def _mimic_map(self, follows: dict) -> tuple[np.ndarray, np.ndarray]:
-        """(G, b): the unmimicked model's coordinates from these, x = G q + b, from this module's own reading
-        of the <mimic> elements (Featherstone 2008, sec. 10 explicit constraints)."""
-        full = self.unmimicked.joint_names
-        column = {name: k for k, name in enumerate(self.joint_names)}
-        G, b = np.zeros((len(full), self.nv)), np.zeros(len(full))
-        resolved = resolve_mimic(follows)
-        for row, name in enumerate(full):
-            if name not in column and (name not in resolved or resolved[name][0] not in column):
-                raise UnsupportedModelError(f"joint {name!r} of Pinocchio's model is neither one of dynval's "
-                                            f"coordinates nor a mimic joint of one")
-            if name in column:
-                G[row, column[name]] = 1.0
-            else:
-                source, gain, offset = resolved[name]
-                G[row, column[source]], b[row] = gain, offset
-        return G, b
-
     # ------------------------------------------------------------ coordinates
     def _to_v(self, x: np.ndarray) -> np.ndarray:
-        """Velocities (..., nv) in dynval's order as Pinocchio's (..., model.nv)."""
+        """Velocities (..., nv) in dynval's order as Pinocchio's (..., model.nv) (``x`` itself, as float, when the
+        orders agree)."""
+        if not self._reorder:
+            return np.ascontiguousarray(x, dtype=float)
         x = np.asarray(x, dtype=float)
         out = np.zeros(x.shape[:-1] + (self.model.nv,))
         out[..., self.idx_v] = x
@@ -252,6 +243,8 @@ class PinocchioDynamics:
     def _to_q(self, q: np.ndarray) -> np.ndarray:
         """Configurations (..., nq) in dynval's coordinates as Pinocchio's (..., model.nq): (cos, sin) for a
         continuous joint; a floating base's quaternion must have unit norm (QUATERNION_ATOL)."""
+        if self._q_is_ours:
+            return np.ascontiguousarray(q, dtype=float)
         q = np.asarray(q, dtype=float)
         out = np.zeros(q.shape[:-1] + (self.model.nq,))
         if self.floating:
@@ -259,38 +252,43 @@ class PinocchioDynamics:
             out[..., :7] = q[..., :7]
         if self.layout is not None:
             self.layout.check_quaternions(q)
-        cols, cont = self._q_columns, self.continuous
-        rev = ~cont & (cols >= 0)  # a ball's coordinates have no column of their own: its quaternion below
-        out[..., self.idx_q[rev]] = q[..., cols[rev]]
-        out[..., self.idx_q[cont]] = np.cos(q[..., cols[cont]])
-        out[..., self.idx_q[cont] + 1] = np.sin(q[..., cols[cont]])
+        rev_from, rev_to, cont_from, cont_to = self._q_gather
+        out[..., rev_to] = q[..., rev_from]
+        if len(cont_from):
+            angle = q[..., cont_from]
+            out[..., cont_to], out[..., cont_to + 1] = np.cos(angle), np.sin(angle)
         for c, iq in self._ball_q:
             out[..., iq:iq + 4] = q[..., c:c + 4]
         return out
 
     def _call(self, fn, kind: str, **arrays):
         """``fn(model, data, *arrays of one state)`` (a Pinocchio function, or one of this module's that calls
-        several) on every state of the batch.
-
-        The batch is converted to Pinocchio's coordinates once (``q`` by :meth:`_to_q`, every other array by
-        :meth:`_to_v`), the bare calls run in one ``map`` over the rows, and the stacked result is put in
-        dynval's order once: ``kind`` "vv" a matrix, "v" a vector, "s" a scalar. (n,) or (N, n) in, the
-        matching shape out.
-        """
+        several) on every state of the batch, the arrays checked by ``batch_state`` (:meth:`_map_states`).
+        (n,) or (N, n) in, the matching shape out."""
         rows, single = batch_state(self.nq, self.nv, **arrays)
-        args = [self._to_q(r) if name == "q" else self._to_v(r) for name, r in zip(arrays, rows)]
-        call = partial(fn, self.model, self.data)
-        N = len(rows[0])
+        return self._map_states(fn, kind, dict(zip(arrays, rows)), single)
+
+    def _map_states(self, fn, kind: str, rows: dict, single: bool):
+        """:meth:`_call` of checked (N, nq) / (N, nv) ``rows`` by name: the batch is converted to Pinocchio's
+        coordinates once (``q`` by :meth:`_to_q`, every other array by :meth:`_to_v`), the bare calls run in one
+        loop over the states, and each result is put in dynval's order as it arrives: ``kind`` "vv" a matrix,
+        "v" a vector, "s" a scalar."""
+        args = [self._to_q(r) if name == "q" else self._to_v(r) for name, r in rows.items()]
+        model, data = self.model, self.data
+        order = self._order.get(kind) if self._reorder else None
+        N = len(args[0])
+        if N == 1:  # one state (a simulation's right-hand side): no batch to fill
+            x = np.array(fn(model, data, *(a[0] for a in args)), dtype=float)  # a copy: data holds Pinocchio's
+            return unbatch((x if order is None else x.ravel()[order].reshape(x.shape))[None], single)
         shape = {"vv": (self.nv, self.nv), "v": (self.nv,), "s": ()}[kind]
         out = np.empty((N,) + shape)
-        order = self._order.get(kind) if self._reorder else None
         if order is None:
             for k, state in enumerate(zip(*args)):
-                out[k] = call(*state)
-        else:  # into dynval's order as each result arrives: one gather per state, no second pass
+                out[k] = fn(model, data, *state)
+        else:  # one gather per state, no second pass
             flat = out.reshape(N, -1)
             for k, state in enumerate(zip(*args)):
-                np.take(call(*state).ravel(), order, out=flat[k])
+                np.take(fn(model, data, *state).ravel(), order, out=flat[k])
         return unbatch(out, single)
 
     def integrate(self, q, v):
@@ -410,7 +408,9 @@ class PinocchioDynamics:
             u = tau - self.passive_forces(q, qd) - self.nonlinear_effects(q, qd)
             return unbatch(solve_mass_matrix(self.mass_matrix(q), u), single)
         fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
-        return unbatch(self._call(fn, "v", q=q, qd=qd, tau=tau - self.passive_forces(q, qd)), single)
+        # B qd + K q of the checked arrays (passive_forces would check them again: a simulation calls this per step)
+        passive = joint_passive_rows(self, q, qd) if self.layout is None else self.passive_forces(q, qd)
+        return self._map_states(fn, "v", {"q": q, "qd": qd, "tau": tau - passive}, single)
 
     def kinetic_energy(self, q, qd):
         """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic

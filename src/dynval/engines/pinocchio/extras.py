@@ -7,6 +7,9 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
+
+from ...errors import UnsupportedModelError
 from ...formats.urdf import normalise_xml
 from ...foundation.xmlns import DRAKE_TAG
 
@@ -99,3 +102,23 @@ def pin_takes_mimic(follows: dict) -> bool:
     chain (a source that is itself a mimic joint: "Pinocchio cannot build"), no multiplier 0 (it builds an M
     that is not positive definite). Otherwise the adapter reduces the model built without mimic itself."""
     return all(source not in follows and gain != 0.0 for source, gain, _ in follows.values())
+
+
+def mimic_map(full: tuple, names: tuple, follows: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(G, b): the coordinates ``full`` of the model built without mimic joints from dynval's ``names``, x = G q + b,
+    from this module's own reading of the <mimic> elements ``follows`` (Featherstone 2008, sec. 10 explicit
+    constraints); a joint of ``full`` that is neither one of ``names`` nor a mimic joint of one is an
+    UnsupportedModelError."""
+    column = {name: k for k, name in enumerate(names)}
+    G, b = np.zeros((len(full), len(names))), np.zeros(len(full))
+    resolved = resolve_mimic(follows)
+    for row, name in enumerate(full):
+        if name not in column and (name not in resolved or resolved[name][0] not in column):
+            raise UnsupportedModelError(f"joint {name!r} of Pinocchio's model is neither one of dynval's "
+                                        f"coordinates nor a mimic joint of one")
+        if name in column:
+            G[row, column[name]] = 1.0
+        else:
+            source, gain, offset = resolved[name]
+            G[row, column[source]], b[row] = gain, offset
+    return G, b
