@@ -70,6 +70,22 @@ def test_the_logged_position_velocity_and_acceleration_are_one_motion(pelican, c
     assert np.abs(shifted - qd[1:-2]).max() > 20 * (2 * h**2 / 6 * np.abs(np.diff(qdd, 2, axis=0)).max() / h**2)
 
 
+def test_the_reference_is_scipys_quintic_hermite_of_the_trajectory():
+    """The reference the controller tracks: at random knots and times, the values and two derivatives of scipy's
+    BPoly.from_derivatives (the one quintic per interval through q, qd, qdd at both ends), to rounding."""
+    from scipy.interpolate import BPoly
+
+    rng = np.random.default_rng(7)
+    t = np.cumsum(rng.uniform(0.01, 1.0, 40))
+    y, yd, ydd = rng.normal(size=(3, 40, 2))
+    s = np.concatenate([rng.uniform(t[0], t[-1], 500), t])  # the knots themselves too
+    ours = recording.quintic_hermite(t, y, yd, ydd, s)
+    for j in range(2):
+        poly = BPoly.from_derivatives(t, np.stack([y[:, j], yd[:, j], ydd[:, j]], axis=1))
+        for nu in range(3):
+            np.testing.assert_allclose(ours[nu][:, j], poly(s, nu), rtol=0, atol=1e-11 * np.abs(poly(s, nu)).max())
+
+
 def test_without_friction_the_motion_is_smooth_to_the_truncation_bound(pelican):
     rec = recording.record(pelican, _trajectory(), rate=200.0, internal_rate=400.0, torque_noise=0, encoder_bits=None,
                            derivatives=True)

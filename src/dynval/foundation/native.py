@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import faulthandler
 import os
+import select
 import signal
 import sys
 import tempfile
@@ -56,14 +57,29 @@ def crashes(build) -> str:
         except BaseException:  # noqa: BLE001 (any error is the real build's to report)
             code = 1
         os._exit(code)
-    deadline = time.monotonic() + PROBE_SECONDS
-    while True:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        if time.monotonic() > deadline:
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
-            return ""
-        time.sleep(0.002)
+    if not _ended_within(pid, PROBE_SECONDS):
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        return ""
+    _, status = os.waitpid(pid, 0)
     return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
+
+
+def _ended_within(pid: int, seconds: float) -> bool:
+    """Whether child ``pid`` ends within ``seconds`` (it is not reaped): woken by its exit through a pidfd (Linux),
+    else by polling every 2 ms (a small file's trial build takes a few ms: the poll's sleeps were most of it)."""
+    try:
+        fd = os.pidfd_open(pid)
+    except (AttributeError, OSError):
+        fd = None
+    if fd is not None:
+        try:
+            return bool(select.select([fd], [], [], seconds)[0])
+        finally:
+            os.close(fd)
+    deadline = time.monotonic() + seconds
+    while not os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.002)
+    return True

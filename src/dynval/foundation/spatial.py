@@ -60,6 +60,18 @@ def transform(R=None, p=None) -> np.ndarray:
     return T
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (3,) of two broadcastable arrays, shape their broadcast's: np.cross by its component
+    formulas (np.cross moves axes and normalises them on every call: 3-10 times the cost on a few states).
+
+    >>> cross(np.array([1.0, 0.0, 0.0]), np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 2.0]])).tolist()
+    [[0.0, 0.0, 1.0], [0.0, -2.0, 0.0]]
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def skew(w: np.ndarray) -> np.ndarray:
     """Cross-product matrix ``[w]x`` of a (..., 3) array, shape (..., 3, 3)."""
     w = np.asarray(w, dtype=float)

@@ -133,7 +133,7 @@ def read_trajectory(path) -> dict:
 def _reference(trajectory: dict, names, source: str):
     """t (N,), and a function of times -> (q, qd, qdd) (M, n): quintic Hermite of q, qd, qdd (cubic splines of
     q where qd or qdd are absent)."""
-    from scipy.interpolate import BPoly, CubicSpline
+    from scipy.interpolate import CubicSpline
 
     if "t" not in trajectory:
         raise InputError(f"{source}: no column 't'")
@@ -150,8 +150,38 @@ def _reference(trajectory: dict, names, source: str):
     if cols[1] is None or cols[2] is None:
         spline = CubicSpline(t, cols[0], axis=0)
         return t, lambda s: (spline(s), spline(s, 1), spline(s, 2))
-    polys = [BPoly.from_derivatives(t, np.stack([c[:, j] for c in cols], axis=1)) for j in range(len(names))]
-    return t, lambda s: tuple(np.column_stack([p(s, nu) for p in polys]) for nu in range(3))
+    return t, lambda s: quintic_hermite(t, *cols, s)
+
+
+def quintic_hermite(t: np.ndarray, y: np.ndarray, yd: np.ndarray, ydd: np.ndarray, s: np.ndarray) -> tuple:
+    """(y, y', y'') at times ``s`` (M,) of the piecewise quintic that takes the values ``y``, first derivatives ``yd``
+    and second ``ydd`` (N, n) at the knots ``t`` (N,) (the one quintic per interval that matches all six; scipy's
+    ``BPoly.from_derivatives`` of the same data, which builds each interval in Python, 4000 intervals a second).
+    A time outside [t_0, t_N-1] extends the first or last interval's polynomial.
+
+    On an interval of length h, with u = (s - t_i) / h, Delta = y_i+1 - y_i and the ends' derivatives scaled,
+    v = h y', a = h^2 y'':  p(u) = y_i + v_i u + a_i u^2 / 2 + c3 u^3 + c4 u^4 + c5 u^5 with
+    c3 = 10 Delta - 6 v_i - 4 v_i+1 - (3 a_i - a_i+1) / 2, c4 = -15 Delta + 8 v_i + 7 v_i+1 + (3 a_i - 2 a_i+1) / 2,
+    c5 = 6 Delta - 3 (v_i + v_i+1) - (a_i - a_i+1) / 2.
+
+    >>> t = np.array([0.0, 1.0, 3.0])   # y = s^3 (y' = 3 s^2, y'' = 6 s): a quintic reproduces it exactly
+    >>> y, yd, ydd = quintic_hermite(t, t[:, None] ** 3, 3 * t[:, None] ** 2, 6 * t[:, None], np.array([0.5, 2.0]))
+    >>> y.ravel().tolist(), yd.ravel().tolist(), ydd.ravel().tolist()
+    ([0.125, 8.0], [0.75, 12.0], [3.0, 12.0])
+    """
+    i = np.clip(np.searchsorted(t, s, side="right") - 1, 0, len(t) - 2)
+    h = (t[i + 1] - t[i])[:, None]
+    u = (s - t[i])[:, None] / h
+    y0, y1, v0, v1 = y[i], y[i + 1], h * yd[i], h * yd[i + 1]
+    a0, a1 = h * h * ydd[i], h * h * ydd[i + 1]
+    d = y1 - y0
+    c3 = 10 * d - 6 * v0 - 4 * v1 - (3 * a0 - a1) / 2
+    c4 = -15 * d + 8 * v0 + 7 * v1 + (3 * a0 - 2 * a1) / 2
+    c5 = 6 * d - 3 * (v0 + v1) - (a0 - a1) / 2
+    value = y0 + u * (v0 + u * (a0 / 2 + u * (c3 + u * (c4 + u * c5))))
+    slope = v0 + u * (a0 + u * (3 * c3 + u * (4 * c4 + u * 5 * c5)))
+    curve = a0 + u * (6 * c3 + u * (12 * c4 + u * 20 * c5))
+    return value, slope / h, curve / (h * h)
 
 
 def _per_joint(value, n: int, name: str) -> np.ndarray:

@@ -24,30 +24,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...foundation.spatial import skew
+from ...foundation.spatial import cross, skew
 from .tables import JOINT, batch
 
 #: samples per pass: a pass's (S, n, 6, 6) temporaries stay near 10 MB for a 38-body tree
 SAMPLES_PER_PASS = 1024
 
 
-def _cross(a, b):
-    """a x b over the last axis (3,) of two broadcastable arrays (component formulas: no np.cross overhead)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
 def crm(x, y):
     """Motion cross product x x y of twists (..., 6) = (w, v): (wx x wy, wx x vy + vx x wy)."""
     w, v = x[..., :3], x[..., 3:]
-    return np.concatenate([_cross(w, y[..., :3]), _cross(w, y[..., 3:]) + _cross(v, y[..., :3])], axis=-1)
+    return np.concatenate([cross(w, y[..., :3]), cross(w, y[..., 3:]) + cross(v, y[..., :3])], axis=-1)
 
 
 def crf(x, f):
     """Force cross product x x* f of twists x = (w, v) and wrenches f = (n, f) (..., 6): (w x n + v x f, w x f)."""
     w, v = x[..., :3], x[..., 3:]
-    return np.concatenate([_cross(w, f[..., :3]) + _cross(v, f[..., 3:]), _cross(w, f[..., 3:])], axis=-1)
+    return np.concatenate([cross(w, f[..., :3]) + cross(v, f[..., 3:]), cross(w, f[..., 3:])], axis=-1)
 
 
 def _motion_matrix(x):
@@ -123,7 +116,7 @@ def _kinematics(tab, q, placement):
     # state's terms would differ in the last bit from its row in a batch)
     R, p, z = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (R, p, z))
     r = J[:, JOINT.offset("revolute")][:, None]
-    s_twist = np.concatenate([r * z, r * _cross(p[:, :n], z) + (1.0 - r) * z], axis=-1)
+    s_twist = np.concatenate([r * z, r * cross(p[:, :n], z) + (1.0 - r) * z], axis=-1)
     return R, p, s_twist
 
 
@@ -214,7 +207,7 @@ def _pass(tab, q, qd, a0, placement, derivatives, gravity_jacobian, out):
     c = p[:, :n] + np.einsum("snab,nb->sna", R[:, :n], J[:, JOINT.slice("com")])  # the CoMs
     mc, a = m[:, None] * c, a0[3:]
     if out["g"].shape[0] or gravity_jacobian:  # Ga_j = Ic_j a0 = sum_k I_k (0, a) = sum_k (m_k c_k x a, m_k a)
-        Ga = _composite(tab, np.concatenate([_cross(mc, a), np.broadcast_to(m[:, None] * a, mc.shape)], axis=-1))
+        Ga = _composite(tab, np.concatenate([cross(mc, a), np.broadcast_to(m[:, None] * a, mc.shape)], axis=-1))
     if out["g"].shape[0]:
         np.add.at(out["g"], (slice(None), tab.column), _dot(s, Ga) * tab.gain)
         out["V"][:] = mc.sum(axis=1) @ a  # V = -g . sum_k m_k c_k

@@ -78,7 +78,7 @@ def com_jacobians(model: Model, kin: Kinematics) -> tuple[np.ndarray, np.ndarray
     rev = model.revolute[None, None, :, None]
     lever = kin.c[:, :, None, :] - kin.p[:, None, :, :]
     zj = np.broadcast_to(kin.z[:, None, :, :], lever.shape)
-    Jv = np.where(rev, np.cross(zj, lever), zj) * A
+    Jv = np.where(rev, spatial.cross(zj, lever), zj) * A
     Jw = np.where(rev, zj, 0.0) * A
     return Jv, Jw
 
@@ -105,13 +105,13 @@ def body_velocities(model: Model, kin: Kinematics, qd: np.ndarray) -> Velocities
     for i in range(n):
         k = model.parent[i]
         wp = 0.0 if k < 0 else w[:, k]
-        vp = 0.0 if k < 0 else v[:, k] + np.cross(w[:, k], kin.p[:, i] - kin.p[:, k])
+        vp = 0.0 if k < 0 else v[:, k] + spatial.cross(w[:, k], kin.p[:, i] - kin.p[:, k])
         joint_rate = kin.z[:, i] * qd[:, i, None]
         if model.revolute[i]:
             w[:, i], v[:, i] = wp + joint_rate, vp
         else:
             w[:, i], v[:, i] = wp + np.zeros(3), vp + joint_rate
-    return Velocities(w, v, v + np.cross(w, kin.c - kin.p))
+    return Velocities(w, v, v + spatial.cross(w, kin.c - kin.p))
 
 
 def com_jacobian_rates(model: Model, kin: Kinematics, vel: Velocities, Jv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,14 +135,14 @@ def com_jacobian_rates(model: Model, kin: Kinematics, vel: Velocities, Jv: np.nd
     for first, stop in model.charts:  # a chart's axes and origin are fixed in its last body (the base, the ball's)
         w_parent[:, first:stop] = vel.w[:, stop - 1, None]
         v_origin[:, first:stop] = vel.v[:, stop - 1, None]
-    zdot = np.cross(w_parent, kin.z)  # (N, j, 3)
+    zdot = spatial.cross(w_parent, kin.z)  # (N, j, 3)
     A = model.ancestors().T[None, :, :, None]  # [k, j]
     rev = model.revolute[None, None, :, None]
     lever = kin.c[:, :, None, :] - kin.p[:, None, :, :]
     lever_rate = vel.vc[:, :, None, :] - v_origin[:, None, :, :]
     zd = np.broadcast_to(zdot[:, None, :, :], lever.shape)
     zj = np.broadcast_to(kin.z[:, None, :, :], lever.shape)
-    Jv_rate = np.where(rev, np.cross(zd, lever) + np.cross(zj, lever_rate), zd) * A
+    Jv_rate = np.where(rev, spatial.cross(zd, lever) + spatial.cross(zj, lever_rate), zd) * A
     Jw_rate = np.where(rev, zd, 0.0) * A
     return Jv_rate, Jw_rate
 
@@ -160,11 +160,11 @@ def com_jacobian_partials(model: Model, kin: Kinematics, J: np.ndarray, linear: 
     anc = support_weights(model)  # [l, j]: l supports j
     rev = model.revolute
     rate_l = (anc * rev[:, None]).T[None, None, :, :, None]  # [j, l]: l <= j and l revolute
-    dJ = rate_l * np.cross(kin.z[:, None, None, :, :], J[:, :, :, None, :])
+    dJ = rate_l * spatial.cross(kin.z[:, None, None, :, :], J[:, :, :, None, :])
     if linear:
         beyond = anc * ~np.eye(model.n, dtype=bool)  # [j, l]: j strictly supports l
         rate_j = (beyond * rev[:, None])[None, None, :, :, None]
-        dJ = dJ + rate_j * np.cross(kin.z[:, None, :, None, :], J[:, :, None, :, :])
+        dJ = dJ + rate_j * spatial.cross(kin.z[:, None, :, None, :], J[:, :, None, :, :])
     return dJ
 
 

@@ -84,15 +84,15 @@ def _kinematics(model: Model, x, xd, xdd, base=None, rotations=None):
             p[:, i] = o
             w[:, i] = wk + z[:, i] * xd[:, i, None]
             wr = wk if i not in group else (root[2] if model.parent[group[i]] < 0 else w[:, model.parent[group[i]]])
-            al[:, i] = alk + z[:, i] * xdd[:, i, None] + np.cross(wr, z[:, i]) * xd[:, i, None]
+            al[:, i] = alk + z[:, i] * xdd[:, i, None] + spatial.cross(wr, z[:, i]) * xd[:, i, None]
         else:
             R[:, i] = Rk @ X[:3, :3]
             p[:, i] = o + z[:, i] * x[:, i, None]
             w[:, i], al[:, i] = wk, alk
         d = p[:, i] - pk
-        acc[:, i] = ak + np.cross(alk, d) + np.cross(wk, np.cross(wk, d))
+        acc[:, i] = ak + spatial.cross(alk, d) + spatial.cross(wk, spatial.cross(wk, d))
         if not model.revolute[i]:
-            acc[:, i] += z[:, i] * xdd[:, i, None] + 2.0 * np.cross(wk, z[:, i] * xd[:, i, None])
+            acc[:, i] += z[:, i] * xdd[:, i, None] + 2.0 * spatial.cross(wk, z[:, i] * xd[:, i, None])
     return R, p, z, w, al, acc
 
 
@@ -103,11 +103,11 @@ def _wrenches(R, w, al, a, g) -> np.ndarray:
     out[:, 0, 3:] = a - g
     for k in range(3):
         r = R[..., :, k]
-        out[:, 1 + k, 3:] = np.cross(al, r) + np.cross(w, np.cross(w, r))
-        out[:, 1 + k, :3] = np.cross(r, a - g)
+        out[:, 1 + k, 3:] = spatial.cross(al, r) + spatial.cross(w, spatial.cross(w, r))
+        out[:, 1 + k, :3] = spatial.cross(r, a - g)
     for k, E in enumerate(_UNIT_INERTIAS):
         Iw = R @ E @ np.swapaxes(R, -1, -2)
-        out[:, 4 + k, :3] = np.einsum("nab,nb->na", Iw, al) + np.cross(w, np.einsum("nab,nb->na", Iw, w))
+        out[:, 4 + k, :3] = np.einsum("nab,nb->na", Iw, al) + spatial.cross(w, np.einsum("nab,nb->na", Iw, w))
     return out
 
 
@@ -134,7 +134,7 @@ def regressor(engine, q, qd, qdd) -> np.ndarray:
     if floating:
         Rb, pb = root
         wb, wdb = (np.einsum("nab,nb->na", Rb, u) for u in (xd[:, 3:6], xdd[:, 3:6]))
-        ab = np.einsum("nab,nb->na", Rb, xdd[:, :3] + np.cross(xd[:, 3:6], xd[:, :3]))  # R (vdot_b + w_b x v_b)
+        ab = np.einsum("nab,nb->na", Rb, xdd[:, :3] + spatial.cross(xd[:, 3:6], xd[:, :3]))  # R (vdot_b + w_b x v_b)
         base = (Rb, pb, wb, wdb, ab)
     R, p, z, w, al, a = _kinematics(model, x[:, nb:], xd[:, nb:], xdd[:, nb:], base,
                                     ball.rotations(model, engine.layout, q))
@@ -146,10 +146,10 @@ def regressor(engine, q, qd, qdd) -> np.ndarray:
         for j in range(3):
             S[:, j, 3:] = Rb[..., :, j]
             S[:, 3 + j, :3] = Rb[..., :, j]
-            S[:, 3 + j, 3:] = np.cross(pb, Rb[..., :, j])
+            S[:, 3 + j, 3:] = spatial.cross(pb, Rb[..., :, j])
     rev = model.revolute
     S[:, nb:][:, rev, :3] = z[:, rev]
-    S[:, nb:][:, rev, 3:] = np.cross(p[:, rev], z[:, rev])
+    S[:, nb:][:, rev, 3:] = spatial.cross(p[:, rev], z[:, rev])
     S[:, nb:][:, ~rev, 3:] = z[:, ~rev]
     # each body's ten wrenches about the world origin: n_O = n + p x f
     poses = [base] if floating else []
@@ -159,7 +159,7 @@ def regressor(engine, q, qd, qdd) -> np.ndarray:
     Y = np.zeros((N, nb + n, 10 * len(poses)))
     for k, (Rk, pk, wk, alk, ak) in enumerate(poses):
         W = _wrenches(Rk, wk, alk, ak, g)
-        W[..., :3] += np.cross(pk[:, None, :], W[..., 3:])
+        W[..., :3] += spatial.cross(pk[:, None, :], W[..., 3:])
         rows = support[:, k]
         Y[:, rows, 10 * k:10 * k + 10] = np.einsum("nid,npd->nip", S[:, rows], W)
     if engine.G is not None:

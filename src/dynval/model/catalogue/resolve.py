@@ -8,6 +8,7 @@ that looks like a path is taken as one. Nothing here reads the file.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -91,11 +92,17 @@ def default_floating_base(path: str | os.PathLike) -> bool:
     """Whether the URDF file at ``path`` gets a floating base by default: example-robot-data's choice
     (its loaders' free-flyer) for a file of its models directory, found by path; else False."""
     try:
-        resolved = Path(path).resolve()
-        root = erd.models_dir().resolve()
+        return _zoo_floating_by_path().get(Path(path).resolve(), False)
     except (OSError, UnknownRobotError):
         return False
-    for entry in erd.ZOO.values():
-        if (root / entry.path).resolve() == resolved:
-            return not entry.fixed_base
-    return False
+
+
+@functools.lru_cache(maxsize=1)
+def _zoo_floating_by_path() -> dict:
+    """{resolved path of each example-robot-data URDF: whether it floats by default}, resolved once per process
+    (a path resolved per zoo entry per load was a fifth of a small check's time)."""
+    root = erd.models_dir().resolve()
+    out = {}
+    for entry in erd.ZOO.values():  # the first entry of a path decides, as the loop over ZOO did
+        out.setdefault((root / entry.path).resolve(), not entry.fixed_base)
+    return out
