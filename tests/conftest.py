@@ -44,23 +44,36 @@ COMPILED_CORE_TESTS = {
     "test_compiled_cache.py": {"test_any_input_layout_or_dtype_runs_the_one_compiled_core",
                                "test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core"},
 }
+#: the tests that derive a catalogue robot's equations symbolically (dynval.engines.symbolic, cached per process:
+#: anthropomorphic3's derivation is 12 s of CPU, which four tests on two workers paid once each)
+SYMBOLIC_TESTS = {
+    "test_symbolic.py": None,
+    "test_cli_symbolic.py": None,
+    "test_regressor.py": {"test_base_parameter_counts", "test_symbolic_regressor_is_pinocchios",
+                          "test_pelican_base_parameters_are_kellys"},
+}
 
 
-def _runs_compiled_core(item) -> bool:
-    if item.get_closest_marker("compiled_core"):
-        return True
-    if item.path.name not in COMPILED_CORE_TESTS:
+def _listed(item, tests: dict) -> bool:
+    if item.path.name not in tests:
         return False
-    names = COMPILED_CORE_TESTS[item.path.name]
+    names = tests[item.path.name]
     return names is None or getattr(item, "originalname", item.name) in names
 
 
+def _runs_compiled_core(item) -> bool:
+    return bool(item.get_closest_marker("compiled_core")) or _listed(item, COMPILED_CORE_TESTS)
+
+
 def pytest_collection_modifyitems(items):
-    """Every test that runs the compiled core goes to one pytest-xdist worker (``--dist loadgroup``, group
-    "compiled-core"): from an empty cache the core compiles once per run (18-60 s), not once per worker."""
+    """Tests that share costly per-process work go to one pytest-xdist worker each (``--dist loadgroup``): every
+    test that runs the compiled core (group "compiled-core": from an empty cache the core compiles once per run,
+    not once per worker), and every symbolic derivation's (group "symbolic")."""
     for item in items:
         if _runs_compiled_core(item):
             item.add_marker(pytest.mark.xdist_group("compiled-core"))
+        elif _listed(item, SYMBOLIC_TESTS):
+            item.add_marker(pytest.mark.xdist_group("symbolic"))
 
 
 #: tests of other helpers' modules that assert on the compiled core's signatures after calling the engine (whose

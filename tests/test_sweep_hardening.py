@@ -286,6 +286,16 @@ HANG_GUARD = 30
 before it, a silent listener held the CLI for minutes)."""
 
 
+@pytest.fixture
+def quick_timeouts(monkeypatch):
+    """The dask probe's and client's timeouts shortened to a fraction of a second: the refusals below wait them out
+    (3 s, 1 s and 5 s: 13 s of the suite's time), and their messages quote them (the tests read them from ``sw``)."""
+    cluster = sys.modules["dynval.checks.sweep.cluster"]
+    for name, seconds in (("DASK_HANDSHAKE_TIMEOUT", 0.5), ("DASK_PROBE_TIMEOUT", 0.3), ("DASK_CLIENT_TIMEOUT", 1.0)):
+        monkeypatch.setattr(cluster, name, seconds)
+        monkeypatch.setattr(sw, name, seconds)
+
+
 def _refusal(port: int, capsys) -> str:
     """The CLI's one-line error for ``--executor dask://127.0.0.1:PORT``, within a hang guard."""
     with time_limit(HANG_GUARD):
@@ -296,14 +306,14 @@ def _refusal(port: int, capsys) -> str:
     return err
 
 
-def test_a_silent_listener_fails_in_bounded_time(listener, capsys):
+def test_a_silent_listener_fails_in_bounded_time(listener, capsys, quick_timeouts):
     port, held = listener
     err = _refusal(port, capsys)
     assert f"connected but no dask handshake within {sw.DASK_HANDSHAKE_TIMEOUT:g} s" in err
     assert held  # it did connect
 
 
-def test_an_http_server_is_named(http_port, capsys):
+def test_an_http_server_is_named(http_port, capsys, quick_timeouts):
     err = _refusal(http_port, capsys)
     assert "an HTTP server answered ('HTTP/1.0 200 OK')" in err and "not a dask scheduler" in err
 
@@ -318,7 +328,7 @@ def test_a_closed_port_is_connection_refused(capsys):
     (b"220 smtp ready\r\n", "something that is not a dask scheduler answered (b'220 smtp ready\\r\\n')"),
     (b"", "connected, then the peer closed without a dask handshake"),
 ])
-def test_a_peer_that_speaks_another_protocol_is_named(capsys, banner, says):
+def test_a_peer_that_speaks_another_protocol_is_named(capsys, banner, says, quick_timeouts):
     server = _talker(banner)
     try:
         err = _refusal(server.getsockname()[1], capsys)
@@ -368,7 +378,7 @@ class _Mute:
         self.server.close()
 
 
-def test_a_handshake_that_never_completes_is_bounded_in_the_client(capsys):
+def test_a_handshake_that_never_completes_is_bounded_in_the_client(capsys, quick_timeouts):
     """A peer that sends the start of a dask handshake (the prelude a real scheduler sends first) and then
     nothing passes the probe; Client(...) is bounded too."""
     peer = _Mute(bytes.fromhex("3a00000000000000" "0100000000000000"))
