@@ -36,9 +36,7 @@ def batch(n: int, **arrays) -> tuple[list[np.ndarray], bool]:
             raise InputError(f"{name} must be a numeric array of shape ({n},) or (N, {n})") from None
         if a.ndim not in (1, 2) or a.shape[-1] != n:
             raise InputError(f"{name} has shape {a.shape}; expected ({n},) or (N, {n})")
-        # a cheap reduction first (no temporary; a.a for one state, half the cost of a sum), exact only when it is
-        # not finite: a finite array whose sum overflows is told apart by isfinite
-        if not math.isfinite(float(a.dot(a) if a.ndim == 1 else a.sum())) and not np.all(np.isfinite(a)):
+        if not math.isfinite(float(a.sum())) and not np.all(np.isfinite(a)):  # the sum first: no temporary
             raise InputError(f"{name} contains NaN or inf; expected finite values of shape ({n},) or (N, {n})")
         ndims.add(a.ndim)
         sizes.add(a.shape[0] if a.ndim == 2 else None)
