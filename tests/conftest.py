@@ -87,3 +87,24 @@ def _forced_compiled_core(request, monkeypatch):
     """DYNVAL_CORE=compiled for the tests of :data:`FORCED_COMPILED`."""
     if (request.node.path.name, getattr(request.node, "originalname", request.node.name)) in FORCED_COMPILED:
         monkeypatch.setenv("DYNVAL_CORE", "compiled")
+
+
+#: whether this process has loaded (or compiled) the compiled core for the ``compiled_core`` tests
+_CORE_LOADED: list[bool] = []
+
+
+@pytest.fixture(autouse=True)
+def _compiled_core_loaded(request, monkeypatch):
+    """Before the first test marked ``compiled_core`` (experiments whose "auto" rule takes the compiled core when
+    the disk cache holds it), the core is loaded, or compiled into an empty cache, once per process: those tests
+    then run as on a machine whose cache holds it, whatever the order of the run (from an empty cache, a step
+    response that ran before the compile took 18 s in numpy, 2 s after it)."""
+    if _CORE_LOADED or not request.node.get_closest_marker("compiled_core"):
+        return
+    with monkeypatch.context() as forced:
+        forced.setenv("DYNVAL_CORE", "compiled")
+        pelican = dynval.load("pelican").lagrangian
+        q = np.zeros((1, pelican.nq))
+        pelican.terms(q, q, q, q)
+        pelican.gravity_jacobian(q)
+    _CORE_LOADED.append(True)
