@@ -6,13 +6,12 @@ own dynamics of the same compiled model (mj_fullM, qfrc_bias): the Lagrangian en
 give MuJoCo's M and h, which tests the mapping of bodies, joints, anchors and inertias, not MuJoCo's compiler.
 """
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 import dynval
+from dynval.app.cli import main
 from dynval.errors import UnsupportedModelError, URDFError
 from dynval.formats.mjcf_mujoco import read_mjcf
 
@@ -221,15 +220,16 @@ def test_every_catalogue_urdf_has_a_passing_frames_row():
      '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>',
      "spring rest position 0.3 rad"),
 ])
-def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case, text, message):
+def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case, text, message, capsys):
     (tmp_path / "other.xml").write_text("<mujoco/>")  # a real file, outside the robot's folder
     (tmp_path / "robots").mkdir()
     path = write(tmp_path / "robots", text)
     with pytest.raises((URDFError, UnsupportedModelError)) as e:
         read_mjcf(path)
     assert message in str(e.value) and "\n" not in str(e.value), (case, str(e.value))
-    done = subprocess.run([sys.executable, "-m", "dynval", "check", str(path), "-q"], capture_output=True, text=True)
-    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr, (case, done.stderr)
+    assert main(["check", str(path), "-q"]) == 2, case  # the command line's exit code and its one line
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err, (case, err)
 
 
 def test_a_body_with_two_joints_is_pinocchios_composite_joint_and_its_C_follows_the_installed_version(tmp_path):
