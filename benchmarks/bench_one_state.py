@@ -21,9 +21,8 @@ import gc
 import os
 import time
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: one thread, as the other benchmarks
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy is imported: one thread, as the other benchmarks
 
-import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 import dynval  # noqa: E402

@@ -26,6 +26,21 @@ def test_a_child_that_returns_or_raises_is_no_crash():
     assert native.crashes(lambda: 1 / 0) == ""  # the real build, in-process, reports its own error
 
 
+@pytest.mark.parametrize("pidfd", [True, False], ids=["pidfd", "polling"])
+def test_the_probe_waits_for_the_child_or_its_bound(pidfd, monkeypatch):
+    """Woken by the child's exit (a pidfd on Linux; polling where there is none): the answer as above; a child that
+    outlives PROBE_SECONDS is stopped and counts as no crash (the real build then runs in this process)."""
+    import time
+
+    if not pidfd:
+        monkeypatch.delattr(os, "pidfd_open", raising=False)
+    assert native.crashes(lambda: ctypes.string_at(0)) == "SIGSEGV" and native.crashes(lambda: 42) == ""
+    monkeypatch.setattr(native, "PROBE_SECONDS", 0.2)
+    start = time.monotonic()
+    assert native.crashes(lambda: time.sleep(30)) == ""
+    assert time.monotonic() - start < 10  # stopped at its bound, not after the child's 30 s
+
+
 def test_a_reader_that_crashes_on_one_file_costs_that_file_only(tmp_path, monkeypatch, capsys):
     """check pendulum crash.urdf pelican: Pinocchio's reader (here made to segfault on that one file) kills only
     the trial child; crash.urdf is one line naming the signal, the other two are checked, exit 2."""

@@ -57,29 +57,34 @@ def crashes(build) -> str:
         except BaseException:  # noqa: BLE001 (any error is the real build's to report)
             code = 1
         os._exit(code)
-    if not _ended_within(pid, PROBE_SECONDS):
+    status = _exit_status(pid, PROBE_SECONDS)
+    if status is None:
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
         return ""
-    _, status = os.waitpid(pid, 0)
     return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
 
 
-def _ended_within(pid: int, seconds: float) -> bool:
-    """Whether child ``pid`` ends within ``seconds`` (it is not reaped): woken by its exit through a pidfd (Linux),
-    else by polling every 2 ms (a small file's trial build takes a few ms: the poll's sleeps were most of it)."""
+def _exit_status(pid: int, seconds: float) -> int | None:
+    """Child ``pid``'s wait status once it ends (reaped), or None when it has not ended within ``seconds``: woken
+    by its exit through a pidfd where there is one (Linux), else by polling every 2 ms (a small file's trial build
+    takes a few ms, the poll's sleeps were most of it)."""
     try:
         fd = os.pidfd_open(pid)
     except (AttributeError, OSError):
         fd = None
     if fd is not None:
         try:
-            return bool(select.select([fd], [], [], seconds)[0])
+            if not select.select([fd], [], [], seconds)[0]:
+                return None
         finally:
             os.close(fd)
+        return os.waitpid(pid, 0)[1]
     deadline = time.monotonic() + seconds
-    while not os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT):
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return status
         if time.monotonic() > deadline:
-            return False
+            return None
         time.sleep(0.002)
-    return True
