@@ -301,6 +301,8 @@ CASES = [
     Case("origin-wrong-count", 'origin xyz="0 0"', "refused", "needs 3 number(s)", with_joint2(xyz="0 0")),
     Case("axis-not-a-number", 'axis xyz="0 0 z"', "refused", "is not a number", with_joint2(axis="0 0 z")),
     Case("zero-axis", 'axis xyz="0 0 0"', "refused", "is zero", with_joint2(axis="0 0 0")),
+    Case("axis-squares-overflow", 'axis xyz="0 1.7976931348623157e308 0" (Pinocchio normalises it to zero)',
+         "refused", "its squared norm overflows double precision", with_joint2(axis="0 1.7976931348623157e308 0")),
     Case("reversed-limits", "lower > upper", "refused", "lower limit 1 > upper limit -1",
          with_joint2(limit='<limit lower="1" upper="-1" effort="1" velocity="1"/>')),
     Case("revolute-without-limit", "a revolute joint without <limit>", "refused", "needs a <limit>",

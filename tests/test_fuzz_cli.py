@@ -43,7 +43,18 @@ OPTIONS = {  # option: its arity (a count of numbers), "int", "kv" (--set), a fi
     "equations": {"--set": "kv", "--latex": 0},
     "params": {"--samples": "int", "--seed": "int", "--floating-base": 0},
     "show": {"--set": "kv"},
+    "compare": {"--samples": "int", "--seed": "int", "--set-a": "kv", "--set-b": "kv", "--position": 1, "--angle": 1,
+                "--rtol": 1, "--json": "out.json", "--plot": "out.png", "--floating-base": 0},
+    "excite": {"--duration": 1, "--harmonics": "int", "--period": 1, "--seed": "int", "--max-acceleration": 1,
+               "--rate": 1, "--evaluations": "int", "--set": "kv", "-o": "out.csv"},
+    "record": {"--rate": 1, "--internal-rate": 1, "--torque-noise": 1, "--encoder-bits": "int", "--friction": "pair",
+               "--seed": "int", "--engine": ["pinocchio", "mujoco", "banana"], "--set": "kv", "-o": "out.csv"},
+    "identify": {"--cutoff": 1, "--decimate": "int", "--no-friction": 0, "--offsets": 0, "--armature": 0,
+                 "--alpha": 1, "--json": "out.json", "--plot": "out.png", "--write-urdf": "out.urdf"},
 }
+#: the file each command reads after its robot: an excitation (record) and its recording (identify) of pelican,
+#: written once per module (:func:`logs`)
+INPUT_FILE = {"record": "{traj}", "identify": "{log}"}
 
 
 def hostile_urdf(rng: random.Random) -> str:
@@ -64,7 +75,9 @@ def command_line(case: int) -> tuple[list[str], str]:
     cmd = rng.choice(sorted(OPTIONS))
     two_dof = ["pelican", "{urdf}"]
     target = rng.choice({"step": two_dof, "simulate": two_dof, "equations": ["pendulum", "pelican"]}.get(cmd, ROBOTS))
+    target = rng.choice(two_dof) if cmd in ("excite", "record", "identify") else target
     argv = [cmd, target] + (["pendulum"] if cmd in ("check", "lint") and rng.random() < 0.3 else [])
+    argv += [rng.choice(ROBOTS)] if cmd == "compare" else [INPUT_FILE[cmd]] if cmd in INPUT_FILE else []
     for option in rng.sample(sorted(OPTIONS[cmd]), rng.randint(0, min(3, len(OPTIONS[cmd])))):
         kind = OPTIONS[cmd][option]
         argv.append(option)
@@ -72,6 +85,8 @@ def command_line(case: int) -> tuple[list[str], str]:
             argv.append(rng.choice(["m1", "m2", "l1", "g", "I2", "b1", "nope"]) + "=" + rng.choice(NUMBERS))
         elif kind == "int":
             argv.append(rng.choice(INTEGERS))
+        elif kind == "pair":
+            argv.append(f"{rng.choice(NUMBERS)},{rng.choice(NUMBERS)}")
         elif isinstance(kind, list):
             argv.append(rng.choice(kind))
         elif isinstance(kind, str):
@@ -84,17 +99,28 @@ def command_line(case: int) -> tuple[list[str], str]:
 def _cases():
     """Every case; those that simulate (step, simulate: the "auto" rule may give them the compiled core) marked
     ``compiled_core`` (tests/conftest.py)."""
-    simulates = ("step", "simulate")
+    simulates = ("step", "simulate", "record")
     return [pytest.param(case, marks=pytest.mark.compiled_core) if command_line(case)[0][0] in simulates else case
             for case in range(CASES)]
 
 
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    """(excitation CSV, its recording CSV) of pelican: 4 s at 100 Hz, recorded at 200 Hz."""
+    folder = tmp_path_factory.mktemp("fuzz_logs")
+    traj, log = folder / "traj.csv", folder / "log.csv"
+    assert main(["excite", "pelican", "--duration", "4", "--rate", "100", "--evaluations", "0", "-o", str(traj)]) == 0
+    assert main(["record", "pelican", str(traj), "--rate", "200", "-o", str(log)]) == 0
+    return traj, log
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case", _cases())
-def test_fuzz_cli(case, tmp_path, capsys):
+def test_fuzz_cli(case, tmp_path, capsys, logs):
     argv, text = command_line(case)
     (tmp_path / "hostile.urdf").write_text(text)
-    argv = [a.replace("{urdf}", str(tmp_path / "hostile.urdf")).replace("{out}", str(tmp_path)) for a in argv]
+    argv = [a.replace("{urdf}", str(tmp_path / "hostile.urdf")).replace("{out}", str(tmp_path))
+            .replace("{traj}", str(logs[0])).replace("{log}", str(logs[1])) for a in argv]
     with time_limit(SECONDS):
         try:
             code = main(argv)

@@ -162,6 +162,15 @@ def test_linearize_matches_difference_of_f(name, q0, engine):
     np.testing.assert_allclose(B, B_fd, rtol=0.0, atol=1e-7 * np.max(np.abs(B)))
 
 
+def test_a_singular_mass_matrix_has_no_linearisation_and_says_so(monkeypatch):
+    """An engine whose M(q0) is singular (as Pinocchio's is for an axis it normalises to zero): a one-line
+    DynvalError naming the engine (before: numpy's LinAlgError, an internal error)."""
+    robot = dynval.load("pelican")
+    monkeypatch.setattr(type(robot.pinocchio), "mass_matrix", lambda self, q: np.zeros((2, 2)))
+    with pytest.raises(DynvalError, match=r"^the pinocchio engine's M\(q0\) is singular .*: no linearisation at q0$"):
+        ss.linearize(robot)
+
+
 def test_linearize_refuses_bad_points_and_inputs():
     pend = dynval.load("pendulum")
     with pytest.raises(ParameterError, match="x0 is no equilibrium"):

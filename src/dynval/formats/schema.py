@@ -169,9 +169,13 @@ def _check_joint(c: _Collector, joint, element, jtype):
         # required: urdfdom reads <axis/> without xyz as a zero axis, yourdfpy as (1, 0, 0)
         xyz = c.numbers(axis, "xyz", element, 3, required=True)
         if xyz is not None:
-            norm = float(np.linalg.norm(xyz))
+            with np.errstate(over="ignore"):  # the squares first, as Pinocchio (Eigen's normalize) takes them
+                norm = math.sqrt(float(np.dot(xyz, xyz)))
             if norm < 1e-12:
                 c.add("error", "zero-axis", element, f"<axis xyz={axis.get('xyz')!r}> is zero", xyz)
+            elif not math.isfinite(norm):
+                c.add("error", "zero-axis", element, f"<axis xyz={axis.get('xyz')!r}> is zero as Pinocchio reads it: "
+                      "its squared norm overflows double precision (normalised, it divides by inf)", xyz)
             elif abs(norm - 1.0) > 1e-6:
                 c.add("warning", "non-unit-axis", element,
                       f"<axis xyz={axis.get('xyz')!r}> has norm {norm:.6g}; dynval and Pinocchio normalise it", norm)

@@ -271,8 +271,12 @@ def _state_matrix(dyn, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     G = np.asarray(dyn.gravity_jacobian(q0))
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.linalg.solve(M, G + np.diag(dyn.stiffness))  # the engine's passive terms K and B
-    A[n:, n:] = -np.linalg.solve(M, np.diag(dyn.damping))
+    try:
+        A[n:, :n] = -np.linalg.solve(M, G + np.diag(dyn.stiffness))  # the engine's passive terms K and B
+        A[n:, n:] = -np.linalg.solve(M, np.diag(dyn.damping))
+    except np.linalg.LinAlgError:
+        raise DynvalError(f"the {dyn.name} engine's M(q0) is singular (massless subtree?): no linearisation at "
+                          "q0") from None
     return A, M
 
 
