@@ -3,6 +3,8 @@
 Helpers and references shared by several test modules live in tests/references.py.
 """
 
+import os
+
 import numpy as np
 import pytest
 
@@ -93,18 +95,27 @@ def _forced_compiled_core(request, monkeypatch):
 _CORE_LOADED: list[bool] = []
 
 
-@pytest.fixture(autouse=True)
-def _compiled_core_loaded(request, monkeypatch):
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item):
     """Before the first test marked ``compiled_core`` (experiments whose "auto" rule takes the compiled core when
-    the disk cache holds it), the core is loaded, or compiled into an empty cache, once per process: those tests
-    then run as on a machine whose cache holds it, whatever the order of the run (from an empty cache, a step
-    response that ran before the compile took 18 s in numpy, 2 s after it)."""
-    if _CORE_LOADED or not request.node.get_closest_marker("compiled_core"):
+    the disk cache holds it) and before its fixtures (module-scoped ones run experiments too), the core is loaded,
+    or compiled into an empty cache, once per process: those tests then run as on a machine whose cache holds it,
+    whatever the order of the run (from an empty cache, a step response that ran before the compile took 18 s in
+    numpy, 2 s after it). Not under DYNVAL_CORE=numpy, which never compiles."""
+    if _CORE_LOADED or not item.get_closest_marker("compiled_core"):
         return
-    with monkeypatch.context() as forced:
-        forced.setenv("DYNVAL_CORE", "compiled")
+    _CORE_LOADED.append(True)
+    if os.environ.get("DYNVAL_CORE", "auto").strip().lower() == "numpy":
+        return
+    saved = os.environ.get("DYNVAL_CORE")
+    os.environ["DYNVAL_CORE"] = "compiled"
+    try:
         pelican = dynval.load("pelican").lagrangian
         q = np.zeros((1, pelican.nq))
         pelican.terms(q, q, q, q)
         pelican.gravity_jacobian(q)
-    _CORE_LOADED.append(True)
+    finally:
+        if saved is None:
+            del os.environ["DYNVAL_CORE"]
+        else:
+            os.environ["DYNVAL_CORE"] = saved

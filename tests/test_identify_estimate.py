@@ -79,6 +79,9 @@ def test_the_cutoff_from_the_spectrum_and_the_default_decimation(pelican):
     assert s.choices()["cutoff_rule"] == rule and prepare(log, cutoff=2.0, decimate=3).choices()["decimate"] == 3
     with pytest.raises(dynval.DynvalError, match=r"cutoff: 300.0 Hz; expected a frequency in \(0, 250\) Hz"):
         prepare(log, cutoff=300.0)
+    for low, need in ((1e-308, "more than any log holds"), (0.01, "fewer than the 500002")):  # 1e-308: OverflowError
+        with pytest.raises(dynval.DynvalError, match=f"samples, .*{need}.* for a {low:g} Hz cut-off.*raise the"):
+            prepare(log, cutoff=low)
     with pytest.raises(dynval.DynvalError, match="decimate: 0; expected a whole number >= 1"):
         prepare(log, decimate=0)
 

@@ -31,6 +31,14 @@ def test_bad_arrays(pelican, engine, call, message):
     assert isinstance(info.value, ValueError) and isinstance(info.value, DynvalError)
 
 
+def test_a_passive_force_that_overflows_is_refused_by_name():
+    """Finite q, qd and tau whose B qd + K q overflows (damping 0.05 x 1.6e308): Pinocchio's forward dynamics refuses
+    the net force by name (the adapter checks its own arrays once: ABA on it returned -inf silently)."""
+    robot = dynval.load("spring_mass_damper")
+    with pytest.raises(InputError, match=r"^tau - B qd - K q contains NaN or inf"), np.errstate(over="ignore"):
+        robot.pinocchio.forward_dynamics([0.0], [1.6e308], [-1.6e308])
+
+
 def test_parameters_only_for_catalogue_robots():
     with pytest.raises(DynvalError, match="catalogue robots only"):
         dynval.load("ur5", m1=2.0)

@@ -7,6 +7,9 @@ give MuJoCo's M and h, which tests the mapping of bodies, joints, anchors and in
 """
 
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -220,7 +223,7 @@ def test_every_catalogue_urdf_has_a_passing_frames_row():
      '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>',
      "spring rest position 0.3 rad"),
 ])
-def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case, text, message, capsys):
+def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case, text, message, capfd):
     (tmp_path / "other.xml").write_text("<mujoco/>")  # a real file, outside the robot's folder
     (tmp_path / "robots").mkdir()
     path = write(tmp_path / "robots", text)
@@ -228,8 +231,16 @@ def test_an_mjcf_file_dynval_cannot_check_is_refused_in_one_line(tmp_path, case,
         read_mjcf(path)
     assert message in str(e.value) and "\n" not in str(e.value), (case, str(e.value))
     assert main(["check", str(path), "-q"]) == 2, case  # the command line's exit code and its one line
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err  # file descriptor 2: MuJoCo's compiler's own output too
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err, (case, err)
+
+
+def test_a_refused_mjcf_file_exits_2_from_a_real_process(tmp_path):
+    """One case above through ``python -m dynval`` (its exit status, everything on its stderr)."""
+    path = write(tmp_path, '<mujoco><worldbody><body name="b"><joint name="h"/></body></worldbody></mujoco>')
+    done = subprocess.run([sys.executable, "-m", "dynval", "check", str(path), "-q"], capture_output=True, text=True)
+    assert done.returncode == 2 and "MuJoCo cannot compile it" in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
 
 
 def test_a_body_with_two_joints_is_pinocchios_composite_joint_and_its_C_follows_the_installed_version(tmp_path):

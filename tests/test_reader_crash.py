@@ -41,6 +41,24 @@ def test_the_probe_waits_for_the_child_or_its_bound(pidfd, monkeypatch):
     assert time.monotonic() - start < 10  # stopped at its bound, not after the child's 30 s
 
 
+def test_the_probe_works_with_many_files_open():
+    """With descriptors past 1024 in use (select() refuses those; a long-running process may hold many), the probe
+    still tells a crash from a return (before: ValueError, a valid model refused as unbuildable)."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if max(soft, hard if hard != resource.RLIM_INFINITY else 4096) < 1200:
+        pytest.skip(f"this process may open {hard} files, fewer than the 1200 the test needs")
+    resource.setrlimit(resource.RLIMIT_NOFILE, (max(soft, 1200), hard))
+    held = [os.open(os.devnull, os.O_RDONLY) for _ in range(1100)]
+    try:
+        assert native.crashes(lambda: ctypes.string_at(0)) == "SIGSEGV" and native.crashes(lambda: 42) == ""
+    finally:
+        for fd in held:
+            os.close(fd)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+
+
 def test_a_reader_that_crashes_on_one_file_costs_that_file_only(tmp_path, monkeypatch, capsys):
     """check pendulum crash.urdf pelican: Pinocchio's reader (here made to segfault on that one file) kills only
     the trial child; crash.urdf is one line naming the signal, the other two are checked, exit 2."""

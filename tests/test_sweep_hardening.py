@@ -288,10 +288,11 @@ before it, a silent listener held the CLI for minutes)."""
 
 @pytest.fixture
 def quick_timeouts(monkeypatch):
-    """The dask probe's and client's timeouts shortened to a fraction of a second: the refusals below wait them out
-    (3 s, 1 s and 5 s: 13 s of the suite's time), and their messages quote them (the tests read them from ``sw``)."""
+    """The dask handshake's and client's timeouts shortened to a second: the refusals below wait them out (3 s and
+    5 s: 13 s of the suite's time), and their messages quote them (the tests read them from ``sw``). The probe's
+    1 s stays: an answering peer (the HTTP server's thread) must answer within it on a loaded machine."""
     cluster = sys.modules["dynval.checks.sweep.cluster"]
-    for name, seconds in (("DASK_HANDSHAKE_TIMEOUT", 0.5), ("DASK_PROBE_TIMEOUT", 0.3), ("DASK_CLIENT_TIMEOUT", 1.0)):
+    for name, seconds in (("DASK_HANDSHAKE_TIMEOUT", 1.0), ("DASK_CLIENT_TIMEOUT", 1.5)):
         monkeypatch.setattr(cluster, name, seconds)
         monkeypatch.setattr(sw, name, seconds)
 

@@ -57,10 +57,15 @@ def crashes(build) -> str:
         except BaseException:  # noqa: BLE001 (any error is the real build's to report)
             code = 1
         os._exit(code)
-    status = _exit_status(pid, PROBE_SECONDS)
+    status = None
+    try:
+        status = _exit_status(pid, PROBE_SECONDS)
+    finally:
+        if status is None:  # past its bound, or this process interrupted while waiting: the child goes too
+            with contextlib.suppress(ProcessLookupError, ChildProcessError):  # (unless it is gone already)
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
     if status is None:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
         return ""
     return signal.Signals(os.WTERMSIG(status)).name if os.WIFSIGNALED(status) else ""
 
@@ -74,8 +79,10 @@ def _exit_status(pid: int, seconds: float) -> int | None:
     except (AttributeError, OSError):
         fd = None
     if fd is not None:
-        try:
-            if not select.select([fd], [], [], seconds)[0]:
+        try:  # poll, not select: select refuses a descriptor of 1024 or more (a process with many files open)
+            poller = select.poll()
+            poller.register(fd, select.POLLIN)
+            if not poller.poll(seconds * 1000.0):
                 return None
         finally:
             os.close(fd)

@@ -119,10 +119,12 @@ def _linear_fit(q):
     return A @ coef
 
 
-def edge_samples(rate: float, cutoff: float) -> int:
+def edge_samples(rate: float, cutoff: float) -> int | float:
     """Samples dropped at each end of a filtered log (and the odd extension the filter runs over):
-    :data:`~dynval.tolerances.SIGNAL_EDGE_PERIODS` periods of the cut-off."""
-    return int(math.ceil(tol.SIGNAL_EDGE_PERIODS * rate / cutoff))
+    :data:`~dynval.tolerances.SIGNAL_EDGE_PERIODS` periods of the cut-off; ``inf`` for a cut-off so low that the
+    count overflows (no log is that long)."""
+    edge = tol.SIGNAL_EDGE_PERIODS * rate / cutoff
+    return math.ceil(edge) if edge < 2**62 else math.inf
 
 
 def lowpass(x, rate: float, cutoff: float):
@@ -187,14 +189,16 @@ def prepare(log, cutoff: float | None = None, decimate: int | None = None) -> Sa
         cutoff, rule = spectral_cutoff(log.t, log.q)
     else:
         rule = "none: the log gives qd and qdd"
+    edge = edge_samples(rate, cutoff) if cutoff else 0
+    if len(log.t) - 2 * edge < 1:
+        need = f"fewer than the {2 * edge} the filter's edges need ({edge} at each end" if math.isfinite(edge) else \
+            f"where the filter's edges need more than any log holds ({tol.SIGNAL_EDGE_PERIODS:g} periods at each end"
+        raise ParameterError(f"{log.source}: {len(log.t)} samples, {need} for a {cutoff:.4g} Hz cut-off): record "
+                             "longer" + (" or raise the cut-off" if rule == "set by the user" else ""))
     if decimate is None:
         decimate = max(1, int(rate / (tol.SIGNAL_DECIMATE_NYQUIST * cutoff))) if cutoff else 1
     elif isinstance(decimate, bool) or not isinstance(decimate, (int, np.integer)) or decimate < 1:
         raise ParameterError(f"decimate: {decimate!r}; expected a whole number >= 1 (keep one sample in that many)")
-    edge = edge_samples(rate, cutoff) if cutoff else 0
-    if len(log.t) - 2 * edge < 1:
-        raise ParameterError(f"{log.source}: {len(log.t)} samples, fewer than the {2 * edge} the filter's edges "
-                             f"need ({edge} at each end for a {cutoff:.4g} Hz cut-off): record longer")
     if cutoff is None:
         q, qd, qdd, tau = log.q, log.qd, log.qdd, log.tau
         sign, how = np.sign(qd), "from the log"

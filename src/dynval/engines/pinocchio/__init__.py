@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...errors import UnsupportedModelError, URDFError
-from ...foundation.inputs import batch_state, check_base_quaternions, unbatch
+from ...foundation.inputs import batch, batch_state, check_base_quaternions, unbatch
 from ...foundation.native import captured_stderr, crashes
 from ...model import BALL_VELOCITY_SUFFIXES, BASE_VELOCITY_NAMES, configuration
 from ..interface import QUANTITIES, joint_passive_forces, joint_passive_rows, terms_by_methods
@@ -410,7 +410,8 @@ class PinocchioDynamics:
         fn = crba_forward_dynamics if self.unmimicked is not None else pin.aba
         # B qd + K q of the checked arrays (passive_forces would check them again: a simulation calls this per step)
         passive = joint_passive_rows(self, q, qd) if self.layout is None else self.passive_forces(q, qd)
-        return self._map_states(fn, "v", {"q": q, "qd": qd, "tau": tau - passive}, single)
+        (u,), _ = batch(self.nv, **{"tau - B qd - K q": tau - passive})  # finite (damping times a huge qd is not)
+        return self._map_states(fn, "v", {"q": q, "qd": qd, "tau": u}, single)
 
     def kinetic_energy(self, q, qd):
         """T(q, qd) in J by computeKineticEnergy (pin 4.1 includes the rotors' 1/2 armature qd^2); with mimic
