@@ -31,7 +31,8 @@ import pytest
 
 import dynval
 from dynval.engines.lagrange import composite
-from dynval.engines.lagrange.composite_loops import core
+from dynval.engines.lagrange.composite import CORES
+from dynval.engines.lagrange.composite_loops import mass_core
 from dynval.engines.lagrange.jit_cache import source_stamp
 
 SRC = Path(dynval.__file__).resolve().parents[1]
@@ -430,7 +431,7 @@ def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch)
     """Read-only (before: a second compile of the core, 28 s or more), strided, Fortran-ordered, float32,
     integer, big-endian and unaligned q and qd: the one compiled specialisation, and the results of the same
     values as a C float64 array, bit for bit. The compiled core forced (DYNVAL_CORE): a batch of 9 runs on numpy
-    by default (.core_choice), and the test held nothing when run alone (before: core.signatures empty)."""
+    by default (.core_choice), and the test held nothing when run alone (before: the core's signatures empty)."""
     monkeypatch.setenv("DYNVAL_CORE", "compiled")
     eng = dynval.load(name).lagrangian
     rng = np.random.default_rng(7)
@@ -452,7 +453,7 @@ def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch)
     rows = np.repeat(q[:1], N, axis=0)  # a broadcast batch (stride 0) of one row
     assert eng.terms(np.broadcast_to(q[0], q.shape), qd, qdd, tau, ("M",))["M"].tobytes() == \
         eng.terms(rows, qd, qdd, tau, ("M",))["M"].tobytes()
-    assert len(core.signatures) == 1, core.signatures
+    assert [len(c.signatures) for c in CORES] == [1, 1], [c.signatures for c in CORES]
 
 
 def test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core():
@@ -474,7 +475,7 @@ def test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core():
     assert set(got) == set(want)
     for k in want:
         assert got[k].tobytes() == want[k].tobytes(), k
-    assert len(core.signatures) == 1, core.signatures
+    assert [len(c.signatures) for c in CORES] == [1, 1], [c.signatures for c in CORES]
 
 
 # ----------------------------------------------------------------------------- the core itself (compiles)
@@ -498,8 +499,8 @@ def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     check's process too): one configuration runs on numpy by default, and no entry was written."""
     monkeypatch.setenv("DYNVAL_CORE", "compiled")
     dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
-    source = Path(core.stats.cache_path)
-    entry = sorted(source.glob("composite_loops.core-*.nb?"))
+    source = Path(mass_core.stats.cache_path)
+    entry = sorted(source.glob("composite_loops.mass_core-*.nb?"))
     assert {p.suffix for p in entry} == {".nbi", ".nbc"}, entry
     target = tmp_path / "dynval-cache" / "numba" / source.parent.name / source.name  # py3X-numbaV/composite_loops-…
     target.mkdir(parents=True)

@@ -55,13 +55,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from .composite_loops import Batch, CoreTables, Outputs, core
-from .jit_cache import cached
+from .composite_loops import BLOCK, WORK, Batch, CoreTables, Outputs, energy_core, mass_core
+from .jit_cache import cached, fill_in_background, has_disk_cache, is_cached, spare_processor, wait_for
 from .sincos import cos_sin_array
 from .tables import Tables, batch, plain, tables  # noqa: F401  (the core's tables, re-exported)
 
-cached(core)
-cached(cos_sin_array)
+#: the compiled entry points, each compiled (and cached) on its own: M alone needs the first only
+CORES = (mass_core, energy_core)
+for _core in (*CORES, cos_sin_array):
+    cached(_core)
+#: the workspaces kept between the two entry points, bytes: the samples of a call go through them in chunks of
+#: as many blocks as fit (at least one), so that they stay in the processor's last-level cache
+WORK_BYTES = 4 << 20
+#: the child process that compiles energy_core into the disk cache while this one compiles mass_core
+#: (:func:`.jit_cache.fill_in_background`: started once, when neither is compiled nor cached; None when it cannot)
+_CHILD: list = []
+
+
+def compiles_in_parallel() -> bool:
+    """Whether the first call will compile mass_core here and energy_core in a child process meanwhile (neither
+    compiled nor cached, a disk cache to pass it through, a :func:`.jit_cache.spare_processor`)."""
+    return (not _CHILD and not any(c.signatures or is_cached(c) for c in CORES)
+            and has_disk_cache(energy_core) and spare_processor())
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
@@ -109,13 +124,32 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
                                          gravity_terms=gravity_terms, out=out)
     rates = np.zeros((q.shape[0], 0)) if rates is None else rates  # the loops read qd.shape[1] == 0 as no rates
     index = np.int64
-    core(CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
-                    pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
-                    column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
-                    stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
-                    pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_)),
-         Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
-               derivatives=bool(derivatives), gravity_jacobian=bool(gravity_jacobian)),
-         Outputs(**out))
+    tab_ = CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
+                      pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
+                      column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
+                      stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
+                      pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_))
+    batch_ = Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
+                   derivatives=bool(derivatives), gravity_jacobian=bool(gravity_jacobian))
+    M = out["M"].view()
+    M.shape = (len(M), int(np.prod(M.shape[1:])))  # each sample's matrix flat (_mass_matrix): a view, never a copy
+    out_ = Outputs(**{**out, "M": M})
+    N, size = q.shape[0], (len(tab.revolute) + 1) * WORK.width * BLOCK
+    alone = not (rates.shape[1] or gravity_jacobian or gravity_terms)  # M alone: one workspace, reused
+    blocks = 1 if alone else max(1, min(-(-N // BLOCK), WORK_BYTES // (8 * size)))
+    work = np.zeros((blocks, size))
+    if not _CHILD and not mass_core.signatures and not is_cached(mass_core):  # both to compile: one in a child
+        _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))
+    step = max(N, 1) if alone else blocks * BLOCK
+    try:
+        for first in range(0, N, step):
+            last = min(N, first + step)
+            mass_core(tab_, batch_, out_, work, first, last, not alone)
+            if not alone:
+                wait_for(_CHILD[0] if _CHILD else None)
+                energy_core(tab_, batch_, out_, work, first, last)
+    except BaseException:  # interrupted while compiling: the child goes too
+        if _CHILD and _CHILD[0] is not None and _CHILD[0].poll() is None:
+            _CHILD[0].kill()
+        raise
     return {k: v for k, v in out.items() if wanted[k]}
-

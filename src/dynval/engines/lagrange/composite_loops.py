@@ -5,7 +5,7 @@ The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docst
     root row n: the root's pose (the placement, times the free-flyer's pose with a chart)     _root
     every joint i: cos x_i, sin x_i (revolute) or the slide x_i (prismatic), x = gain q + offset   _trig
     outward i:  R_i, p_i = pose_parent X_i Rot(x_i);  s_i;  Ic_i = I_i about the world origin   _body
-    inward i:   Ic_parent += Ic_i                                                             _composite
+    inward i:   Ic_parent += Ic_i                                                             subtree_sum
     every j:    F_j = Ic_j s_j;  M_ab = s_a . F_b over the supporting pairs a <= b             _mass_matrix
     [g]         Ga_j = Ic_j a0;  g_j = s_j . Ga_j;  V = a0 . h_root
     [dg]        U_j = a0 x s_j;  dg from P's sums with (U, Ga)                                  _pairs
@@ -16,9 +16,9 @@ The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docst
 
 Each loop runs over the samples b of a block for one body (or one supporting pair), so that the compiler
 vectorises it; the block's quantities live in one flat workspace D (the layout :data:`WORK`, compile-time
-strides, :func:`_at`), read and written by a few helpers (:func:`_get`, :func:`_put`, :func:`_put10`,
-:func:`_apply`, :func:`_stage`) while the algebra works on values (6-tuples, angular part first,
-:mod:`.spatial_tuples`). A loop that needs another body's row (the parent's) reads a copy (:func:`_stage`), so
+strides, :func:`at`), read and written by a few helpers (:func:`get`, :func:`put`, :func:`put10`,
+:func:`apply`, :func:`stage`) while the algebra works on values (6-tuples, angular part first,
+:mod:`.spatial_tuples`). A loop that needs another body's row (the parent's) reads a copy (:func:`stage`), so
 that no loop touches two rows of D whose distance the compiler cannot see. The core takes three named records
 (:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
 silently wrong number.
@@ -26,7 +26,7 @@ silently wrong number.
 Only large value functions in loops over samples are always inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
 the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant
 passed to a jitted function as a literal and compiles the function once per value (13 specialisations of
-:func:`_put`, measured).
+:func:`put`, measured).
 """
 
 from __future__ import annotations
@@ -37,40 +37,42 @@ import numba as nb
 import numpy as np
 
 from .sincos import SINCOS_LIMIT, cos_sin
-from .spatial_tuples import HELPER, INLINED, body_inertias, crf, crm, cross3, dot, inertia_rate, plus, rotate
-from .tables import JOINT, Layout
+from .spatial_tuples import (
+    HELPER,
+    INLINED,
+    body_inertias,
+    crf,
+    crm,
+    cross3,
+    dot,
+    inertia_rate,
+    mul33,
+    plus,
+    plus3,
+    rotate,
+    scale,
+)
+from .tables import JOINT
+from .workspace import BLOCK, WORK, apply, at, clear, get, get3, get9, put, put3, put9, put10, stage, subtree_sum
 
-#: samples per block: the block's body terms stay in the core's caches, its inner loops vectorise
-BLOCK = 32
 #: ``contract``: a * b + c may be one fused multiply-add (no reassociation); no ``cache``: :mod:`.composite` gives
 #: the core its checked disk cache. On ur5's first call (2 shared cores, loaded) the core compiled in 58 s of CPU
 #: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`);
 #: 23.4 -> 19.6 s (side by side, loaded) with the helpers' wrappers dropped and the four LLVM-forceinlined
 #: (:data:`.spatial_tuples.HELPER`); of what is left, LLVM's passes take about 60 % (the core's optimisation and
 #: code generation of the inlined whole about 5 s: LLVM_PASS_TIMINGS), numba's typing and lowering the rest
-_JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}}
+_JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}, "no_cfunc_wrapper": True}
 
 
-#: the block's workspace D (n + 1, WORK.width, BLOCK) flat, one row per body (row n: the fixed root), all in
-#: world axes; spatial inertias as ten numbers (m, h = m c, Ibar xx yy zz xy xz yz). One array for all of them
-#: keeps the compiler's aliasing checks few, so that the loops over b vectorise
-WORK = Layout(
-    ("R", 9, "the body's rotation, row-major"), ("p", 3, "its origin (R then p: the pose, :data:`_POSE`)"),
-    ("s", 6, "the joint twist"), ("c", 3, "the CoM"), ("Iw", 6, "rotational inertia about the CoM, xx yy zz xy xz yz"),
-    ("Ib", 10, "the body's spatial inertia about the world origin"), ("Ic", 10, "the composite inertia"),
-    ("F", 6, "Ic s"), ("Ga", 6, "Ic a0"), ("V", 6, "the body's twist"), ("Hc", 6, "the subtree momentum"),
-    ("Id", 10, "the composite inertia rate"), ("sd", 6, "sdot, the partial route's"),
-    ("sdt", 6, "sdot, the time route's"), ("G", 6, "Id s + Ic sdot"), ("Gt", 6, "G with the time route's sdot"),
-    ("Z", 6, "s x* H + Ic U (:func:`_pairs`)"), ("U", 6, "a0 x s (the gravity Jacobian)"),
-    ("gj", 1, "g_j = s_j . Ga_j"), ("Tk", 1, "the body's kinetic energy"))
 _A, _B, _CC, _AXIS, _ORIGIN, _COM, _INERTIA, _MASS, _REV, _ARMATURE = (JOINT.offset(b[0]) for b in JOINT.blocks)
 (_R, _P, _S, _CW, _IW, _IB, _IC, _F, _GA, _V, _HC, _ID, _SD, _SDT, _G, _GT, _Z, _U, _GJ, _TK) = (
     WORK.offset(b[0]) for b in WORK.blocks)
 _ND, _POSE = np.int64(WORK.width), WORK.span("R", "p")
 _SIX, _TEN = np.int64(6), np.int64(10)  # a twist's and a spatial inertia's slots
-_W0 = np.int64(0)  # the scratch array W read as row 0, slot 0 of D (the same strides, W[e BLOCK + b]; _stage)
-_AS_IS, _MIRRORED, _OFF_DIAGONAL = np.int64(0), np.int64(1), np.int64(2)  # _scatter's modes
+_W0 = np.int64(0)  # the scratch array W read as row 0, slot 0 of D (the same strides, W[e BLOCK + b]; stage)
 _u = np.uint64  # array indices in the loops over samples: unsigned, so no negative-index wraparound
+_AS_IS, _MIRRORED, _OFF_DIAGONAL = np.int64(0), np.int64(1), np.int64(2)  # _scatter's modes
+
 
 #: the core's records: the model's tables (:class:`.composite.Tables`), a batch's inputs and flags, the outputs
 CoreTables = namedtuple("CoreTables", "parent joint pair_a pair_b pair_chart chart column gain offset stores adds "
@@ -122,7 +124,7 @@ def _root(D, n, q, chart, placement, b0, count):
     if not chart:
         for e in range(_POSE):
             for b in range(count):
-                D[_at(n, _R + e, b)] = placement[e]
+                D[at(n, _R + e, b)] = placement[e]
         return
     for b in range(count):
         r = _u(b0 + b)
@@ -131,48 +133,11 @@ def _root(D, n, q, chart, placement, b0, count):
         Q = (d + 2.0 * u0 * u0, 2.0 * (u0 * u1 - w * u2), 2.0 * (u0 * u2 + w * u1),
              2.0 * (u1 * u0 + w * u2), d + 2.0 * u1 * u1, 2.0 * (u1 * u2 - w * u0),
              2.0 * (u2 * u0 - w * u1), 2.0 * (u2 * u1 + w * u0), d + 2.0 * u2 * u2)
-        for i in range(3):
-            a, c, e = X[3 * i], X[3 * i + 1], X[3 * i + 2]
-            D[_at(n, _R + 3 * i, b)] = a * Q[0] + c * Q[3] + e * Q[6]
-            D[_at(n, _R + 3 * i + 1, b)] = a * Q[1] + c * Q[4] + e * Q[7]
-            D[_at(n, _R + 3 * i + 2, b)] = a * Q[2] + c * Q[5] + e * Q[8]
-        o = rotate(X, p0, p1, p2)
-        D[_at(n, _P, b)], D[_at(n, _P + 1, b)], D[_at(n, _P + 2, b)] = x0 + o[0], x1 + o[1], x2 + o[2]
+        put9(D, n, _R, b, mul33(X, Q))
+        put3(D, n, _P, b, plus3((x0, x1, x2), rotate(X, p0, p1, p2)))
 
 
 # ----------------------------------------------------------------------------- the workspace's rows
-@nb.njit(**INLINED)
-def _apply(D, k, slot, x, b):
-    """The spatial inertia in D[k, slot:slot + 10, b] (m, h, Ibar xx yy zz xy xz yz) times twist x:
-    (Ibar w + h x v, m v - h x w)."""
-    m, h0, h1, h2 = D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)]
-    xx, yy, zz = D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)], D[_at(k, slot + 6, b)]
-    xy, xz, yz = D[_at(k, slot + 7, b)], D[_at(k, slot + 8, b)], D[_at(k, slot + 9, b)]
-    hv = cross3(h0, h1, h2, x[3], x[4], x[5])
-    hw = cross3(h0, h1, h2, x[0], x[1], x[2])
-    return (xx * x[0] + xy * x[1] + xz * x[2] + hv[0], xy * x[0] + yy * x[1] + yz * x[2] + hv[1],
-            xz * x[0] + yz * x[1] + zz * x[2] + hv[2], m * x[3] - hw[0], m * x[4] - hw[1], m * x[5] - hw[2])
-
-
-@nb.njit(**HELPER)
-def _get(D, k, slot, b):
-    return (D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)],
-            D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)])
-
-
-@nb.njit(**HELPER)
-def _put(D, k, slot, b, x):
-    D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)] = x[0], x[1], x[2]
-    D[_at(k, slot + 3, b)], D[_at(k, slot + 4, b)], D[_at(k, slot + 5, b)] = x[3], x[4], x[5]
-
-
-@nb.njit(**HELPER)
-def _put10(D, k, slot, b, x):
-    """A spatial inertia's ten numbers (m, h, Ibar xx yy zz xy xz yz) into row k's slots slot ... slot + 9."""
-    D[_at(k, slot, b)], D[_at(k, slot + 1, b)], D[_at(k, slot + 2, b)], D[_at(k, slot + 3, b)] = x[:4]
-    _put(D, k, slot + 4, b, x[4:])
-
-
 @nb.njit(**HELPER)
 def _nine(J, i, slot):
     """J[i, slot:slot + 9] as a tuple (constants held in registers across a loop over samples; element by element:
@@ -181,23 +146,7 @@ def _nine(J, i, slot):
             J[i, slot + 6], J[i, slot + 7], J[i, slot + 8])
 
 
-@nb.njit(**HELPER)
-def _at(k, slot, b):
-    """Index of row k, slot, sample b in the flat workspace D (compile-time strides, so the compiler sees
-    that two slots of one row never overlap; unsigned, so that no negative-index wraparound hides the stride)."""
-    return _u((k * _ND + slot) * BLOCK + b)
-
-
 # ----------------------------------------------------------------------------- the core, one block at a time
-@nb.njit(**HELPER)
-def _stage(D, k, slot, width, W, count):
-    """Copy row k's slots slot ... slot + width - 1 into the scratch array, W[e * BLOCK + b]: a loop that
-    reads another body's row (the parent's) then reads W, so the compiler sees no two rows of D in one loop."""
-    for e in range(width):
-        for b in range(count):
-            W[_u(e * BLOCK + b)] = D[_at(k, slot + e, b)]
-
-
 @nb.njit(**HELPER)
 def _body(D, W, i, k, J, trig, n, count, rates):
     """Body i's pose ``T_i = T_k X_i Rot(q_i)`` (k its parent's row), its joint twist s_i, its CoM and
@@ -210,47 +159,39 @@ def _body(D, W, i, k, J, trig, n, count, rates):
     a0, a1, a2 = J[i, _AXIS], J[i, _AXIS + 1], J[i, _AXIS + 2]
     o0, o1, o2 = J[i, _ORIGIN], J[i, _ORIGIN + 1], J[i, _ORIGIN + 2]
     k0, k1, k2 = J[i, _COM], J[i, _COM + 1], J[i, _COM + 2]
-    _stage(D, k, _R, _POSE, W, count)  # the parent's pose R_k, p_k
+    stage(D, k, _R, _POSE, W, count)  # the parent's pose R_k, p_k
     for b in range(count):
         c, s, d = trig[_u(i * BLOCK + b)], trig[_u((n + i) * BLOCK + b)], trig[_u((2 * n + i) * BLOCK + b)]
         u = 1.0 - c
         L = (A[0] + s * B[0] + u * C[0], A[1] + s * B[1] + u * C[1], A[2] + s * B[2] + u * C[2],
              A[3] + s * B[3] + u * C[3], A[4] + s * B[4] + u * C[4], A[5] + s * B[5] + u * C[5],
              A[6] + s * B[6] + u * C[6], A[7] + s * B[7] + u * C[7], A[8] + s * B[8] + u * C[8])
-        Rk = (W[_u(b)], W[_u(BLOCK + b)], W[_u(2 * BLOCK + b)], W[_u(3 * BLOCK + b)], W[_u(4 * BLOCK + b)],
-              W[_u(5 * BLOCK + b)], W[_u(6 * BLOCK + b)], W[_u(7 * BLOCK + b)], W[_u(8 * BLOCK + b)])
-        pk = W[_u(9 * BLOCK + b)], W[_u(10 * BLOCK + b)], W[_u(11 * BLOCK + b)]
-        for r in range(3):  # R_i = R_k L
-            x, y, w = Rk[3 * r], Rk[3 * r + 1], Rk[3 * r + 2]
-            D[_at(i, _R + 3 * r, b)] = x * L[0] + y * L[3] + w * L[6]
-            D[_at(i, _R + 3 * r + 1, b)] = x * L[1] + y * L[4] + w * L[7]
-            D[_at(i, _R + 3 * r + 2, b)] = x * L[2] + y * L[5] + w * L[8]
+        Rk, pk = get9(W, _W0, _W0, b), get3(W, _W0, _P - _R, b)
+        put9(D, i, _R, b, mul33(Rk, L))  # R_i = R_k L
         z0, z1, z2 = rotate(Rk, a0, a1, a2)  # z = R_k (X_R a)
         o = rotate(Rk, o0, o1, o2)  # p_i = p_k + R_k X_p + z d
         p0, p1, p2 = pk[0] + o[0] + z0 * d, pk[1] + o[1] + z1 * d, pk[2] + o[2] + z2 * d
-        D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)] = p0, p1, p2
+        put3(D, i, _P, b, (p0, p1, p2))
         pz = cross3(p0, p1, p2, z0, z1, z2)
         t_ = 1.0 - r_
-        _put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
+        put(D, i, _S, b, (r_ * z0, r_ * z1, r_ * z2, r_ * pz[0] + t_ * z0, r_ * pz[1] + t_ * z1,
                            r_ * pz[2] + t_ * z2))
     if rates:  # body i's CoM and inertias, from its own pose only; the rates' route needs c, R I R^T and I too
         for b in range(count):
             c, Iw, Ib = _inertias(D, i, b, m, I, k0, k1, k2)
-            D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)] = c
-            _put(D, i, _IW, b, Iw)
-            _put10(D, i, _IB, b, Ib)
-            _put10(D, i, _IC, b, Ib)  # where the composite starts
+            put3(D, i, _CW, b, c)
+            put(D, i, _IW, b, Iw)
+            put10(D, i, _IB, b, Ib)
+            put10(D, i, _IC, b, Ib)  # where the composite starts
     else:  # the configuration's terms: the spatial inertia alone, straight into the composite's slot
         for b in range(count):
-            _put10(D, i, _IC, b, _inertias(D, i, b, m, I, k0, k1, k2)[2])
+            put10(D, i, _IC, b, _inertias(D, i, b, m, I, k0, k1, k2)[2])
 
 
 @nb.njit(**INLINED)
 def _inertias(D, i, b, m, I, k0, k1, k2):
     """Body i's CoM, R I R^T and spatial inertia at sample b (:func:`.spatial_tuples.body_inertias`)."""
-    R = (D[_at(i, _R, b)], D[_at(i, _R + 1, b)], D[_at(i, _R + 2, b)], D[_at(i, _R + 3, b)], D[_at(i, _R + 4, b)],
-         D[_at(i, _R + 5, b)], D[_at(i, _R + 6, b)], D[_at(i, _R + 7, b)], D[_at(i, _R + 8, b)])
-    return body_inertias(R, (D[_at(i, _P, b)], D[_at(i, _P + 1, b)], D[_at(i, _P + 2, b)]), m, I, (k0, k1, k2))
+    return body_inertias(get9(D, i, _R, b), get3(D, i, _P, b), m, I, (k0, k1, k2))
 
 
 @nb.njit(**HELPER)
@@ -258,25 +199,7 @@ def _inertia_rate(D, i, J, count):
     """Idot_i = V_i x* I_i - I_i V_i x (:func:`.spatial_tuples.inertia_rate`) into D[i, _ID]."""
     m = J[i, _MASS]
     for b in range(count):
-        c = D[_at(i, _CW, b)], D[_at(i, _CW + 1, b)], D[_at(i, _CW + 2, b)]
-        _put10(D, i, _ID, b, inertia_rate(_get(D, i, _V, b), c, _get(D, i, _IW, b), m))
-
-
-@nb.njit(**HELPER)
-def _clear(D, k, slot, width):
-    """Zero row k's slots slot ... slot + width - 1."""
-    for e in range(_at(k, slot, 0), _at(k, slot + width, 0)):
-        D[e] = 0.0
-
-
-@nb.njit(**HELPER)
-def _composite(D, parent, slot, width, count):
-    """D[j, slot:slot + width] summed over each subtree, inward (row n collects the whole tree)."""
-    for i in range(parent.shape[0] - 1, -1, -1):
-        k = parent[i]
-        for e in range(slot, slot + width):
-            for b in range(count):
-                D[_at(k, e, b)] += D[_at(i, e, b)]
+        put10(D, i, _ID, b, inertia_rate(get(D, i, _V, b), get3(D, i, _CW, b), get(D, i, _IW, b), m))
 
 
 @nb.njit(**HELPER)
@@ -306,16 +229,16 @@ def _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, slot_u, slot_h, b
     with ``E_ab = 1/2 (s_a x s_b) . H_b`` between two chart coordinates, else 0."""
     for j in range(D.shape[0] // (_ND * BLOCK) - 1):
         for b in range(count):
-            _put(D, j, _Z, b, plus(crf(_get(D, j, _S, b), _get(D, j, slot_h, b)),
-                                    _apply(D, j, _IC, _get(D, j, slot_u, b), b)))
+            put(D, j, _Z, b, plus(crf(get(D, j, _S, b), get(D, j, slot_h, b)),
+                                    apply(D, j, _IC, get(D, j, slot_u, b), b)))
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         half = 0.5 * pair_chart[e]
         for b in range(count):
-            Si = _get(D, i, _S, b)
-            E = half * dot(crm(Si, _get(D, j, _S, b)), _get(D, j, slot_h, b))
-            O[e * BLOCK + b] = dot(_get(D, j, _F, b), _get(D, i, slot_u, b)) - E
-            O2[e * BLOCK + b] = dot(Si, _get(D, j, _Z, b)) - E
+            Si = get(D, i, _S, b)
+            E = half * dot(crm(Si, get(D, j, _S, b)), get(D, j, slot_h, b))
+            O[e * BLOCK + b] = dot(get(D, j, _F, b), get(D, i, slot_u, b)) - E
+            O2[e * BLOCK + b] = dot(Si, get(D, j, _Z, b)) - E
     _scatter(O, pair_b, pair_a, column, gain, b0, count, out, _AS_IS)
     _scatter(O2, pair_a, pair_b, column, gain, b0, count, out, _OFF_DIAGONAL)  # a == b: the same number again
 
@@ -325,134 +248,144 @@ def _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature,
     """M_ab = s_a . F_b over the supporting pairs: the products for the whole block first, vectorised over the
     samples into O[e BLOCK + b], then written one sample at a time into that sample's matrix: ``stores`` (S, 2)
     (flat index, pair) each entry's first value, ``adds`` (A, 2) those added to it (mimic joints sharing an
-    entry); weights and armature as :class:`.composite.Tables`."""
+    entry); weights and armature as :class:`.composite.Tables`. M (N, nv nv): each sample's matrix flat (a
+    view of the (N, nv, nv) result)."""
     for e in range(pair_a.shape[0]):
         i, j = pair_a[e], pair_b[e]
         w, arm = pair_weight[e], pair_armature[e]
         for b in range(count):
-            O[e * BLOCK + b] = dot(_get(D, i, _S, b), _get(D, j, _F, b)) * w + arm
-    nv2 = M.shape[1] * M.shape[2]
-    flat = M.reshape(-1)
+            O[e * BLOCK + b] = dot(get(D, i, _S, b), get(D, j, _F, b)) * w + arm
     for b in range(count):
-        row = _u((b0 + b) * nv2)
+        row = _u(b0 + b)
         for k in range(stores.shape[0]):
-            flat[row + _u(stores[k, 0])] = O[_u(stores[k, 1] * BLOCK + b)]
+            M[row, _u(stores[k, 0])] = O[_u(stores[k, 1] * BLOCK + b)]
         for k in range(adds.shape[0]):
-            flat[row + _u(adds[k, 0])] += O[_u(adds[k, 1] * BLOCK + b)]
+            M[row, _u(adds[k, 0])] += O[_u(adds[k, 1] * BLOCK + b)]
 
 
 @nb.njit(**_JIT)
-def core(tab, batch, out):
-    """Fill the :data:`Outputs` ``out`` (shapes as :func:`.composite.terms`; M, g and V empty when not asked for;
-    zeroed, but M only where no pair writes) from the :data:`CoreTables` ``tab`` and the :data:`Batch` ``batch``:
-    the states q (N, nv), with a floating base (N, nv + 1) (the free-flyer's 7 columns, position and quaternion, for
-    the chart's 6), qd (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 =
-    (0, -g), each tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted
-    there in the outputs)."""
-    parent, J, pair_a, pair_b, pair_chart, chart = tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, \
-        tab.chart
-    column, gain, offset, stores, adds = tab.column, tab.gain, tab.offset, tab.stores, tab.adds
-    pair_weight, pair_armature, revolute = tab.pair_weight, tab.pair_armature, tab.revolute
-    q, qd, placement, a0 = batch.q, batch.qd, batch.placement, batch.a0
-    derivatives, gravity_jacobian = batch.derivatives, batch.gravity_jacobian
-    M, g, Vpot, T, Rm, P, Mdot, dg = out.M, out.g, out.V, out.T, out.R, out.P, out.Mdot, out.dg
-    n, N = revolute.shape[0], q.shape[0]
-    gravity_terms = g.shape[0] > 0
-    D = np.zeros((n + 1) * _ND * BLOCK)  # the workspace, flat: D[_at(row, slot, b)]
-    velocities = qd.shape[1] > 0
-    O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
-    W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see _stage)
+def mass_core(tab, batch, out, work, first, last, keep):
+    """The poses, composite inertias and M of samples first ... last - 1, block by block: M into the
+    :data:`Outputs` ``out`` (out.M (N, nv nv), each sample's matrix flat; empty when not asked for; zeroed
+    where no pair writes), from the :data:`CoreTables` ``tab`` and the :data:`Batch` ``batch``: the states q (N,
+    nv), with a floating base (N, nv + 1) (the free-flyer's 7 columns, position and quaternion, for the chart's 6),
+    qd (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 = (0, -g), each
+    tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted there in
+    the outputs). ``work`` (blocks, (n + 1) WORK.width BLOCK), zeroed, the blocks' workspaces D: with ``keep``
+    (:func:`energy_core` follows) block k of the range in work[k] (blocks >= the range's), else all in work[0]."""
+    parent, J, chart, revolute = tab.parent, tab.joint, tab.chart, tab.revolute
+    q, placement, M = batch.q, batch.placement, out.M
+    n = revolute.shape[0]
+    velocities = batch.qd.shape[1] > 0
+    O = np.empty(tab.pair_a.shape[0] * BLOCK)  # one value per pair and sample
+    W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see stage)
     trig = np.empty(3 * n * BLOCK)  # the block's cos q, sin q, slide (see _trig)
-    base = chart - 1
-    gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
-    for b0 in range(0, N, BLOCK):
-        count = BLOCK if N - b0 > BLOCK else N - b0
+    for b0 in range(first, last, BLOCK):
+        count = BLOCK if last - b0 > BLOCK else last - b0
+        D = work[(b0 - first) // BLOCK if keep else 0]
         _root(D, n, q, chart, placement, b0, count)
-        _trig(q, chart, revolute, column, gain, offset, b0, count, trig)
+        _trig(q, chart, revolute, tab.column, tab.gain, tab.offset, b0, count, trig)
         for i in range(n):  # kinematics and body inertias, outward
             _body(D, W, i, parent[i], J, trig, n, count, velocities)
-        # composite inertias Ic_j; F_j = Ic_j s_j, Ga_j = Ic_j a0; M_ij = s_i . F_j (i <= j); g_j = s_j . Ga_j
-        _clear(D, n, _IC, _TEN)
-        _composite(D, parent, _IC, _TEN, count)
+        # composite inertias Ic_j; F_j = Ic_j s_j; M_ij = s_i . F_j (i <= j)
+        clear(D, n, _IC, _TEN)
+        subtree_sum(D, parent, _IC, _TEN, count)
         for j in range(n):
             for b in range(count):
-                _put(D, j, _F, b, _apply(D, j, _IC, _get(D, j, _S, b), b))
-        if gravity_terms or gravity_jacobian:
+                put(D, j, _F, b, apply(D, j, _IC, get(D, j, _S, b), b))
+        if M.shape[0] > 0:  # M asked for (the energies' terms alone do not need it)
+            _mass_matrix(D, O, tab.pair_a, tab.pair_b, tab.stores, tab.adds, tab.pair_weight, tab.pair_armature, b0,
+                         count, M)
+
+
+@nb.njit(**_JIT)
+def energy_core(tab, batch, out, work, first, last):
+    """The energies' terms of samples first ... last - 1 from :func:`mass_core`'s workspaces ``work`` (run with
+    ``keep``): g and V (when out.g is not empty), dg (with ``batch.gravity_jacobian``), T (with velocities), R, P
+    and Mdot (with ``batch.derivatives``), into the :data:`Outputs` ``out`` (as :func:`mass_core`'s)."""
+    parent, J, pair_a, pair_b, pair_chart, chart = tab.parent, tab.joint, tab.pair_a, tab.pair_b, tab.pair_chart, \
+        tab.chart
+    column, gain = tab.column, tab.gain
+    qd, a0 = batch.qd, batch.a0
+    g, Vpot, T, Rm, P, Mdot, dg = out.g, out.V, out.T, out.R, out.P, out.Mdot, out.dg
+    n = tab.revolute.shape[0]
+    gravity_terms, velocities = g.shape[0] > 0, qd.shape[1] > 0
+    O, O2 = np.empty(pair_a.shape[0] * BLOCK), np.empty(pair_a.shape[0] * BLOCK)  # one value per pair and sample
+    W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see stage)
+    base = chart - 1
+    gravity = (a0[0], a0[1], a0[2], a0[3], a0[4], a0[5])
+    for b0 in range(first, last, BLOCK):
+        count = BLOCK if last - b0 > BLOCK else last - b0
+        D = work[(b0 - first) // BLOCK]
+        if gravity_terms or batch.gravity_jacobian:  # Ga_j = Ic_j a0, g_j = s_j . Ga_j
             for j in range(n):
                 for b in range(count):
-                    _put(D, j, _GA, b, _apply(D, j, _IC, gravity, b))
+                    put(D, j, _GA, b, apply(D, j, _IC, gravity, b))
         if gravity_terms:  # g and V asked for (M alone does not need them)
             for j in range(n):
                 for b in range(count):
-                    D[_at(j, _GJ, b)] = dot(_get(D, j, _S, b), _get(D, j, _GA, b))
+                    D[at(j, _GJ, b)] = dot(get(D, j, _S, b), get(D, j, _GA, b))
             for b in range(count):
                 for j in range(n):
-                    g[b0 + b, column[j]] += gain[j] * D[_at(j, _GJ, b)]
+                    g[b0 + b, column[j]] += gain[j] * D[at(j, _GJ, b)]
             for b in range(count):  # V = -g . sum_k m_k c_k = a0 . h of the whole tree
-                h = D[_at(n, _IC + 1, b)], D[_at(n, _IC + 2, b)], D[_at(n, _IC + 3, b)]
+                h = get3(D, n, _IC + 1, b)
                 Vpot[_u(b0 + b)] = a0[3] * h[0] + a0[4] * h[1] + a0[5] * h[2]
-        if M.shape[0] > 0:  # M asked for (an energy or g alone does not need it)
-            _mass_matrix(D, O, pair_a, pair_b, stores, adds, pair_weight, pair_armature, b0, count, M)
-        if gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
+        if batch.gravity_jacobian:  # dg/dq: P's sums with U_j = a0 x s_j and H_j = Ic_j a0
             for j in range(n):
                 for b in range(count):
-                    _put(D, j, _U, b, crm(gravity, _get(D, j, _S, b)))
+                    put(D, j, _U, b, crm(gravity, get(D, j, _S, b)))
             _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _U, _GA, b0, count, dg)
         if not velocities:
             continue
         # twists V_i = V_parent + s_i qd_i (row n: the fixed root, zero), T = 1/2 sum_k V_k . I_k V_k
         for i in range(n):
             armature, a, col = J[i, _ARMATURE], gain[i], _u(column[i])
-            _stage(D, parent[i], _V, _SIX, W, count)
+            stage(D, parent[i], _V, _SIX, W, count)
             for b in range(count):
                 r = a * qd[_u(b0 + b), col]
-                Vk, Si = _get(W, _W0, _W0, b), _get(D, i, _S, b)
+                Vk, Si = get(W, _W0, _W0, b), get(D, i, _S, b)
                 Vi = (Vk[0] + Si[0] * r, Vk[1] + Si[1] * r, Vk[2] + Si[2] * r, Vk[3] + Si[3] * r, Vk[4] + Si[4] * r,
                       Vk[5] + Si[5] * r)
-                _put(D, i, _V, b, Vi)
-                D[_at(i, _TK, b)] = 0.5 * (dot(Vi, _apply(D, i, _IB, Vi, b)) + armature * r * r)
+                put(D, i, _V, b, Vi)
+                D[at(i, _TK, b)] = 0.5 * (dot(Vi, apply(D, i, _IB, Vi, b)) + armature * r * r)
         for b in range(count):
             T[_u(b0 + b)] = 0.0
         for i in range(n):
             for b in range(count):
-                T[_u(b0 + b)] += D[_at(i, _TK, b)]
-        if not derivatives:
+                T[_u(b0 + b)] += D[at(i, _TK, b)]
+        if not batch.derivatives:
             continue
-        # sdot_j = V_parent(j) x s_j (1/2 V_base x s_j in a chart); the time route's is V_base x s_j there
-        if chart:
-            _stage(D, base, _V, _SIX, W, count)
-        for j in range(chart):
+        # sdot_j = V_parent(j) x s_j, the time route's; the partial route's is h_j times it (h_j = 1/2 in a chart)
+        for j in range(n):
+            stage(D, base if j < chart else parent[j], _V, _SIX, W, count)
+            h = 0.5 if j < chart else 1.0
             for b in range(count):
-                x = crm(_get(W, _W0, _W0, b), _get(D, j, _S, b))
-                _put(D, j, _SD, b, (0.5 * x[0], 0.5 * x[1], 0.5 * x[2], 0.5 * x[3], 0.5 * x[4], 0.5 * x[5]))
-                _put(D, j, _SDT, b, x)
-        for j in range(chart, n):
-            _stage(D, parent[j], _V, _SIX, W, count)
-            for b in range(count):
-                x = crm(_get(W, _W0, _W0, b), _get(D, j, _S, b))
-                _put(D, j, _SD, b, x)
-                _put(D, j, _SDT, b, x)
+                x = crm(get(W, _W0, _W0, b), get(D, j, _S, b))
+                put(D, j, _SD, b, scale(h, x))
+                put(D, j, _SDT, b, x)
         # subtree momenta Hc_j = sum_k I_k V_k and inertia rates Id_j = sum_k Idot_k, inward
         for i in range(n):
             _inertia_rate(D, i, J, count)
             for b in range(count):
-                _put(D, i, _HC, b, _apply(D, i, _IB, _get(D, i, _V, b), b))
-        _clear(D, n, _HC, _SIX)
-        _clear(D, n, _ID, _TEN)
-        _composite(D, parent, _HC, _SIX, count)
-        _composite(D, parent, _ID, _TEN, count)
+                put(D, i, _HC, b, apply(D, i, _IB, get(D, i, _V, b), b))
+        clear(D, n, _HC, _SIX)
+        clear(D, n, _ID, _TEN)
+        subtree_sum(D, parent, _HC, _SIX, count)
+        subtree_sum(D, parent, _ID, _TEN, count)
         # R_ij = s_i . G_j + sdot_i . F_j with G_j = Id_j s_j + Ic_j sdot_j; Mdot likewise with the time route's
         for j in range(n):
+            h = 0.5 if j < chart else 1.0
             for b in range(count):
-                x = _apply(D, j, _ID, _get(D, j, _S, b), b)
-                _put(D, j, _G, b, plus(x, _apply(D, j, _IC, _get(D, j, _SD, b), b)))
-                _put(D, j, _GT, b, plus(x, _apply(D, j, _IC, _get(D, j, _SDT, b), b)))
+                x, y = apply(D, j, _ID, get(D, j, _S, b), b), apply(D, j, _IC, get(D, j, _SDT, b), b)
+                put(D, j, _G, b, plus(x, scale(h, y)))
+                put(D, j, _GT, b, plus(x, y))
         for e in range(pair_a.shape[0]):
             i, j = pair_a[e], pair_b[e]
             for b in range(count):
-                Si, Fj = _get(D, i, _S, b), _get(D, j, _F, b)
-                O[e * BLOCK + b] = dot(Si, _get(D, j, _G, b)) + dot(_get(D, i, _SD, b), Fj)
-                O2[e * BLOCK + b] = dot(Si, _get(D, j, _GT, b)) + dot(_get(D, i, _SDT, b), Fj)
+                Si, Fj = get(D, i, _S, b), get(D, j, _F, b)
+                O[e * BLOCK + b] = dot(Si, get(D, j, _G, b)) + dot(get(D, i, _SD, b), Fj)
+                O2[e * BLOCK + b] = dot(Si, get(D, j, _GT, b)) + dot(get(D, i, _SDT, b), Fj)
         _scatter(O, pair_a, pair_b, column, gain, b0, count, Rm, _MIRRORED)
         _scatter(O2, pair_a, pair_b, column, gain, b0, count, Mdot, _MIRRORED)
         _pairs(D, O, O2, pair_a, pair_b, pair_chart, column, gain, _SD, _HC, b0, count, P)

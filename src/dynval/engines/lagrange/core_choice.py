@@ -2,7 +2,7 @@
 
 The core's terms have two executions on the same :class:`~.tables.Tables`: numpy passes over the samples
 (:mod:`.composite_numpy`: no compile, a few ms per call and about 5-15 us per state and body) and the compiled
-loops (:mod:`.composite`: a compile of 25-60 s once per machine, then about 1 s to load it from the disk cache
+loops (:mod:`.composite`: a compile of 10-15 s once per machine, then about 1 s to load it from the disk cache
 in each process, then 20-100 times faster). A check of 1000 samples needs well under a second of numpy work,
 so a first check must not wait for a compile; a long simulation or a check of millions of samples does pay
 for one. So the choice is made for the whole work a command plans, not batch by batch: inside
@@ -40,10 +40,13 @@ from ...errors import InputError
 from . import composite_numpy
 from .tables import Tables
 
-#: the compile's expected time, s (``composite_loops.core`` from an empty cache, 2 cores of an AMD EPYC with
-#: AVX2, numba 0.68: 25 s measured, 20-45 s under load; what a plan's numpy work is weighed against when the
-#: disk cache has no compiled core)
-COMPILE_SECONDS = 30.0
+#: the compile's expected time, s (``composite_loops.mass_core`` and ``energy_core`` from an empty cache in one
+#: process, 2 cores of an AMD EPYC with AVX2, numba 0.68: 13-16 s of CPU measured under load; what a plan's numpy
+#: work is weighed against when the disk cache has no compiled core)
+COMPILE_SECONDS = 15.0
+#: the same with energy_core compiled in a child process meanwhile (:func:`.composite.compiles_in_parallel`: a
+#: second processor free): the longer of the two, mass_core's, 8.5-9.5 s of CPU measured
+PARALLEL_COMPILE_SECONDS = 10.0
 #: the time to import numba and load the compiled core from the disk cache, s (the same machine: 0.95 s), what
 #: a plan's numpy work is weighed against when the cache has it
 LOAD_SECONDS = 1.0
@@ -80,8 +83,9 @@ def _compiled_core() -> ModuleType:
         from . import composite  # imports numba (about 0.3 s)
         from .jit_cache import is_cached
 
-        if not is_cached(composite.core):
-            print(f"dynval: note: compiling the Lagrangian core (about {COMPILE_SECONDS:.0f} s, once per machine, "
+        if not all(is_cached(c) for c in composite.CORES):
+            seconds = PARALLEL_COMPILE_SECONDS if composite.compiles_in_parallel() else COMPILE_SECONDS
+            print(f"dynval: note: compiling the Lagrangian core (about {seconds:.0f} s, once per machine, "
                   "for work that would take longer in numpy; DYNVAL_CORE=numpy never compiles)",
                   file=sys.stderr, flush=True)
         _COMPILED.append(composite)
@@ -118,7 +122,7 @@ def compiled_core_cached() -> bool:
     from . import composite
     from .jit_cache import is_cached
 
-    return is_cached(composite.core)
+    return all(is_cached(c) for c in composite.CORES)
 
 
 def execution(tab, N: int, velocities: bool) -> ModuleType:

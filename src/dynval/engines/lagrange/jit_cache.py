@@ -16,6 +16,10 @@ signature, target triple, CPU name and CPU features, and the function's bytecode
 digest into the data file and checks it on load, so that two machines (or two processes) that share a
 directory never run each other's code, even where file locks do not work (NFS).
 
+A compile in parallel (:func:`fill_in_background`): a child process compiles one entry point into the cache while
+this one compiles another, then this one loads it (the machine's second core; what the child leaves behind, or
+fails to, changes nothing but the time: a missing entry is compiled here).
+
 Concurrent fills (:meth:`_CheckedCacheFile.save`): the index's read-modify-write, the data file and the index
 are written under an exclusive lock on ``<entry>.lock`` (flock; released by the kernel when a process dies),
 data first, then the index, each by numba's temporary file and atomic rename; a reader needs no lock (a file
@@ -31,6 +35,7 @@ import io
 import os
 import pickle
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -315,6 +320,11 @@ def cached(dispatcher):
     return dispatcher
 
 
+def has_disk_cache(dispatcher) -> bool:
+    """Whether ``dispatcher`` has the checked disk cache (:func:`cached` found a usable directory)."""
+    return isinstance(getattr(dispatcher, "_cache", None), _CheckedCache)
+
+
 def is_cached(dispatcher) -> bool:
     """Whether the checked disk cache holds a compiled entry of ``dispatcher`` (its index lists one; the entry
     itself is checked when numba loads it): False without a cache, or when the index is absent or damaged."""
@@ -325,3 +335,65 @@ def is_cached(dispatcher) -> bool:
         return bool(cache._cache_file._load_index())
     except Exception:  # an index numba cannot read: as absent (the load will compile)
         return False
+
+
+#: the child of :func:`fill_in_background`: the entry point's module and name and its signature (pickled numba
+#: types) on stdin; the entry points get their cache where :mod:`.composite` is imported
+_FILL = """import importlib, pickle, sys
+data = sys.stdin.buffer.read()
+importlib.import_module("dynval.engines.lagrange.composite")
+module, name, sig = pickle.loads(data)
+getattr(importlib.import_module(module), name).compile(sig)
+"""
+
+
+def spare_processor() -> bool:
+    """Whether a second processor is free for a child's compile: the 1-minute load average (this process's
+    own compile counted as 1) at most the processors this process may run on minus 1/2. On a loaded machine
+    the child would only take turns with this process (and cost the compile of the helpers both use again)."""
+    try:
+        processors = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        processors = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # Windows: no load average
+        return processors > 1
+    return processors >= 2 and load <= processors - 0.5
+
+
+def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
+    """Start a child process that compiles ``dispatcher`` for the types of ``args`` into the checked disk cache
+    (this dynval, this Python, the same environment: the same cache directory), for :func:`wait_for` before the
+    first call; None where it cannot help (no disk cache, the entry compiled in this process or cached already,
+    no :func:`spare_processor`, no child process possible)."""
+    if not has_disk_cache(dispatcher) or dispatcher.signatures or is_cached(dispatcher) or not spare_processor():
+        return None
+    src = str(_package_root(Path(__file__).resolve()).parent)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, *filter(None, [os.environ.get("PYTHONPATH")])])}
+    payload = pickle.dumps((dispatcher.py_func.__module__, dispatcher.py_func.__name__,
+                            tuple(numba.typeof(a) for a in args)))
+    try:
+        child = subprocess.Popen([sys.executable, "-c", _FILL], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL, env=env)
+        child.stdin.write(payload)
+        child.stdin.close()
+    except (OSError, ValueError):
+        return None
+    return child
+
+
+#: how long a compile waits for its child's (:func:`wait_for`), s: 10 times the child's compile on a loaded machine
+FILL_TIMEOUT = 300.0
+
+
+def wait_for(child: subprocess.Popen | None) -> None:
+    """Wait for a :func:`fill_in_background` child to exit (killed past FILL_TIMEOUT): its entry then loads from
+    the cache, or, if the child failed, is compiled by the caller's first call as without it."""
+    if child is None:
+        return
+    try:
+        child.wait(timeout=FILL_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()

@@ -59,9 +59,25 @@ def plus(x, y):
 
 
 @nb.njit(**HELPER)
+def scale(a, x):
+    """a x of a number a and a 6-tuple x."""
+    return a * x[0], a * x[1], a * x[2], a * x[3], a * x[4], a * x[5]
+
+
+@nb.njit(**HELPER)
 def rotate(R, x, y, z):
     """R (x, y, z) for a row-major 9-tuple R."""
     return (R[0] * x + R[1] * y + R[2] * z, R[3] * x + R[4] * y + R[5] * z, R[6] * x + R[7] * y + R[8] * z)
+
+
+@nb.njit(**INLINED)
+def mul33(A, B):
+    """The product A B of two 3 x 3 matrices given as row-major 9-tuples, row-major."""
+    return (A[0] * B[0] + A[1] * B[3] + A[2] * B[6], A[0] * B[1] + A[1] * B[4] + A[2] * B[7],
+            A[0] * B[2] + A[1] * B[5] + A[2] * B[8], A[3] * B[0] + A[4] * B[3] + A[5] * B[6],
+            A[3] * B[1] + A[4] * B[4] + A[5] * B[7], A[3] * B[2] + A[4] * B[5] + A[5] * B[8],
+            A[6] * B[0] + A[7] * B[3] + A[8] * B[6], A[6] * B[1] + A[7] * B[4] + A[8] * B[7],
+            A[6] * B[2] + A[7] * B[5] + A[8] * B[8])
 
 
 @nb.njit(**INLINED)
