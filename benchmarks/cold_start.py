@@ -9,7 +9,9 @@ DYNVAL_CACHE_DIR, NUMBA_CACHE_DIR and XDG_CACHE_HOME each time, unless said othe
 - the first ``pytest --dynval ROBOT.urdf`` on a 7-DOF arm (panda's URDF from example-robot-data, written
   to a temporary directory with a one-line test file beside it);
 - the compile of the Lagrangian core, which no check above waits for: ``DYNVAL_CORE=compiled dynval check
-  pelican`` on empty caches, minus the first check's time (what a large sweep pays once per machine).
+  pelican`` on empty caches, minus the first check's time (what a large sweep pays once per machine); beside
+  it its CPU time (the process's and its children's, minus a check's), the load average before it, and whether
+  the compile ran in two processes (energy_core in a child meanwhile: a second processor was free).
 
 ``--venv`` first creates a fresh virtual environment and installs this checkout into it
 (``pip install ".[test]"``), so that nothing the development environment holds (compiled caches, bytecode)
@@ -21,6 +23,7 @@ Run: ``python benchmarks/cold_start.py --venv --json cold_start.json``.
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -59,15 +62,24 @@ def empty_caches(base: Path) -> dict:
     return env
 
 
-def seconds(cmd, env, cwd=None) -> float:
-    """Wall-clock seconds of one run of ``cmd`` (which must succeed)."""
+def timed(cmd, env, cwd=None) -> tuple[float, float, str]:
+    """(wall-clock seconds, CPU seconds of the process and of the children it waited for, stderr) of one run of
+    ``cmd`` (which must succeed)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     out = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if out.returncode != 0:
         tail = out.stdout[-2000:] + out.stderr[-2000:]
         raise SystemExit(f"{' '.join(map(str, cmd))} exited {out.returncode}:\n{tail}")
-    return elapsed
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    return elapsed, cpu, out.stderr
+
+
+def seconds(cmd, env, cwd=None) -> float:
+    """Wall-clock seconds of one run of ``cmd`` (which must succeed)."""
+    return timed(cmd, env, cwd)[0]
 
 
 def measure(python: str, work: Path) -> dict:
@@ -89,8 +101,13 @@ def measure(python: str, work: Path) -> dict:
     (project / "panda.urdf").write_text(Path(urdf).read_text())
     rec["pytest_plugin_7dof_first_s"] = seconds([python, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                                                  "--dynval", "panda.urdf"], env(), cwd=project)
+    check_cpu = timed(dynval + ["check", "pelican"], env())[1]
     compiled = {**env(), "DYNVAL_CORE": "compiled"}
-    rec["compile_core_s"] = seconds(dynval + ["check", "pelican"], compiled) - rec["check_pelican_first_s"]
+    rec["load_average_before_compile"] = os.getloadavg()[0]
+    wall, cpu, err = timed(dynval + ["check", "pelican"], compiled)
+    rec["compile_core_s"] = wall - rec["check_pelican_first_s"]
+    rec["compile_core_cpu_s"] = cpu - check_cpu  # both processes' when energy_core compiles in a child meanwhile
+    rec["compile_in_parallel"] = "compiling the Lagrangian core (about 10 s" in err
     return rec
 
 
@@ -106,6 +123,9 @@ def main() -> None:
         rec = measure(python, work)
     print("cold start, fresh processes, every cache empty:")
     for key, value in rec.items():
+        if key not in TARGETS:
+            print(f"  {key:<58}{value!s:>7}")
+            continue
         verdict = "meets" if value <= TARGETS[key] else "MISSES"
         print(f"  {LABELS[key]:<58}{value:>7.2f} s   target <= {TARGETS[key]:g} s: {verdict}")
     write_json(args.json, info, [rec])

@@ -138,6 +138,45 @@ def test_damaged_cache_file_is_removed_with_a_note_and_recompiled(clean_kernel, 
     _assert_libm(values)
 
 
+#: the prelude of a KERNEL run whose entry a child process compiles first (jit_cache.fill_in_background, as
+#: composite.terms does for energy_core); FILL replaced by the child's script (the real one by default)
+CHILD_FILL = """
+from dynval.engines.lagrange import jit_cache
+jit_cache.spare_processor = lambda: True  # a second processor, whatever the machine's load
+jit_cache._FILL = FILL
+child = jit_cache.fill_in_background(cos_sin_array, (x, c, s))
+assert child is not None
+jit_cache.wait_for(child)
+print("child", child and child.returncode)
+"""
+
+
+@pytest.mark.parametrize("fails", [False, True])
+def test_an_entry_compiled_in_a_child_process_is_loaded(clean_kernel, tmp_path, fails):
+    """What a child compiles into the cache (issue 21: energy_core compiled in parallel with mass_core) is loaded,
+    not compiled again, and gives a clean compile's values bit for bit; a child that fails (here: exits 3 at once)
+    costs only the time: the function is compiled in the process, with the same values, and no note."""
+    script = "'import sys; sys.exit(3)'" if fails else "jit_cache._FILL"
+    proc = _start_kernel(tmp_path, _env(tmp_path), prelude=CHILD_FILL.replace("= FILL", f"= {script}"))
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err[-2000:]
+    assert f"child {3 if fails else 0}" in out and err == ""
+    hits, misses = map(int, out.splitlines()[-1].split())
+    assert (hits, misses) == ((0, 1) if fails else (1, 0))
+    assert np.load(tmp_path / "values.npy").tobytes() == clean_kernel[1].tobytes()
+
+
+def test_no_child_process_for_an_entry_already_cached(clean_kernel, tmp_path):
+    """fill_in_background starts nothing for an entry the cache holds (the first call loads it)."""
+    cache = tmp_path / "numba"
+    shutil.copytree(clean_kernel[0], cache)
+    prelude = CHILD_FILL.replace("jit_cache._FILL = FILL\n", "").replace("child is not None", "child is None")
+    proc = _start_kernel(tmp_path, _env(tmp_path, cache), prelude=prelude)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0 and err == "", err[-2000:]
+    assert out.splitlines()[-1].split() == ["1", "0"]
+
+
 def test_recompiled_entry_is_cached_again(clean_kernel, tmp_path):
     """After the recovery the entry is whole again: the next run loads it, silently."""
     cache = tmp_path / "numba"

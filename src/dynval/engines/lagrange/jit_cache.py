@@ -390,7 +390,7 @@ FILL_TIMEOUT = 300.0
 def wait_for(child: subprocess.Popen | None) -> None:
     """Wait for a :func:`fill_in_background` child to exit (killed past FILL_TIMEOUT): its entry then loads from
     the cache, or, if the child failed, is compiled by the caller's first call as without it."""
-    if child is None:
+    if child is None or child.returncode is not None:
         return
     try:
         child.wait(timeout=FILL_TIMEOUT)
