@@ -1,12 +1,15 @@
 """The compiled loops of :mod:`.composite`: one block of samples at a time, the samples innermost.
 
-The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docstring, in its symbols)::
+The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docstring, in its symbols), in two
+entry points, each compiled and cached on its own::
 
+  mass_core (M alone needs no other)
     root row n: the root's pose (the placement, times the free-flyer's pose with a chart)     _root
     every joint i: cos x_i, sin x_i (revolute) or the slide x_i (prismatic), x = gain q + offset   _trig
     outward i:  R_i, p_i = pose_parent X_i Rot(x_i);  s_i;  Ic_i = I_i about the world origin   _body
     inward i:   Ic_parent += Ic_i                                                             subtree_sum
     every j:    F_j = Ic_j s_j;  M_ab = s_a . F_b over the supporting pairs a <= b             _mass_matrix
+  energy_core (on the workspaces mass_core kept, block by block)
     [g]         Ga_j = Ic_j a0;  g_j = s_j . Ga_j;  V = a0 . h_root
     [dg]        U_j = a0 x s_j;  dg from P's sums with (U, Ga)                                  _pairs
     [qd]        outward i: V_i = V_parent + s_i qd_i;  T = sum_i 1/2 V_i . I_i V_i (+ armature)
@@ -15,18 +18,24 @@ The algorithm, per block of BLOCK samples (the sums of :mod:`.composite`'s docst
                 P from (sdot, Hc)                                                               _pairs
 
 Each loop runs over the samples b of a block for one body (or one supporting pair), so that the compiler
-vectorises it; the block's quantities live in one flat workspace D (the layout :data:`WORK`, compile-time
-strides, :func:`at`), read and written by a few helpers (:func:`get`, :func:`put`, :func:`put10`,
-:func:`apply`, :func:`stage`) while the algebra works on values (6-tuples, angular part first,
-:mod:`.spatial_tuples`). A loop that needs another body's row (the parent's) reads a copy (:func:`stage`), so
-that no loop touches two rows of D whose distance the compiler cannot see. The core takes three named records
-(:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name, not a
-silently wrong number.
+vectorises it; the block's quantities live in one flat workspace D (the layout :data:`.workspace.WORK`,
+compile-time strides), read and written only by :mod:`.workspace`'s accessors (``get``, ``put``, ``get10``,
+``apply``, ``stage``, ...) while the algebra works on values (6-tuples, angular part first,
+:mod:`.spatial_tuples`). A loop that needs another body's row (the parent's) reads a copy (``stage``), so
+that no loop touches two rows of D whose distance the compiler cannot see. The entry points take three named
+records (:data:`CoreTables`, :data:`Batch`, :data:`Outputs`), not positional arrays: a swapped field is a name,
+not a silently wrong number.
+
+Two entry points, not one (issue 21): the compile is numba's typing and lowering of every function (about 60 %
+of it, the rest LLVM's), so that a caller of M alone compiles mass_core only (8.4 s of CPU against 13.7 s for
+the one core, ur5's first call, loaded), and where both are needed and a second processor is free, energy_core
+compiles in a child process meanwhile (:func:`.jit_cache.fill_in_background`). Between them the workspaces of
+a chunk of blocks are kept (:data:`.composite.WORK_BYTES`).
 
 Only large value functions in loops over samples are always inlined (:data:`.spatial_tuples.INLINED`; LLVM inlines
 the others at its own judgement, :data:`_JIT`); slot offsets are ``np.int64``: numba types a Python int constant
 passed to a jitted function as a literal and compiles the function once per value (13 specialisations of
-:func:`put`, measured).
+``put``, measured).
 """
 
 from __future__ import annotations
@@ -60,7 +69,8 @@ from .workspace import BLOCK, WORK, apply, at, clear, get, get3, get9, put, put3
 #: with every helper IR-inlined, 33 s with none, 21 s with np.int64 slots too and four inlined (:data:`INLINED`);
 #: 23.4 -> 19.6 s (side by side, loaded) with the helpers' wrappers dropped and the four LLVM-forceinlined
 #: (:data:`.spatial_tuples.HELPER`); of what is left, LLVM's passes take about 60 % (the core's optimisation and
-#: code generation of the inlined whole about 5 s: LLVM_PASS_TIMINGS), numba's typing and lowering the rest
+#: code generation of the inlined whole about 5 s: LLVM_PASS_TIMINGS), numba's typing and lowering the rest. No
+#: C wrapper (a cfunc): only Python calls the entry points
 _JIT = {"nogil": True, "error_model": "numpy", "fastmath": {"contract"}, "no_cfunc_wrapper": True}
 
 

@@ -3,8 +3,8 @@
 Cody-Waite reduction x = n pi/2 + r, |r| <= pi/4, with pi/2 in three parts, then the polynomial kernels of
 fdlibm's __kernel_sin and __kernel_cos (within about 1 ulp), then the quadrant n mod 4. The reduction is
 exact while each n pi/2 part is, |x| < SINCOS_LIMIT; the core uses libm beyond (:func:`.composite_loops._trig`).
-numba keys the core's cache to composite_loops.py alone: an edit here needs composite_loops.SOURCES_DIGEST anew
-(tests/test_composite.py fails until it is updated; the core runs uncached meanwhile).
+An edit here is a new cache entry for the core (:func:`.jit_cache.source_stamp` covers every module the core
+imports), never stale machine code.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Spatial algebra on 6-tuples for the compiled core (Featherstone 2008, sec. 2.9): a twist is (w, v) and a
 wrench (n, f), angular part first, each a tuple of six floats, so that numba keeps them in registers.
 
-numba keys the core's cache to composite_loops.py alone: an edit here needs composite_loops.SOURCES_DIGEST anew
-(tests/test_composite.py fails until it is updated; the core runs uncached meanwhile).
+An edit here is a new cache entry for the core (:func:`.jit_cache.source_stamp` covers every module the core
+imports), never stale machine code.
 """
 
 from __future__ import annotations
