@@ -537,15 +537,15 @@ def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     of its .nbc: before, the process died of SIGILL running that code. The compiled core forced (DYNVAL_CORE, the
     check's process too): one configuration runs on numpy by default, and no entry was written."""
     monkeypatch.setenv("DYNVAL_CORE", "compiled")
-    dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
+    dynval.load("pelican").lagrangian.gravity_jacobian([0.1, 0.2])  # this session's core (both entry points)
     source = Path(mass_core.stats.cache_path)
-    entry = sorted(source.glob("composite_loops.mass_core-*.nb?"))
-    assert {p.suffix for p in entry} == {".nbi", ".nbc"}, entry
+    entry = sorted(source.glob("composite_loops.*_core-*.nb?"))
+    assert sorted(p.suffix for p in entry) == [".nbc", ".nbc", ".nbi", ".nbi"], entry
     target = tmp_path / "dynval-cache" / "numba" / source.parent.name / source.name  # py3X-numbaV/composite_loops-…
     target.mkdir(parents=True)
     for p in entry:
         shutil.copy2(p, target / p.name)
-    damaged = [target / p.name for p in entry if p.suffix == ".nbc"]
+    damaged = [target / p.name for p in entry if p.suffix == ".nbc" and ".mass_core-" in p.name]
     for path in damaged:  # one per specialisation numba has compiled (one, since the inputs are normalised)
         _damage(path, "flip:0.02")
     env = _env(tmp_path)
