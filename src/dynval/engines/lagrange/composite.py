@@ -53,6 +53,8 @@ float32, integer or big-endian arrays are copied, :func:`plain`).
 
 from __future__ import annotations
 
+import atexit
+
 import numpy as np
 
 from .composite_loops import BLOCK, WORK, Batch, CoreTables, Outputs, energy_core, mass_core
@@ -68,8 +70,17 @@ for _core in (*CORES, cos_sin_array):
 #: as many blocks as fit (at least one), so that they stay in the processor's last-level cache
 WORK_BYTES = 4 << 20
 #: the child process that compiles energy_core into the disk cache while this one compiles mass_core
-#: (:func:`.jit_cache.fill_in_background`: started once, when neither is compiled nor cached; None when it cannot)
+#: (:func:`.jit_cache.fill_in_background`: started at the first call when neither is compiled nor cached, whatever
+#: that call needs, since a check's first calls ask for M alone; None when it cannot; killed at exit if unfinished)
 _CHILD: list = []
+
+
+def _stop_child() -> None:
+    """Kill the energy_core child if it still runs (this process interrupted, or exiting without needing it: a
+    compile killed midway leaves nothing in the cache, :mod:`.jit_cache`)."""
+    if _CHILD and _CHILD[0] is not None and _CHILD[0].poll() is None:
+        _CHILD[0].kill()
+        _CHILD[0].wait()
 
 
 def compiles_in_parallel() -> bool:
@@ -140,6 +151,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     work = np.zeros((blocks, size))
     if not _CHILD and not mass_core.signatures and not is_cached(mass_core):  # both to compile: one in a child
         _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))
+        atexit.register(_stop_child)
     step = max(N, 1) if alone else blocks * BLOCK
     try:
         for first in range(0, N, step):
@@ -149,7 +161,6 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
                 wait_for(_CHILD[0] if _CHILD else None)
                 energy_core(tab_, batch_, out_, work, first, last)
     except BaseException:  # interrupted while compiling: the child goes too
-        if _CHILD and _CHILD[0] is not None and _CHILD[0].poll() is None:
-            _CHILD[0].kill()
+        _stop_child()
         raise
     return {k: v for k, v in out.items() if wanted[k]}
