@@ -124,7 +124,7 @@ def main() -> None:
     print("cold start, fresh processes, every cache empty:")
     for key, value in rec.items():
         if key not in TARGETS:  # the compile's CPU time, the load before it, whether in two processes
-            print(f"  {key:<58}{value if isinstance(value, bool) else f'{value:.2f}':>7}")
+            print(f"  {key:<58}{str(value) if isinstance(value, bool) else f'{value:.2f}':>7}")
             continue
         verdict = "meets" if value <= TARGETS[key] else "MISSES"
         print(f"  {LABELS[key]:<58}{value:>7.2f} s   target <= {TARGETS[key]:g} s: {verdict}")
