@@ -142,7 +142,6 @@ def test_damaged_cache_file_is_removed_with_a_note_and_recompiled(clean_kernel, 
 #: composite.terms does for energy_core); FILL replaced by the child's script (the real one by default)
 CHILD_FILL = """
 from dynval.engines.lagrange import jit_cache
-jit_cache.spare_processor = lambda: True  # a second processor, whatever the machine's load
 jit_cache._FILL = FILL
 child = jit_cache.fill_in_background(cos_sin_array, (x, c, s))
 assert child is not None

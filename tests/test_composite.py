@@ -148,8 +148,8 @@ def test_core_projects_mimic_joints(name, floating, rng, tmp_path):
 
 def test_compiled_sincos_is_libms_to_two_ulp(rng):
     """The core's own sin/cos (Cody-Waite reduction, fdlibm polynomials) against numpy's (libm) over joint
-    angles and far beyond, within 2 ulp of 1; a block holding an angle beyond SINCOS_LIMIT falls back to numpy's
-    (that block only: the others keep the compiled reduction)."""
+    angles and far beyond, within 2 ulp of 1; a batch holding an angle beyond SINCOS_LIMIT is computed with numpy's
+    (the compiled core itself, composite.terms, as the engine's choice of execution)."""
     from dynval.engines.lagrange.sincos import SINCOS_LIMIT, cos_sin_array
 
     x = np.concatenate([rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e5, 1e5, 20000), [0.0, np.pi / 4, -np.pi]])
@@ -162,6 +162,8 @@ def test_compiled_sincos_is_libms_to_two_ulp(rng):
     angles[BLOCK + 5] = SINCOS_LIMIT * 2.0**20 + 0.5  # in the second block; the compiled reduction would be wrong
     weight = pend.gravity([np.pi / 2])[0]  # g(q) = m g l sin q
     np.testing.assert_allclose(pend.gravity(angles)[:, 0], weight * np.sin(angles[:, 0]), rtol=1e-13, atol=1e-13)
+    g = composite.terms(pend.tables, angles, None, pend.gravity_vector, mass_matrix=False)["g"]
+    np.testing.assert_allclose(g[:, 0], weight * np.sin(angles[:, 0]), rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "talos"])

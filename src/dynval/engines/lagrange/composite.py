@@ -57,9 +57,10 @@ import atexit
 
 import numpy as np
 
+from . import composite_numpy
 from .composite_loops import BLOCK, WORK, Batch, CoreTables, Outputs, energy_core, mass_core
 from .jit_cache import cached, fill_in_background, has_disk_cache, is_cached, spare_processor, wait_for
-from .sincos import cos_sin_array
+from .sincos import SINCOS_LIMIT, cos_sin_array
 from .tables import Tables, batch, plain, tables  # noqa: F401  (the core's tables, re-exported)
 
 #: the compiled entry points, each compiled (and cached) on its own: M alone needs the first only
@@ -73,6 +74,7 @@ WORK_BYTES = 4 << 20
 #: (:func:`.jit_cache.fill_in_background`: started at the first call when neither is compiled nor cached, whatever
 #: that call needs, since a check's first calls ask for M alone; None when it cannot; killed at exit if unfinished)
 _CHILD: list = []
+_PARALLEL: list = []  # compiles_in_parallel's answer, once asked
 
 
 def _stop_child() -> None:
@@ -84,10 +86,13 @@ def _stop_child() -> None:
 
 
 def compiles_in_parallel() -> bool:
-    """Whether the first call will compile mass_core here and energy_core in a child process meanwhile (neither
-    compiled nor cached, a disk cache to pass it through, a :func:`.jit_cache.spare_processor`)."""
-    return (not _CHILD and not any(c.signatures or is_cached(c) for c in CORES)
-            and has_disk_cache(energy_core) and spare_processor())
+    """Whether the first call compiles mass_core here and energy_core in a child process meanwhile: neither
+    compiled nor cached, a disk cache to pass it through, and a :func:`.jit_cache.spare_processor` when first
+    asked (the answer kept: the notice's expected time and the first call agree)."""
+    if not _PARALLEL:
+        _PARALLEL.append(not any(c.signatures or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
+                         and spare_processor())
+    return _PARALLEL[0]
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
@@ -130,6 +135,8 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
         (N, nv, nv), ``[:, j, l] = dg_j/dq_l``; nv = n without mimic joints (``tab.nv``), the matrices
         projected G^T X G with them.
     """
+    asked = dict(q=q, qd=qd, gravity=gravity, placement=placement, derivatives=derivatives,
+                 gravity_jacobian=gravity_jacobian, mass_matrix=mass_matrix, gravity_terms=gravity_terms, out=out)
     q, rates, X, a0, out, wanted = batch(tab, q, qd, gravity, placement, derivatives=derivatives,
                                          gravity_jacobian=gravity_jacobian, mass_matrix=mass_matrix,
                                          gravity_terms=gravity_terms, out=out)
@@ -149,18 +156,20 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     alone = not (rates.shape[1] or gravity_jacobian or gravity_terms)  # M alone: one workspace, reused
     blocks = 1 if alone else max(1, min(-(-N // BLOCK), WORK_BYTES // (8 * size)))
     work = np.zeros((blocks, size))
-    if not _CHILD and not mass_core.signatures and not is_cached(mass_core):  # both to compile: one in a child
+    if not _CHILD and not mass_core.signatures and compiles_in_parallel():  # both to compile: one in a child
         _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))
         atexit.register(_stop_child)
-    step = max(N, 1) if alone else blocks * BLOCK
+    step, far = (max(N, 1) if alone else blocks * BLOCK), 0.0
     try:
         for first in range(0, N, step):
             last = min(N, first + step)
-            mass_core(tab_, batch_, out_, work, first, last, not alone)
+            far = max(far, mass_core(tab_, batch_, out_, work, first, last, not alone))
             if not alone:
                 wait_for(_CHILD[0] if _CHILD else None)
                 energy_core(tab_, batch_, out_, work, first, last)
     except BaseException:  # interrupted while compiling: the child goes too
         _stop_child()
         raise
+    if far >= SINCOS_LIMIT:  # an angle the compiled cos and sin would reduce wrongly: numpy's (libm's) instead
+        return composite_numpy.terms(tab, **asked)
     return {k: v for k, v in out.items() if wanted[k]}

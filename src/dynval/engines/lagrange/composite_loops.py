@@ -45,7 +45,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from .sincos import SINCOS_LIMIT, cos_sin
+from .sincos import cos_sin
 from .spatial_tuples import (
     HELPER,
     INLINED,
@@ -97,8 +97,10 @@ Outputs = namedtuple("Outputs", "M g V T R P Mdot dg")
 def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
     """The block's joint functions into trig[(e n + i) BLOCK + b]: e = 0, 1, 2 are cos x, sin x, 0 for a revolute
     joint and 1, 0, x for a prismatic one, x = gain_i q_column_i + offset_i at sample b0 + b (a chart coordinate
-    is 0 at every sample); libm's cos and sin for a joint whose block holds an angle of SINCOS_LIMIT or more."""
+    is 0 at every sample); returns the largest |x| of a revolute joint, beyond which (SINCOS_LIMIT) cos_sin is
+    inexact: :mod:`.composite` then computes the batch with numpy (no libm branch here: 0.4 s less compile)."""
     n = revolute.shape[0]
+    far = 0.0
     for i in range(n):
         ci, si, di = _u(i * BLOCK), _u((n + i) * BLOCK), _u((2 * n + i) * BLOCK)
         if i < chart:
@@ -110,17 +112,12 @@ def _trig(q, chart, revolute, column, gain, offset, b0, count, trig):
             for b in range(count):
                 trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = 1.0, 0.0, a * q[_u(b0 + b), col] + c0
             continue
-        far = 0.0
         for b in range(count):
-            far = max(far, abs(a * q[_u(b0 + b), col] + c0))
-        if far < SINCOS_LIMIT:
-            for b in range(count):
-                c, s = cos_sin(a * q[_u(b0 + b), col] + c0)
-                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = c, s, 0.0
-        else:
-            for b in range(count):
-                v = a * q[_u(b0 + b), col] + c0
-                trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = np.cos(v), np.sin(v), 0.0
+            x = a * q[_u(b0 + b), col] + c0
+            far = max(far, abs(x))
+            c, s = cos_sin(x)
+            trig[ci + _u(b)], trig[si + _u(b)], trig[di + _u(b)] = c, s, 0.0
+    return far
 
 
 @nb.njit(**HELPER)
@@ -282,7 +279,8 @@ def mass_core(tab, batch, out, work, first, last, keep):
     qd (N, nv) (N, 0 without velocities), the root frame's placement (12,) (see :func:`_root`), a0 = (0, -g), each
     tree coordinate r being gain[r] times independent coordinate column[r] plus offset[r] (and counted there in
     the outputs). ``work`` (blocks, (n + 1) WORK.width BLOCK), zeroed, the blocks' workspaces D: with ``keep``
-    (:func:`energy_core` follows) block k of the range in work[k] (blocks >= the range's), else all in work[0]."""
+    (:func:`energy_core` follows) block k of the range in work[k] (blocks >= the range's), else all in work[0].
+    Returns the largest |angle| of a revolute joint (:func:`_trig`: the results hold below SINCOS_LIMIT)."""
     parent, J, chart, revolute = tab.parent, tab.joint, tab.chart, tab.revolute
     q, placement, M = batch.q, batch.placement, out.M
     n = revolute.shape[0]
@@ -290,11 +288,12 @@ def mass_core(tab, batch, out, work, first, last, keep):
     O = np.empty(tab.pair_a.shape[0] * BLOCK)  # one value per pair and sample
     W = np.empty(_POSE * BLOCK)  # scratch: a parent's row (see stage)
     trig = np.empty(3 * n * BLOCK)  # the block's cos q, sin q, slide (see _trig)
+    far = 0.0
     for b0 in range(first, last, BLOCK):
         count = BLOCK if last - b0 > BLOCK else last - b0
         D = work[(b0 - first) // BLOCK if keep else 0]
         _root(D, n, q, chart, placement, b0, count)
-        _trig(q, chart, revolute, tab.column, tab.gain, tab.offset, b0, count, trig)
+        far = max(far, _trig(q, chart, revolute, tab.column, tab.gain, tab.offset, b0, count, trig))
         for i in range(n):  # kinematics and body inertias, outward
             _body(D, W, i, parent[i], J, trig, n, count, velocities)
         # composite inertias Ic_j; F_j = Ic_j s_j; M_ij = s_i . F_j (i <= j)
@@ -306,6 +305,7 @@ def mass_core(tab, batch, out, work, first, last, keep):
         if M.shape[0] > 0:  # M asked for (the energies' terms alone do not need it)
             _mass_matrix(D, O, tab.pair_a, tab.pair_b, tab.stores, tab.adds, tab.pair_weight, tab.pair_armature, b0,
                          count, M)
+    return far
 
 
 @nb.njit(**_JIT)

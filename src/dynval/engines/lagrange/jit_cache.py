@@ -37,6 +37,7 @@ import pickle
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numba
@@ -347,27 +348,50 @@ getattr(importlib.import_module(module), name).compile(sig)
 """
 
 
+def _busy_fraction(interval: float = 0.1) -> float | None:
+    """The machine's processors' busy share over ``interval`` seconds (/proc/stat: user, nice, system, irq,
+    softirq, steal against the whole, this process asleep meanwhile), or None where there is no /proc/stat."""
+    def sample():
+        with open("/proc/stat", encoding="ascii") as f:
+            ticks = [int(x) for x in f.readline().split()[1:9]]
+        return ticks[3] + ticks[4], sum(ticks)  # idle + iowait, all
+
+    try:
+        idle0, all0 = sample()
+        time.sleep(interval)
+        idle1, all1 = sample()
+    except (OSError, ValueError, IndexError):
+        return None
+    return 1.0 - (idle1 - idle0) / max(all1 - all0, 1)
+
+
+#: the processors other processes may keep busy for a child's compile to pay (:func:`spare_processor`): this one's
+#: compile and the child's each need one; with another's job on one of 2 cores the two only took turns (forced, at
+#: a load of 3: 19.7 s against 16.2 s in one process, and 4.7 s more CPU; measured)
+OTHERS_BUSY = 0.5
+
+
 def spare_processor() -> bool:
-    """Whether a second processor is free for a child's compile: the 1-minute load average (this process's
-    own compile counted as 1) at most the processors this process may run on minus 1/2. On a loaded machine
-    the child would only take turns with this process (and cost the compile of the helpers both use again)."""
-    try:
-        processors = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        processors = os.cpu_count() or 1
-    try:
-        load = os.getloadavg()[0]
-    except (AttributeError, OSError):  # Windows: no load average
-        return processors > 1
-    return processors >= 2 and load <= processors - 0.5
+    """Whether a second processor is free for a child's compile: at least 2 processors, of which other processes
+    keep at most OTHERS_BUSY busy (sampled over 0.1 s; the 1-minute load average where /proc/stat is missing)."""
+    processors = os.cpu_count() or 1
+    if processors < 2:
+        return False
+    busy = _busy_fraction()
+    if busy is None:
+        try:
+            return os.getloadavg()[0] <= OTHERS_BUSY
+        except (AttributeError, OSError):  # Windows: neither
+            return True
+    return busy * processors <= OTHERS_BUSY
 
 
 def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
     """Start a child process that compiles ``dispatcher`` for the types of ``args`` into the checked disk cache
     (this dynval, this Python, the same environment: the same cache directory), for :func:`wait_for` before the
     first call; None where it cannot help (no disk cache, the entry compiled in this process or cached already,
-    no :func:`spare_processor`, no child process possible)."""
-    if not has_disk_cache(dispatcher) or dispatcher.signatures or is_cached(dispatcher) or not spare_processor():
+    no child process possible). Whether a processor is free for it is the caller's to ask (:func:`spare_processor`)."""
+    if not has_disk_cache(dispatcher) or dispatcher.signatures or is_cached(dispatcher):
         return None
     src = str(_package_root(Path(__file__).resolve()).parent)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, *filter(None, [os.environ.get("PYTHONPATH")])])}

@@ -2,7 +2,8 @@
 
 Cody-Waite reduction x = n pi/2 + r, |r| <= pi/4, with pi/2 in three parts, then the polynomial kernels of
 fdlibm's __kernel_sin and __kernel_cos (within about 1 ulp), then the quadrant n mod 4. The reduction is
-exact while each n pi/2 part is, |x| < SINCOS_LIMIT; the core uses libm beyond (:func:`.composite_loops._trig`).
+exact while each n pi/2 part is, |x| < SINCOS_LIMIT; a batch with an angle beyond is computed with numpy
+(libm's cos and sin, :func:`.composite.terms`).
 An edit here is a new cache entry for the core (:func:`.jit_cache.source_stamp` covers every module the core
 imports), never stale machine code.
 """
