@@ -45,7 +45,8 @@ from .tables import Tables
 #: work is weighed against when the disk cache has no compiled core)
 COMPILE_SECONDS = 15.0
 #: the same with energy_core compiled in a child process meanwhile (:func:`.composite.compiles_in_parallel`: a
-#: second processor free): the longer of the two, mass_core's, 8.5-9.5 s of CPU measured
+#: second processor free): about the longer of the two, mass_core's (7.8-8.4 s of CPU); a check's compile measured
+#: 9.6-10.9 s wall (benchmarks/cold_start.py: 10.2 s), against 14.4 s for the one core of before, side by side
 PARALLEL_COMPILE_SECONDS = 10.0
 #: the time to import numba and load the compiled core from the disk cache, s (the same machine: 0.95 s), what
 #: a plan's numpy work is weighed against when the cache has it
