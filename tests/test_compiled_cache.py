@@ -31,7 +31,8 @@ import pytest
 
 import dynval
 from dynval.engines.lagrange import composite
-from dynval.engines.lagrange.composite_loops import core
+from dynval.engines.lagrange.composite import CORES
+from dynval.engines.lagrange.composite_loops import mass_core
 from dynval.engines.lagrange.jit_cache import source_stamp
 
 SRC = Path(dynval.__file__).resolve().parents[1]
@@ -135,6 +136,44 @@ def test_damaged_cache_file_is_removed_with_a_note_and_recompiled(clean_kernel, 
     assert len(lines) == 1 and lines[0].startswith(NOTE) and str(damaged) in lines[0] and "removed" in lines[0], err
     assert values.tobytes() == clean_kernel[1].tobytes()  # what a clean compile computes, bit for bit
     _assert_libm(values)
+
+
+#: the prelude of a KERNEL run whose entry a child process compiles first (jit_cache.fill_in_background, as
+#: composite.terms does for energy_core); FILL replaced by the child's script (the real one by default)
+CHILD_FILL = """
+from dynval.engines.lagrange import jit_cache
+jit_cache._FILL = FILL
+child = jit_cache.fill_in_background(cos_sin_array, (x, c, s))
+assert child is not None
+jit_cache.wait_for(child)
+print("child", child and child.returncode)
+"""
+
+
+@pytest.mark.parametrize("fails", [False, True])
+def test_an_entry_compiled_in_a_child_process_is_loaded(clean_kernel, tmp_path, fails):
+    """What a child compiles into the cache (issue 21: energy_core compiled in parallel with mass_core) is loaded,
+    not compiled again, and gives a clean compile's values bit for bit; a child that fails (here: exits 3 at once)
+    costs only the time: the function is compiled in the process, with the same values, and no note."""
+    script = "'import sys; sys.exit(3)'" if fails else "jit_cache._FILL"
+    proc = _start_kernel(tmp_path, _env(tmp_path), prelude=CHILD_FILL.replace("= FILL", f"= {script}"))
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err[-2000:]
+    assert f"child {3 if fails else 0}" in out and err == ""
+    hits, misses = map(int, out.splitlines()[-1].split())
+    assert (hits, misses) == ((0, 1) if fails else (1, 0))
+    assert np.load(tmp_path / "values.npy").tobytes() == clean_kernel[1].tobytes()
+
+
+def test_no_child_process_for_an_entry_already_cached(clean_kernel, tmp_path):
+    """fill_in_background starts nothing for an entry the cache holds (the first call loads it)."""
+    cache = tmp_path / "numba"
+    shutil.copytree(clean_kernel[0], cache)
+    prelude = CHILD_FILL.replace("jit_cache._FILL = FILL\n", "").replace("child is not None", "child is None")
+    proc = _start_kernel(tmp_path, _env(tmp_path, cache), prelude=prelude)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0 and err == "", err[-2000:]
+    assert out.splitlines()[-1].split() == ["1", "0"]
 
 
 def test_recompiled_entry_is_cached_again(clean_kernel, tmp_path):
@@ -430,7 +469,7 @@ def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch)
     """Read-only (before: a second compile of the core, 28 s or more), strided, Fortran-ordered, float32,
     integer, big-endian and unaligned q and qd: the one compiled specialisation, and the results of the same
     values as a C float64 array, bit for bit. The compiled core forced (DYNVAL_CORE): a batch of 9 runs on numpy
-    by default (.core_choice), and the test held nothing when run alone (before: core.signatures empty)."""
+    by default (.core_choice), and the test held nothing when run alone (before: the core's signatures empty)."""
     monkeypatch.setenv("DYNVAL_CORE", "compiled")
     eng = dynval.load(name).lagrangian
     rng = np.random.default_rng(7)
@@ -452,7 +491,7 @@ def test_any_input_layout_or_dtype_runs_the_one_compiled_core(name, monkeypatch)
     rows = np.repeat(q[:1], N, axis=0)  # a broadcast batch (stride 0) of one row
     assert eng.terms(np.broadcast_to(q[0], q.shape), qd, qdd, tau, ("M",))["M"].tobytes() == \
         eng.terms(rows, qd, qdd, tau, ("M",))["M"].tobytes()
-    assert len(core.signatures) == 1, core.signatures
+    assert [len(c.signatures) for c in CORES] == [1, 1], [c.signatures for c in CORES]
 
 
 def test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core():
@@ -474,7 +513,7 @@ def test_core_tables_and_flags_of_any_dtype_run_the_one_compiled_core():
     assert set(got) == set(want)
     for k in want:
         assert got[k].tobytes() == want[k].tobytes(), k
-    assert len(core.signatures) == 1, core.signatures
+    assert [len(c.signatures) for c in CORES] == [1, 1], [c.signatures for c in CORES]
 
 
 # ----------------------------------------------------------------------------- the core itself (compiles)
@@ -497,15 +536,15 @@ def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     of its .nbc: before, the process died of SIGILL running that code. The compiled core forced (DYNVAL_CORE, the
     check's process too): one configuration runs on numpy by default, and no entry was written."""
     monkeypatch.setenv("DYNVAL_CORE", "compiled")
-    dynval.load("pelican").lagrangian.mass_matrix([0.1, 0.2])  # this session's core: compiled or loaded
-    source = Path(core.stats.cache_path)
-    entry = sorted(source.glob("composite_loops.core-*.nb?"))
-    assert {p.suffix for p in entry} == {".nbi", ".nbc"}, entry
+    dynval.load("pelican").lagrangian.gravity_jacobian([0.1, 0.2])  # this session's core (both entry points)
+    source = Path(mass_core.stats.cache_path)
+    entry = sorted(source.glob("composite_loops.*_core-*.nb?"))
+    assert sorted(p.suffix for p in entry) == [".nbc", ".nbc", ".nbi", ".nbi"], entry
     target = tmp_path / "dynval-cache" / "numba" / source.parent.name / source.name  # py3X-numbaV/composite_loops-…
     target.mkdir(parents=True)
     for p in entry:
         shutil.copy2(p, target / p.name)
-    damaged = [target / p.name for p in entry if p.suffix == ".nbc"]
+    damaged = [target / p.name for p in entry if p.suffix == ".nbc" and ".mass_core-" in p.name]
     for path in damaged:  # one per specialisation numba has compiled (one, since the inputs are normalised)
         _damage(path, "flip:0.02")
     env = _env(tmp_path)

@@ -16,6 +16,10 @@ signature, target triple, CPU name and CPU features, and the function's bytecode
 digest into the data file and checks it on load, so that two machines (or two processes) that share a
 directory never run each other's code, even where file locks do not work (NFS).
 
+A compile in parallel (:func:`fill_in_background`): a child process compiles one entry point into the cache while
+this one compiles another, then this one loads it (the machine's second core; what the child leaves behind, or
+fails to, changes nothing but the time: a missing entry is compiled here).
+
 Concurrent fills (:meth:`_CheckedCacheFile.save`): the index's read-modify-write, the data file and the index
 are written under an exclusive lock on ``<entry>.lock`` (flock; released by the kernel when a process dies),
 data first, then the index, each by numba's temporary file and atomic rename; a reader needs no lock (a file
@@ -31,7 +35,9 @@ import io
 import os
 import pickle
 import re
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numba
@@ -315,6 +321,11 @@ def cached(dispatcher):
     return dispatcher
 
 
+def has_disk_cache(dispatcher) -> bool:
+    """Whether ``dispatcher`` has the checked disk cache (:func:`cached` found a usable directory)."""
+    return isinstance(getattr(dispatcher, "_cache", None), _CheckedCache)
+
+
 def is_cached(dispatcher) -> bool:
     """Whether the checked disk cache holds a compiled entry of ``dispatcher`` (its index lists one; the entry
     itself is checked when numba loads it): False without a cache, or when the index is absent or damaged."""
@@ -325,3 +336,88 @@ def is_cached(dispatcher) -> bool:
         return bool(cache._cache_file._load_index())
     except Exception:  # an index numba cannot read: as absent (the load will compile)
         return False
+
+
+#: the child of :func:`fill_in_background`: the entry point's module and name and its signature (pickled numba
+#: types) on stdin; the entry points get their cache where :mod:`.composite` is imported
+_FILL = """import importlib, pickle, sys
+data = sys.stdin.buffer.read()
+importlib.import_module("dynval.engines.lagrange.composite")
+module, name, sig = pickle.loads(data)
+getattr(importlib.import_module(module), name).compile(sig)
+"""
+
+
+def _busy_fraction(interval: float = 0.1) -> float | None:
+    """The machine's processors' busy share over ``interval`` seconds (/proc/stat: user, nice, system, irq,
+    softirq, steal against the whole, this process asleep meanwhile), or None where there is no /proc/stat."""
+    def sample():
+        with open("/proc/stat", encoding="ascii") as f:
+            ticks = [int(x) for x in f.readline().split()[1:9]]
+        return ticks[3] + ticks[4], sum(ticks)  # idle + iowait, all
+
+    try:
+        idle0, all0 = sample()
+        time.sleep(interval)
+        idle1, all1 = sample()
+    except (OSError, ValueError, IndexError):
+        return None
+    return 1.0 - (idle1 - idle0) / max(all1 - all0, 1)
+
+
+#: the processors other processes may keep busy for a child's compile to pay (:func:`spare_processor`): this one's
+#: compile and the child's each need one; with another's job on one of 2 cores the two only took turns (forced, at
+#: a load of 3: 19.7 s against 16.2 s in one process, and 4.7 s more CPU; measured)
+OTHERS_BUSY = 0.5
+
+
+def spare_processor() -> bool:
+    """Whether a second processor is free for a child's compile: at least 2 processors, of which other processes
+    keep at most OTHERS_BUSY busy (sampled over 0.1 s; the 1-minute load average where /proc/stat is missing)."""
+    processors = os.cpu_count() or 1
+    if processors < 2:
+        return False
+    busy = _busy_fraction()
+    if busy is None:
+        try:
+            return os.getloadavg()[0] <= OTHERS_BUSY
+        except (AttributeError, OSError):  # Windows: neither
+            return True
+    return busy * processors <= OTHERS_BUSY
+
+
+def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
+    """Start a child process that compiles ``dispatcher`` for the types of ``args`` into the checked disk cache
+    (this dynval, this Python, the same environment: the same cache directory), for :func:`wait_for` before the
+    first call; None where it cannot help (no disk cache, the entry compiled in this process or cached already,
+    no child process possible). Whether a processor is free for it is the caller's to ask (:func:`spare_processor`)."""
+    if not has_disk_cache(dispatcher) or dispatcher.signatures or is_cached(dispatcher):
+        return None
+    src = str(_package_root(Path(__file__).resolve()).parent)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, *filter(None, [os.environ.get("PYTHONPATH")])])}
+    payload = pickle.dumps((dispatcher.py_func.__module__, dispatcher.py_func.__name__,
+                            tuple(numba.typeof(a) for a in args)))
+    try:
+        child = subprocess.Popen([sys.executable, "-c", _FILL], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL, env=env)
+        child.stdin.write(payload)
+        child.stdin.close()
+    except (OSError, ValueError):
+        return None
+    return child
+
+
+#: how long a compile waits for its child's (:func:`wait_for`), s: 10 times the child's compile on a loaded machine
+FILL_TIMEOUT = 300.0
+
+
+def wait_for(child: subprocess.Popen | None) -> None:
+    """Wait for a :func:`fill_in_background` child to exit (killed past FILL_TIMEOUT): its entry then loads from
+    the cache, or, if the child failed, is compiled by the caller's first call as without it."""
+    if child is None or child.returncode is not None:
+        return
+    try:
+        child.wait(timeout=FILL_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
