@@ -54,6 +54,7 @@ float32, integer or big-endian arrays are copied, :func:`plain`).
 from __future__ import annotations
 
 import atexit
+import weakref
 
 import numpy as np
 
@@ -93,6 +94,29 @@ def compiles_in_parallel() -> bool:
         _PARALLEL.append(not any(c.signatures or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
                          and spare_processor())
     return _PARALLEL[0]
+
+
+#: each live Tables' CoreTables record, by id (a Tables is a frozen dataclass of arrays: unhashable; an entry goes
+#: with its Tables, weakref.finalize)
+_CORE_TABLES: dict[int, CoreTables] = {}
+
+
+def core_tables(tab: Tables) -> CoreTables:
+    """The :data:`.composite_loops.CoreTables` record of ``tab``, its arrays as the entry points are compiled
+    (:func:`plain`), built on the first call and kept while ``tab`` lives: a one-state call (a simulation's
+    right-hand side) rebuilt fourteen arrays' checks each time."""
+    made = _CORE_TABLES.get(id(tab))
+    if made is None:
+        index = np.int64
+        made = CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
+                          pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
+                          column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
+                          stores=plain(tab.stores, index), adds=plain(tab.adds, index),
+                          pair_weight=plain(tab.pair_weight), pair_armature=plain(tab.pair_armature),
+                          revolute=plain(tab.revolute, np.bool_))
+        _CORE_TABLES[id(tab)] = made
+        weakref.finalize(tab, _CORE_TABLES.pop, id(tab), None)
+    return made
 
 
 def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray, placement=None,
@@ -141,12 +165,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
                                          gravity_jacobian=gravity_jacobian, mass_matrix=mass_matrix,
                                          gravity_terms=gravity_terms, out=out)
     rates = np.zeros((q.shape[0], 0)) if rates is None else rates  # the loops read qd.shape[1] == 0 as no rates
-    index = np.int64
-    tab_ = CoreTables(parent=plain(tab.parent, index), joint=plain(tab.joint), pair_a=plain(tab.pair_a, index),
-                      pair_b=plain(tab.pair_b, index), pair_chart=plain(tab.pair_chart), chart=int(tab.chart),
-                      column=plain(tab.column, index), gain=plain(tab.gain), offset=plain(tab.offset),
-                      stores=plain(tab.stores, index), adds=plain(tab.adds, index), pair_weight=plain(tab.pair_weight),
-                      pair_armature=plain(tab.pair_armature), revolute=plain(tab.revolute, np.bool_))
+    tab_ = core_tables(tab)
     batch_ = Batch(q=q, qd=rates, placement=np.concatenate([X[:3, :3].ravel(), X[:3, 3]]), a0=a0,
                    derivatives=bool(derivatives), gravity_jacobian=bool(gravity_jacobian))
     M = out["M"].view()
