@@ -12,7 +12,7 @@ from lxml import etree
 
 import dynval
 from dynval.checks.compare import compare, map_joints
-from dynval.errors import ParameterError
+from dynval.errors import ParameterError, UnsupportedModelError
 from references import CATALOGUE, MUJOCO_REFUSES
 
 ROBOT = "anthropomorphic3"  # three revolute joints, rotated joint and inertial frames
@@ -156,6 +156,15 @@ def test_the_mapping_refuses_what_it_cannot_match():
     assert map_joints(("a", "b"), ("a", "x"), {"b": "x"})[0] == {"a": "a", "b": "x"}
     with pytest.raises(ParameterError, match="--map b=y: no such joint in B"):
         map_joints(("a", "b"), ("a", "x"), {"b": "y"})
+
+
+def test_a_description_dynval_check_refuses_is_refused_by_compare_too(tmp_path):
+    """A joint origin of 1e308 m (what lint calls magnitude-out-of-range): refused in one line naming the joint
+    (before: numpy's "SVD did not converge" in the base alignment, an internal error)."""
+    root = urdf_tree()
+    set_xyz(root.find("joint[@name='joint2']/origin"), [-1e308, 0.0, 0.0])
+    with pytest.raises(UnsupportedModelError, match=r"cannot be checked: joint 'joint2': origin xyz .* 1e\+308"):
+        compare(original(tmp_path), write(tmp_path, root), samples=5)
 
 
 def test_the_command_exits_0_1_2(tmp_path):

@@ -38,6 +38,7 @@ from ..errors import ParameterError
 from ..foundation.inputs import check_run_arguments
 from ..robot import Robot, load
 from .comparison import DYNAMICS, Comparison, DynamicsRow, Finding
+from .lint import require_checkable
 from .validate import sample_states, singular
 
 #: an axis within this many degrees of the other's reversed is that axis flipped (the sign of q reversed), perhaps
@@ -440,6 +441,8 @@ def compare(a, b, *, samples: int = 200, seed: int = 0, joint_map: dict | None =
             raise ParameterError(f"{option} must be a finite number >= 0, got {value!r}")
     A = a if isinstance(a, Robot) else load(a, floating_base=floating_base)
     B = b if isinstance(b, Robot) else load(b, floating_base=floating_base)
+    for robot in (A, B):  # what dynval check refuses (magnitudes that overflow, a singular M, ...): so is comparing it
+        require_checkable(robot)
     if A.floating_base != B.floating_base:
         raise ParameterError("A has a {} base and B a {} one: compare both with --floating-base or --fixed-base"
                              .format(*("floating" if r.floating_base else "fixed" for r in (A, B))))
