@@ -553,3 +553,23 @@ def test_check_with_a_garbled_core_cache_file(tmp_path, monkeypatch):
     notes = [line for line in proc.stderr.splitlines() if line.startswith(NOTE)]
     assert len(notes) == 1 and any(str(path) in notes[0] for path in damaged), proc.stderr
     assert "Traceback" not in proc.stderr and "pelican: PASS" in proc.stdout
+
+
+NO_JIT = """\
+import numpy as np, dynval
+from dynval.engines.lagrange import composite, composite_numpy
+e = dynval.load("pelican").lagrangian
+q = np.array([[0.3, -0.7], [1.1, 0.2]])
+got = composite.terms(e.tables, q, q, e.gravity_vector, derivatives=True, gravity_jacobian=True)
+want = composite_numpy.terms(e.tables, q, q, e.gravity_vector, derivatives=True, gravity_jacobian=True)
+print(max(float(np.abs(got[k] - want[k]).max()) for k in want))
+"""
+
+
+def test_the_core_runs_as_python_under_numba_disable_jit(tmp_path):
+    """NUMBA_DISABLE_JIT=1 (numba's njit returns the Python function, without ``signatures``): the two entry points
+    run as Python and agree with the numpy execution (before: AttributeError 'signatures', an internal error)."""
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "DYNVAL_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", NO_JIT], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert float(done.stdout) < 1e-12

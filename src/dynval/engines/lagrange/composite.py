@@ -54,6 +54,7 @@ float32, integer or big-endian arrays are copied, :func:`plain`).
 from __future__ import annotations
 
 import atexit
+import threading
 import weakref
 
 import numpy as np
@@ -69,12 +70,15 @@ CORES = (mass_core, energy_core)
 for _core in (*CORES, cos_sin_array):
     cached(_core)
 #: the workspaces kept between the two entry points, bytes: the samples of a call go through them in chunks of
-#: as many blocks as fit (at least one), so that they stay in the processor's last-level cache
-WORK_BYTES = 4 << 20
+#: as many blocks as fit (at least one), so that energy_core reads them back from the processor's cache. All terms of
+#: 2e4 states, fastest of 3 (AMD EPYC, 512 KB L2 per core, 8 MB L3 shared): ur5 60 ms at 1 MB against 65 at 512 KB,
+#: 61-66 at 2 MB and 75-84 at 4 MB; panda 97, 107, 100-102 and 114-120 ms (the one core of before: 54 and 88-95)
+WORK_BYTES = 1 << 20
 #: the child process that compiles energy_core into the disk cache while this one compiles mass_core
 #: (:func:`.jit_cache.fill_in_background`: started at the first call when neither is compiled nor cached, whatever
 #: that call needs, since a check's first calls ask for M alone; None when it cannot; killed at exit if unfinished)
 _CHILD: list = []
+_CHILD_LOCK = threading.Lock()
 _PARALLEL: list = []  # compiles_in_parallel's answer, once asked
 
 
@@ -86,12 +90,18 @@ def _stop_child() -> None:
         _CHILD[0].wait()
 
 
+def _compiled(dispatcher) -> bool:
+    """Whether ``dispatcher`` needs no compile in this process: it has compiled a signature, or it is a plain Python
+    function (NUMBA_DISABLE_JIT=1: numba's njit returns the function itself, without ``signatures``)."""
+    return bool(getattr(dispatcher, "signatures", True))
+
+
 def compiles_in_parallel() -> bool:
     """Whether the first call compiles mass_core here and energy_core in a child process meanwhile: neither
     compiled nor cached, a disk cache to pass it through, and a :func:`.jit_cache.spare_processor` when first
     asked (the answer kept: the notice's expected time and the first call agree)."""
     if not _PARALLEL:
-        _PARALLEL.append(not any(c.signatures or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
+        _PARALLEL.append(not any(_compiled(c) or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
                          and spare_processor())
     return _PARALLEL[0]
 
@@ -175,9 +185,11 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     alone = not (rates.shape[1] or gravity_jacobian or gravity_terms)  # M alone: one workspace, reused
     blocks = 1 if alone else max(1, min(-(-N // BLOCK), WORK_BYTES // (8 * size)))
     work = np.zeros((blocks, size))
-    if not _CHILD and not mass_core.signatures and compiles_in_parallel():  # both to compile: one in a child
-        _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))
-        atexit.register(_stop_child)
+    if not _CHILD and not _compiled(mass_core) and compiles_in_parallel():  # both to compile: one in a child
+        with _CHILD_LOCK:  # two threads' first calls start one child
+            if not _CHILD:
+                _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))
+                atexit.register(_stop_child)
     step, far = (max(N, 1) if alone else blocks * BLOCK), 0.0
     try:
         for first in range(0, N, step):

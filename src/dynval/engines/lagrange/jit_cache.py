@@ -374,7 +374,10 @@ OTHERS_BUSY = 0.5
 def spare_processor() -> bool:
     """Whether a second processor is free for a child's compile: at least 2 processors, of which other processes
     keep at most OTHERS_BUSY busy (sampled over 0.1 s; the 1-minute load average where /proc/stat is missing)."""
-    processors = os.cpu_count() or 1
+    try:  # the processors this process may run on (taskset, a container's cpuset), not the machine's
+        processors = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        processors = os.cpu_count() or 1
     if processors < 2:
         return False
     busy = _busy_fraction()
@@ -383,7 +386,8 @@ def spare_processor() -> bool:
             return os.getloadavg()[0] <= OTHERS_BUSY
         except (AttributeError, OSError):  # Windows: neither
             return True
-    return busy * processors <= OTHERS_BUSY
+    # /proc/stat counts the whole machine: its busy share in processors, against the two this compile needs
+    return processors - busy * (os.cpu_count() or processors) >= 2 - OTHERS_BUSY
 
 
 def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
@@ -391,15 +395,17 @@ def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
     (this dynval, this Python, the same environment: the same cache directory), for :func:`wait_for` before the
     first call; None where it cannot help (no disk cache, the entry compiled in this process or cached already,
     no child process possible). Whether a processor is free for it is the caller's to ask (:func:`spare_processor`)."""
-    if not has_disk_cache(dispatcher) or dispatcher.signatures or is_cached(dispatcher):
+    if not has_disk_cache(dispatcher) or getattr(dispatcher, "signatures", True) or is_cached(dispatcher):
         return None
     src = str(_package_root(Path(__file__).resolve()).parent)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, *filter(None, [os.environ.get("PYTHONPATH")])])}
     payload = pickle.dumps((dispatcher.py_func.__module__, dispatcher.py_func.__name__,
                             tuple(numba.typeof(a) for a in args)))
     try:
-        child = subprocess.Popen([sys.executable, "-c", _FILL], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.DEVNULL, env=env)
+        # -P: the working directory is not put first on the child's sys.path (its numpy.py or pickle.py would run)
+        child = subprocess.Popen([sys.executable, "-P", "-c", _FILL], stdin=subprocess.PIPE,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        child.dynval_parent = os.getpid()  # a forked process inherits the handle, not the child (wait_for)
         child.stdin.write(payload)
         child.stdin.close()
     except (OSError, ValueError):
@@ -407,15 +413,16 @@ def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
     return child
 
 
-#: how long a compile waits for its child's (:func:`wait_for`), s: 10 times the child's compile on a loaded machine
-FILL_TIMEOUT = 300.0
+#: how long a compile waits for its child's (:func:`wait_for`), s: 3 times the child's compile on a loaded machine
+#: (energy_core, 15-20 s of wall there); past it, this process compiles the entry itself (6-8 s of CPU)
+FILL_TIMEOUT = 60.0
 
 
 def wait_for(child: subprocess.Popen | None) -> None:
     """Wait for a :func:`fill_in_background` child to exit (killed past FILL_TIMEOUT): its entry then loads from
     the cache, or, if the child failed, is compiled by the caller's first call as without it."""
-    if child is None or child.returncode is not None:
-        return
+    if child is None or child.returncode is not None or getattr(child, "dynval_parent", None) != os.getpid():
+        return  # none, done, or another process's (forked after it started: its entry is compiled here as without)
     try:
         child.wait(timeout=FILL_TIMEOUT)
     except subprocess.TimeoutExpired:
