@@ -194,7 +194,7 @@ class PinocchioDynamics:
             self._ball_q = [(int(c), self._pin_balls[n]) for (_, c), n in
                             zip(self.layout.balls, self.layout.ball_names)]
         # _to_q's gathers, once: dynval's q columns of the one-number joints and of the continuous ones (cos, sin),
-        # and where they go in Pinocchio's q; None when Pinocchio's q is dynval's (one-number joints in its order)
+        # and where they go in Pinocchio's q; _q_is_ours when Pinocchio's q is dynval's (one-number joints in order)
         cols, cont = self._q_columns, self.continuous
         rev = ~cont & (cols >= 0)  # a ball's coordinates have no column of their own: its quaternion (_to_q)
         self._q_gather = (cols[rev], self.idx_q[rev], cols[cont], self.idx_q[cont])
