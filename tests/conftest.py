@@ -107,15 +107,9 @@ def pytest_runtest_setup(item):
     _CORE_LOADED.append(True)
     if os.environ.get("DYNVAL_CORE", "auto").strip().lower() == "numpy":
         return
-    saved = os.environ.get("DYNVAL_CORE")
-    os.environ["DYNVAL_CORE"] = "compiled"
-    try:
+    with pytest.MonkeyPatch.context() as forced:
+        forced.setenv("DYNVAL_CORE", "compiled")
         pelican = dynval.load("pelican").lagrangian
         q = np.zeros((1, pelican.nq))
         pelican.terms(q, q, q, q)
         pelican.gravity_jacobian(q)
-    finally:
-        if saved is None:
-            del os.environ["DYNVAL_CORE"]
-        else:
-            os.environ["DYNVAL_CORE"] = saved

@@ -61,7 +61,7 @@ import numpy as np
 
 from . import composite_numpy
 from .composite_loops import BLOCK, WORK, Batch, CoreTables, Outputs, energy_core, mass_core
-from .jit_cache import cached, fill_in_background, has_disk_cache, is_cached, spare_processor, wait_for
+from .jit_cache import cached, compiled, fill_in_background, has_disk_cache, is_cached, spare_processor, wait_for
 from .sincos import SINCOS_LIMIT, cos_sin_array
 from .tables import Tables, batch, plain, tables  # noqa: F401  (the core's tables, re-exported)
 
@@ -90,18 +90,12 @@ def _stop_child() -> None:
         _CHILD[0].wait()
 
 
-def _compiled(dispatcher) -> bool:
-    """Whether ``dispatcher`` needs no compile in this process: it has compiled a signature, or it is a plain Python
-    function (NUMBA_DISABLE_JIT=1: numba's njit returns the function itself, without ``signatures``)."""
-    return bool(getattr(dispatcher, "signatures", True))
-
-
 def compiles_in_parallel() -> bool:
     """Whether the first call compiles mass_core here and energy_core in a child process meanwhile: neither
     compiled nor cached, a disk cache to pass it through, and a :func:`.jit_cache.spare_processor` when first
     asked (the answer kept: the notice's expected time and the first call agree)."""
     if not _PARALLEL:
-        _PARALLEL.append(not any(_compiled(c) or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
+        _PARALLEL.append(not any(compiled(c) or is_cached(c) for c in CORES) and has_disk_cache(energy_core)
                          and spare_processor())
     return _PARALLEL[0]
 
@@ -185,7 +179,7 @@ def terms(tab: Tables, q: np.ndarray, qd: np.ndarray | None, gravity: np.ndarray
     alone = not (rates.shape[1] or gravity_jacobian or gravity_terms)  # M alone: one workspace, reused
     blocks = 1 if alone else max(1, min(-(-N // BLOCK), WORK_BYTES // (8 * size)))
     work = np.zeros((blocks, size))
-    if not _CHILD and not _compiled(mass_core) and compiles_in_parallel():  # both to compile: one in a child
+    if not _CHILD and not compiled(mass_core) and compiles_in_parallel():  # both to compile: one in a child
         with _CHILD_LOCK:  # two threads' first calls start one child
             if not _CHILD:
                 _CHILD.append(fill_in_background(energy_core, (tab_, batch_, out_, work, 0, N)))

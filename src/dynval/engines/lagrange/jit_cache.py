@@ -390,12 +390,18 @@ def spare_processor() -> bool:
     return processors - busy * (os.cpu_count() or processors) >= 2 - OTHERS_BUSY
 
 
+def compiled(dispatcher) -> bool:
+    """Whether ``dispatcher`` needs no compile in this process: it has compiled a signature, or it is a plain Python
+    function (NUMBA_DISABLE_JIT=1: numba's njit returns the function itself, without ``signatures``)."""
+    return bool(getattr(dispatcher, "signatures", True))
+
+
 def fill_in_background(dispatcher, args) -> subprocess.Popen | None:
     """Start a child process that compiles ``dispatcher`` for the types of ``args`` into the checked disk cache
     (this dynval, this Python, the same environment: the same cache directory), for :func:`wait_for` before the
     first call; None where it cannot help (no disk cache, the entry compiled in this process or cached already,
     no child process possible). Whether a processor is free for it is the caller's to ask (:func:`spare_processor`)."""
-    if not has_disk_cache(dispatcher) or getattr(dispatcher, "signatures", True) or is_cached(dispatcher):
+    if not has_disk_cache(dispatcher) or compiled(dispatcher) or is_cached(dispatcher):
         return None
     src = str(_package_root(Path(__file__).resolve()).parent)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, *filter(None, [os.environ.get("PYTHONPATH")])])}
